@@ -1,0 +1,97 @@
+//! Cameras: a primary ray for a point on the film (SCENES.md conventions: y up, image
+//! right = forward × up, vertical field of view, film y pointing down).
+
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Rays from the eye point through the image plane; `fov` is vertical, in degrees.
+    Perspective { fov_degrees: f32 },
+    /// Parallel rays along the view direction through a window `view_height` metres tall.
+    Orthographic { view_height: f32 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub projection: Projection,
+    pub position: Vec3,
+    /// Unit view direction, image right and image up (an orthonormal basis).
+    pub forward: Vec3,
+    pub right: Vec3,
+    pub up: Vec3,
+}
+
+impl Camera {
+    /// The camera at `position` looking at `look_at`. The caller (the scene loader)
+    /// guarantees the two differ and `up` is not parallel to the view direction.
+    pub fn look_at(projection: Projection, position: Vec3, look_at: Vec3, up: Vec3) -> Camera {
+        let forward = (look_at - position).normalize();
+        let right = forward.cross(up).normalize();
+        Camera {
+            projection,
+            position,
+            forward,
+            right,
+            up: right.cross(forward),
+        }
+    }
+
+    /// The primary ray through `film`, a point in pixel units on a `width × height` image
+    /// ((0,0) is the top-left corner of the top-left pixel, y down). Its direction is
+    /// unit length.
+    pub fn generate_ray(&self, film: Vec2, width: u32, height: u32) -> Ray {
+        let aspect = width as f32 / height as f32;
+        // The film point on a window [-aspect, aspect] × [-1, 1], y up.
+        let sx = (2.0 * film.x / width as f32 - 1.0) * aspect;
+        let sy = 1.0 - 2.0 * film.y / height as f32;
+        match self.projection {
+            Projection::Perspective { fov_degrees } => {
+                let half = (0.5 * fov_degrees.to_radians()).tan();
+                let dir = self.forward + half * (sx * self.right + sy * self.up);
+                Ray::new(self.position, dir.normalize())
+            }
+            Projection::Orthographic { view_height } => {
+                let half = 0.5 * view_height;
+                let origin = self.position + half * (sx * self.right + sy * self.up);
+                Ray::new(origin, self.forward)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera(projection: Projection) -> Camera {
+        Camera::look_at(projection, Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y)
+    }
+
+    #[test]
+    fn centre_ray_looks_at_the_target() {
+        let cam = camera(Projection::Perspective { fov_degrees: 50.0 });
+        let ray = cam.generate_ray(Vec2::new(320.0, 240.0), 640, 480);
+        assert!((ray.dir - -Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn top_edge_is_half_the_vertical_fov_up() {
+        let cam = camera(Projection::Perspective { fov_degrees: 60.0 });
+        let ray = cam.generate_ray(Vec2::new(320.0, 0.0), 640, 480);
+        let angle = ray.dir.dot(Vec3::Y).asin().to_degrees();
+        assert!((angle - 30.0).abs() < 1e-4, "{angle}");
+        // Film x grows to image right, which is +x for a camera looking down −z.
+        let right = cam.generate_ray(Vec2::new(640.0, 240.0), 640, 480);
+        assert!(right.dir.x > 0.0);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel() {
+        let cam = camera(Projection::Orthographic { view_height: 2.0 });
+        let a = cam.generate_ray(Vec2::new(0.0, 0.0), 640, 480);
+        let b = cam.generate_ray(Vec2::new(640.0, 480.0), 640, 480);
+        assert_eq!(a.dir, b.dir);
+        assert!((a.origin - Vec3::new(-4.0 / 3.0, 1.0, 5.0)).length() < 1e-6);
+        assert!((b.origin - Vec3::new(4.0 / 3.0, -1.0, 5.0)).length() < 1e-6);
+    }
+}

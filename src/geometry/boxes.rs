@@ -1,0 +1,131 @@
+//! Axis-aligned boxes by slabs (Kay–Kajiya as Haines presents it, SPEC.md §4). Rotated
+//! boxes are these under a transform. (`Box` is Rust's heap pointer, hence `Cuboid`.)
+
+use super::{Shape, Surface};
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cuboid {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Cuboid {
+    pub fn from_center_size(center: Vec3, size: Vec3) -> Cuboid {
+        Cuboid {
+            min: center - 0.5 * size,
+            max: center + 0.5 * size,
+        }
+    }
+}
+
+impl Shape for Cuboid {
+    /// `t_min` = max of the slabs' entry distances, `t_max` = min of their exits; the
+    /// hit is the smaller positive one. A zero direction component divides to ±∞, and
+    /// `f32::min`/`max` drop the NaN of `0 · ∞` (origin on a slab plane), so the slab
+    /// then constrains nothing rather than poisoning the result.
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let inv = ray.dir.recip();
+        let t0 = (self.min - ray.origin) * inv;
+        let t1 = (self.max - ray.origin) * inv;
+        let near = t0.min(t1).max_element();
+        let far = t0.max(t1).min_element();
+        if near > far {
+            return None;
+        }
+        let t = if near > 0.0 { near } else { far };
+        (t > 0.0 && t < t_max).then_some(t)
+    }
+
+    /// The normal of the face whose slab `p` is deepest in (largest |offset| / half size);
+    /// uv are the two other coordinates of that face, 0..1 across it.
+    fn surface(&self, p: Vec3) -> Surface {
+        let half = 0.5 * (self.max - self.min);
+        let rel = (p - 0.5 * (self.max + self.min)) / half;
+        let a = rel.abs();
+        let axis = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let mut normal = Vec3::ZERO;
+        normal[axis] = rel[axis].signum();
+        let (i, j) = [(2, 1), (0, 2), (0, 1)][axis];
+        Surface {
+            normal,
+            uv: Vec2::new(0.5 * (rel[i] + 1.0), 0.5 * (rel[j] + 1.0)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_support::{assert_close, ray};
+
+    fn unit() -> Cuboid {
+        Cuboid::from_center_size(Vec3::ZERO, Vec3::ONE)
+    }
+
+    #[test]
+    fn hits_the_front_face() {
+        let t = unit().intersect(&ray([0.1, 0.2, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 2.5);
+        assert_eq!(unit().surface(Vec3::new(0.1, 0.2, -0.5)).normal, -Vec3::Z);
+    }
+
+    #[test]
+    fn misses_beside_and_behind() {
+        assert!(
+            unit()
+                .intersect(&ray([0.6, 0.0, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+        assert!(
+            unit()
+                .intersect(&ray([0.0, 0.0, 3.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+        // Diagonal past a corner: enters the x slab after leaving the z slab.
+        assert!(
+            unit()
+                .intersect(&ray([-2.0, 0.0, -0.4], [1.0, 0.0, -1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn from_inside_hits_the_exit_face() {
+        let t = unit().intersect(&ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 0.5);
+        assert_eq!(unit().surface(Vec3::new(0.5, 0.1, 0.1)).normal, Vec3::X);
+    }
+
+    #[test]
+    fn grazing_along_an_edge_stays_finite() {
+        // Parallel to z, in the plane x = 0.5: the NaN of 0·∞ must not leak out.
+        if let Some(t) = unit().intersect(&ray([0.5, 0.0, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY) {
+            assert!(t.is_finite());
+        }
+        // Parallel to a face, outside: a clean miss.
+        assert!(
+            unit()
+                .intersect(&ray([0.0, 0.7, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn oblique_hit_on_the_top_face() {
+        let b = Cuboid::from_center_size(Vec3::new(0.0, 0.96, 0.0), Vec3::new(2.0, 0.08, 1.1));
+        let r = ray(
+            [0.0, 3.0, 2.0],
+            Vec3::new(0.0, -1.0, -1.0).normalize().into(),
+        );
+        let t = b.intersect(&r, f32::INFINITY).unwrap();
+        assert_close(r.at(t).y, 1.0);
+        assert_eq!(b.surface(r.at(t)).normal, Vec3::Y);
+    }
+}

@@ -1,0 +1,163 @@
+//! Cylinders about the y axis: the quadratic `(o_x + t d_x)² + (o_z + t d_z)² = r²` kept
+//! inside the height range, and (unless open) two cap discs (SPEC.md §4).
+
+use std::f32::consts::PI;
+
+use super::{Shape, Surface};
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cylinder {
+    pub center: Vec3,
+    pub radius: f32,
+    /// Half the height: the side spans `center.y ± half_height`.
+    pub half_height: f32,
+    /// An open cylinder is a tube: no caps.
+    pub open: bool,
+}
+
+impl Shape for Cylinder {
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let o = ray.origin - self.center;
+        let d = ray.dir;
+        let r2 = self.radius * self.radius;
+        let mut best = t_max;
+
+        // Side: a t² + b t + c = 0 in the xz plane.
+        let a = d.x * d.x + d.z * d.z;
+        if a > 0.0 {
+            let b = 2.0 * (o.x * d.x + o.z * d.z);
+            let c = o.x * o.x + o.z * o.z - r2;
+            let disc = b * b - 4.0 * a * c;
+            if disc >= 0.0 {
+                // The numerically stable pair of roots (no cancellation in −b ± √disc).
+                let q = -0.5 * (b + b.signum() * disc.sqrt());
+                let (mut t0, mut t1) = (q / a, if q != 0.0 { c / q } else { -q / a });
+                if t0 > t1 {
+                    std::mem::swap(&mut t0, &mut t1);
+                }
+                for t in [t0, t1] {
+                    if t > 0.0 && t < best && (o.y + t * d.y).abs() <= self.half_height {
+                        best = t;
+                        break;
+                    }
+                }
+            }
+        }
+
+        // Caps: the planes y = ±h, inside the disc x² + z² ≤ r².
+        if !self.open && d.y != 0.0 {
+            for cap in [-self.half_height, self.half_height] {
+                let t = (cap - o.y) / d.y;
+                if t > 0.0 && t < best {
+                    let (x, z) = (o.x + t * d.x, o.z + t * d.z);
+                    if x * x + z * z <= r2 {
+                        best = t;
+                    }
+                }
+            }
+        }
+        (best < t_max).then_some(best)
+    }
+
+    /// Side or cap, whichever surface `p` lies closer to (relative to its size); uv:
+    /// around the axis and up the side, or across the cap disc.
+    fn surface(&self, p: Vec3) -> Surface {
+        let o = p - self.center;
+        let radial = (o.x * o.x + o.z * o.z).sqrt();
+        let side_off = (radial - self.radius).abs() / self.radius;
+        let cap_off = (o.y.abs() - self.half_height).abs() / self.half_height;
+        if self.open || side_off <= cap_off {
+            Surface {
+                normal: Vec3::new(o.x, 0.0, o.z) / radial,
+                uv: Vec2::new(
+                    0.5 + o.x.atan2(-o.z) / (2.0 * PI),
+                    0.5 - 0.5 * o.y / self.half_height,
+                ),
+            }
+        } else {
+            Surface {
+                normal: Vec3::new(0.0, o.y.signum(), 0.0),
+                uv: Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_support::{assert_close, ray};
+
+    fn unit(open: bool) -> Cylinder {
+        Cylinder {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            half_height: 0.5,
+            open,
+        }
+    }
+
+    #[test]
+    fn hits_the_side() {
+        let t = unit(false).intersect(&ray([0.0, 0.2, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 4.0);
+        let s = unit(false).surface(Vec3::new(0.0, 0.2, -1.0));
+        assert!((s.normal - -Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn height_range_cuts_the_side() {
+        assert!(
+            unit(true)
+                .intersect(&ray([0.0, 0.6, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn caps_close_the_ends() {
+        let down = ray([0.3, 3.0, 0.2], [0.0, -1.0, 0.0]);
+        assert_close(unit(false).intersect(&down, f32::INFINITY).unwrap(), 2.5);
+        assert_eq!(
+            unit(false).surface(Vec3::new(0.3, 0.5, 0.2)).normal,
+            Vec3::Y
+        );
+        // Beside the disc: no cap hit.
+        let beside = ray([1.3, 3.0, 0.0], [0.0, -1.0, 0.0]);
+        assert!(unit(false).intersect(&beside, f32::INFINITY).is_none());
+    }
+
+    #[test]
+    fn open_tube_is_seen_through_its_ends() {
+        // Straight down the axis of an open tube: no side hit, no cap.
+        let down = ray([0.0, 3.0, 0.0], [0.0, -1.0, 0.0]);
+        assert!(unit(true).intersect(&down, f32::INFINITY).is_none());
+        // Slanted into the open top: meets the inside wall.
+        let slant = ray([0.0, 1.5, 0.0], [0.5, -1.0, 0.0]);
+        let t = unit(true).intersect(&slant, f32::INFINITY).unwrap();
+        assert_close(slant.at(t).x, 1.0);
+        assert!(slant.at(t).y.abs() <= 0.5);
+    }
+
+    #[test]
+    fn from_inside_hits_the_wall_or_the_cap() {
+        let t = unit(false).intersect(&ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 1.0);
+        let t = unit(false).intersect(&ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 0.5);
+    }
+
+    #[test]
+    fn grazing_the_side_is_a_tangent_hit_or_a_miss() {
+        let r = ray([1.0, 0.0, -5.0], [0.0, 0.0, 1.0]);
+        if let Some(t) = unit(false).intersect(&r, f32::INFINITY) {
+            assert_close(t, 5.0);
+        }
+        assert!(
+            unit(false)
+                .intersect(&ray([1.0001, 0.0, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+}

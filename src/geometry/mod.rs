@@ -1,0 +1,49 @@
+//! The primitives of SPEC.md §4, one file each, in their own (object) space: the
+//! intersection test that yields the ray parameter `t`, and the surface frame (normal,
+//! uv) at a hit point. World placement (transforms, materials) is the scene model's.
+
+mod boxes;
+mod cylinder;
+mod plane;
+mod sphere;
+mod triangle;
+
+pub use boxes::Cuboid;
+pub use cylinder::Cylinder;
+pub use plane::Plane;
+pub use sphere::Sphere;
+pub use triangle::Triangle;
+
+use crate::math::{Ray, Vec2, Vec3};
+
+/// The surface at a hit point, in object space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// Unit outward normal (for planes and triangles: the side they were defined facing).
+    pub normal: Vec3,
+    /// Texture coordinates; each primitive says how it maps them.
+    pub uv: Vec2,
+}
+
+/// What every primitive offers the tracers.
+pub trait Shape {
+    /// The smallest `t` with `0 < t < t_max` where `ray` meets the surface, if any.
+    /// `ray.dir` need not be unit length.
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32>;
+
+    /// The surface at `p`, a point on it (as returned by [`Shape::intersect`]).
+    fn surface(&self, p: Vec3) -> Surface;
+}
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    use crate::math::{Ray, Vec3};
+
+    pub fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
+        Ray::new(Vec3::from(o), Vec3::from(d))
+    }
+
+    pub fn assert_close(a: f32, b: f32) {
+        assert!((a - b).abs() < 1e-5, "{a} != {b}");
+    }
+}

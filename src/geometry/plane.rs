@@ -1,0 +1,111 @@
+//! Infinite planes `n·x + d = 0` (SPEC.md §4), uv in metres along two in-plane axes.
+
+use super::{Shape, Surface};
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Unit normal.
+    pub normal: Vec3,
+    /// `d` of `n·x + d = 0`.
+    pub d: f32,
+    /// In-plane axes for uv: `u_axis ⟂ n`, `v_axis = u_axis × n`. For the floor (n = +y)
+    /// they are +x and +z, so uv = (x, z) as SCENES.md's checker rule expects.
+    pub u_axis: Vec3,
+    pub v_axis: Vec3,
+}
+
+impl Plane {
+    /// The plane through `point` with (not necessarily unit) normal `normal`.
+    pub fn new(normal: Vec3, point: Vec3) -> Plane {
+        let normal = normal.normalize();
+        // +x projected into the plane, or +z where the normal is (nearly) x.
+        let reference = if normal.x.abs() < 0.9 {
+            Vec3::X
+        } else {
+            Vec3::Z
+        };
+        let u_axis = (reference - reference.dot(normal) * normal).normalize();
+        Plane {
+            normal,
+            d: -normal.dot(point),
+            u_axis,
+            v_axis: u_axis.cross(normal),
+        }
+    }
+}
+
+impl Shape for Plane {
+    /// `t = −(n·o + d)/(n·d)`; a ray parallel to the plane (`n·d = 0`) misses.
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let denom = self.normal.dot(ray.dir);
+        if denom == 0.0 {
+            return None;
+        }
+        let t = -(self.normal.dot(ray.origin) + self.d) / denom;
+        (t > 0.0 && t < t_max).then_some(t)
+    }
+
+    fn surface(&self, p: Vec3) -> Surface {
+        Surface {
+            normal: self.normal,
+            uv: Vec2::new(p.dot(self.u_axis), p.dot(self.v_axis)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_support::{assert_close, ray};
+
+    fn floor() -> Plane {
+        Plane::new(Vec3::Y, Vec3::ZERO)
+    }
+
+    #[test]
+    fn hits_from_above_and_below() {
+        let down = floor().intersect(&ray([0.0, 2.0, 0.0], [0.0, -1.0, 0.0]), f32::INFINITY);
+        assert_close(down.unwrap(), 2.0);
+        let up = floor().intersect(&ray([0.0, -3.0, 0.0], [0.0, 1.0, 0.0]), f32::INFINITY);
+        assert_close(up.unwrap(), 3.0);
+    }
+
+    #[test]
+    fn parallel_ray_misses() {
+        assert!(
+            floor()
+                .intersect(&ray([0.0, 1.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY)
+                .is_none()
+        );
+        // ... even when it lies in the plane.
+        assert!(
+            floor()
+                .intersect(&ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn plane_behind_the_origin_misses() {
+        assert!(
+            floor()
+                .intersect(&ray([0.0, 2.0, 0.0], [0.0, 1.0, 0.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn offset_plane_and_oblique_ray() {
+        let p = Plane::new(Vec3::new(0.0, 0.0, 2.0), Vec3::new(0.0, 0.0, 1.0));
+        let r = ray([0.0, 0.0, -1.0], [0.0, 0.6, 0.8]);
+        assert_close(p.intersect(&r, f32::INFINITY).unwrap(), 2.5);
+    }
+
+    #[test]
+    fn floor_uv_is_x_and_z() {
+        let s = floor().surface(Vec3::new(1.25, 0.0, -3.5));
+        assert_eq!(s.normal, Vec3::Y);
+        assert_eq!(s.uv, Vec2::new(1.25, -3.5));
+    }
+}

@@ -1,0 +1,117 @@
+//! Spheres by Haines' geometric test (SPEC.md §4), uv by latitude and longitude.
+
+use std::f32::consts::PI;
+
+use super::{Shape, Surface};
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl Shape for Sphere {
+    /// Haines' test, written for a direction of any length `|d|² = a`: with `a = 1` the
+    /// lines are exactly SPEC.md's (`s = l·d`, `m² = l² − s²`, `q = √(r² − m²)`); in
+    /// general `a·m² = a l² − s²` and `t = (s ∓ √(a r² − a m²)) / a`.
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let a = ray.dir.length_squared();
+        let l = self.center - ray.origin;
+        let s = l.dot(ray.dir);
+        let l2 = l.length_squared();
+        let r2 = self.radius * self.radius;
+        let outside = l2 > r2;
+        if s < 0.0 && outside {
+            return None; // the sphere lies behind the origin
+        }
+        let m2a = a * l2 - s * s;
+        if m2a > a * r2 {
+            return None; // the ray passes beside the sphere
+        }
+        let q = (a * r2 - m2a).sqrt();
+        let t = if outside { (s - q) / a } else { (s + q) / a };
+        (t > 0.0 && t < t_max).then_some(t)
+    }
+
+    /// Normal `(p − c)/r`; `u` runs once around the y axis from −z through +x (0 → 1),
+    /// `v` from the north pole (+y, v = 0) to the south pole (v = 1).
+    fn surface(&self, p: Vec3) -> Surface {
+        let normal = ((p - self.center) / self.radius).normalize();
+        let u = 0.5 + normal.x.atan2(-normal.z) / (2.0 * PI);
+        let v = normal.y.clamp(-1.0, 1.0).acos() / PI;
+        Surface {
+            normal,
+            uv: Vec2::new(u, v),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_support::{assert_close, ray};
+
+    const UNIT: Sphere = Sphere {
+        center: Vec3::ZERO,
+        radius: 1.0,
+    };
+
+    #[test]
+    fn hits_the_near_side_from_outside() {
+        let t = UNIT.intersect(&ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 4.0);
+    }
+
+    #[test]
+    fn misses_beside_and_behind() {
+        assert!(
+            UNIT.intersect(&ray([0.0, 1.5, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+        assert!(
+            UNIT.intersect(&ray([0.0, 0.0, 5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn grazing_ray_touches_at_the_tangent_point() {
+        let t = UNIT.intersect(&ray([0.0, 1.0, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 5.0);
+    }
+
+    #[test]
+    fn from_inside_hits_the_far_side() {
+        let t = UNIT.intersect(&ray([0.0, 0.0, 0.5], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 0.5);
+    }
+
+    #[test]
+    fn t_max_bounds_the_search() {
+        assert!(
+            UNIT.intersect(&ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]), 3.9)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn unnormalised_direction_gives_the_same_point() {
+        let r = ray([0.3, 0.2, -5.0], [0.0, 0.0, 4.0]);
+        let t = UNIT.intersect(&r, f32::INFINITY).unwrap();
+        assert_close(r.at(t).length(), 1.0);
+        assert!(r.at(t).z < 0.0);
+    }
+
+    #[test]
+    fn normal_and_uv_at_the_poles_and_equator() {
+        let s = UNIT.surface(Vec3::Y);
+        assert_eq!(s.normal, Vec3::Y);
+        assert_close(s.uv.y, 0.0);
+        let s = UNIT.surface(Vec3::X);
+        assert_close(s.uv.x, 0.75);
+        assert_close(s.uv.y, 0.5);
+        let s = UNIT.surface(-Vec3::Z);
+        assert_close(s.uv.x, 0.5);
+    }
+}

@@ -1,0 +1,124 @@
+//! Triangles by Möller–Trumbore via Cramer's rule (SPEC.md §4), two-sided.
+
+use super::{Shape, Surface};
+use crate::math::{Ray, Vec2, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub v0: Vec3,
+    pub v1: Vec3,
+    pub v2: Vec3,
+    /// Per-vertex texture coordinates, interpolated by the barycentrics.
+    pub uv: [Vec2; 3],
+}
+
+impl Triangle {
+    pub fn new(v0: Vec3, v1: Vec3, v2: Vec3) -> Triangle {
+        Triangle {
+            v0,
+            v1,
+            v2,
+            uv: [Vec2::ZERO, Vec2::X, Vec2::Y],
+        }
+    }
+
+    /// Twice the area; zero for a degenerate triangle.
+    pub fn double_area(&self) -> f32 {
+        (self.v1 - self.v0).cross(self.v2 - self.v0).length()
+    }
+}
+
+impl Shape for Triangle {
+    /// `e1 = v1−v0`, `e2 = v2−v0`, `s = o−v0`, `p = d×e2`, `q = s×e1`, `det = p·e1`,
+    /// `(t, u, v) = (q·e2, p·s, q·d)/det`; a hit needs `u, v ≥ 0`, `u+v ≤ 1`, `t > 0`.
+    /// Both faces hit (no culling); `det = 0` is a ray in the triangle's plane.
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let e1 = self.v1 - self.v0;
+        let e2 = self.v2 - self.v0;
+        let p = ray.dir.cross(e2);
+        let det = p.dot(e1);
+        if det == 0.0 {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let s = ray.origin - self.v0;
+        let u = p.dot(s) * inv_det;
+        if !(0.0..=1.0).contains(&u) {
+            return None;
+        }
+        let q = s.cross(e1);
+        let v = q.dot(ray.dir) * inv_det;
+        if v < 0.0 || u + v > 1.0 {
+            return None;
+        }
+        let t = q.dot(e2) * inv_det;
+        (t > 0.0 && t < t_max).then_some(t)
+    }
+
+    /// Normal `e1 × e2` (counter-clockwise vertices face the viewer); uv interpolated
+    /// from the vertices by the barycentrics of `p`.
+    fn surface(&self, p: Vec3) -> Surface {
+        let e1 = self.v1 - self.v0;
+        let e2 = self.v2 - self.v0;
+        let w = p - self.v0;
+        let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let (dw1, dw2) = (w.dot(e1), w.dot(e2));
+        let denom = d11 * d22 - d12 * d12;
+        let b1 = (d22 * dw1 - d12 * dw2) / denom;
+        let b2 = (d11 * dw2 - d12 * dw1) / denom;
+        let b0 = 1.0 - b1 - b2;
+        Surface {
+            normal: e1.cross(e2).normalize(),
+            uv: b0 * self.uv[0] + b1 * self.uv[1] + b2 * self.uv[2],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_support::{assert_close, ray};
+
+    fn tri() -> Triangle {
+        Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)
+    }
+
+    #[test]
+    fn hits_inside_from_the_front() {
+        let t = tri().intersect(&ray([0.25, 0.25, 2.0], [0.0, 0.0, -1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 2.0);
+        let s = tri().surface(Vec3::new(0.25, 0.5, 0.0));
+        assert_eq!(s.normal, Vec3::Z);
+        assert!((s.uv - Vec2::new(0.25, 0.5)).length() < 1e-6);
+    }
+
+    #[test]
+    fn back_faces_are_hit_too() {
+        let t = tri().intersect(&ray([0.25, 0.25, -2.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 2.0);
+    }
+
+    #[test]
+    fn edges_and_vertices_count_as_inside() {
+        for (x, y) in [(0.5, 0.0), (0.0, 0.5), (0.5, 0.5), (0.0, 0.0), (1.0, 0.0)] {
+            let r = ray([x, y, 1.0], [0.0, 0.0, -1.0]);
+            assert!(tri().intersect(&r, f32::INFINITY).is_some(), "({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn outside_each_edge_misses() {
+        for (x, y) in [(0.5, -0.01), (-0.01, 0.5), (0.51, 0.51)] {
+            let r = ray([x, y, 1.0], [0.0, 0.0, -1.0]);
+            assert!(tri().intersect(&r, f32::INFINITY).is_none(), "({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn parallel_and_behind_miss() {
+        let parallel = ray([0.2, 0.2, 1.0], [1.0, 0.0, 0.0]);
+        assert!(tri().intersect(&parallel, f32::INFINITY).is_none());
+        let behind = ray([0.2, 0.2, 1.0], [0.0, 0.0, 1.0]);
+        assert!(tri().intersect(&behind, f32::INFINITY).is_none());
+    }
+}

@@ -1,0 +1,28 @@
+//! raypack: a Whitted ray tracer built as a performance laboratory, after a ray-tracing
+//! thesis (SPEC.md). The modules, in the order data flows through them:
+//!
+//! | stage | module | what it does |
+//! |---|---|---|
+//! | scene file → model | [`scene`] | TOML format, validation with file:line:col, the model |
+//! | maths | [`math`] | vectors, rays, 4×4 transforms, counter-based RNG |
+//! | primitives | [`geometry`] | sphere, plane, box, cylinder, triangle: intersect, surface |
+//! | camera, sampling | [`camera`], [`sampler`] | primary rays, pixel sample patterns |
+//! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2 |
+//! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
+//! | frame | [`render`] | rows in parallel into a linear float framebuffer |
+//! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
+//! | numbers | [`stats`] | ray counts and timings for `--stats` |
+
+pub mod background;
+pub mod camera;
+pub mod geometry;
+pub mod light;
+pub mod math;
+pub mod output;
+pub mod reference;
+pub mod render;
+pub mod sampler;
+pub mod scene;
+pub mod shading;
+pub mod stats;
+pub mod texture;

@@ -1,0 +1,260 @@
+//! The `raypack` command line: parses flags, loads the scene, renders, writes the image
+//! and the statistics. No rendering logic lives here.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow};
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use raypack::output::{FileFormat, write_image};
+use raypack::render::{Tracer, render};
+use raypack::sampler::Sampler;
+use raypack::scene::{RenderSettings, Scene, load_scene, parse_scene};
+use raypack::stats::{Seconds, Stats};
+
+/// Scene 3 of SCENES.md, rendered when no scene file is given.
+const DEFAULT_SCENE: &str = include_str!("../scenes/scene3.toml");
+const DEFAULT_SCENE_PATH: &str = "scenes/scene3.toml";
+
+#[derive(Parser)]
+#[command(
+    name = "raypack",
+    version,
+    about = "A Whitted ray tracer built as a performance laboratory"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to an image.
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file (TOML, see scenes/README.md). Without it: scene 3 (built in).
+    scene: Option<PathBuf>,
+    /// The image to write: .png (8-bit sRGB), .hdr or .exr (linear float).
+    /// Default: the scene's file name with .png, in the current directory.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Image width in pixels (overrides the scene's [render] width).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (overrides the scene's [render] height).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Pixel sampler: single, rgss, rooks8, grid4, checker4, jitter4 or random.
+    #[arg(long)]
+    sampler: Option<String>,
+    /// Samples per pixel of the random sampler (the others have fixed counts).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Worker threads; 0 uses one per core.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Maximum recursion depth of reflection and refraction (overrides the scene's).
+    #[arg(long)]
+    max_depth: Option<u32>,
+    /// Seed of the random numbers (jittered and random samplers).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Which tracer renders.
+    #[arg(long, value_enum, default_value_t = TracerArg::Reference)]
+    tracer: TracerArg,
+    /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
+    stats: Option<StatsFormat>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TracerArg {
+    /// The scalar reference tracer: recursive, one ray at a time.
+    Reference,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum StatsFormat {
+    Text,
+    Json,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => run_render(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The scene's settings with the command line's overrides, validated like the file's.
+fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+    let s = &mut scene.settings;
+    for (what, side) in [("width", args.width), ("height", args.height)] {
+        if let Some(v) = side {
+            RenderSettings::check_side(what, v).map_err(|m| anyhow!("--{what}: {m}"))?;
+        }
+    }
+    s.width = args.width.unwrap_or(s.width);
+    s.height = args.height.unwrap_or(s.height);
+    if let Some(d) = args.max_depth {
+        RenderSettings::check_depth(d).map_err(|m| anyhow!("--max-depth: {m}"))?;
+        s.max_depth = d;
+    }
+    if let Some(n) = args.spp {
+        RenderSettings::check_samples(n).map_err(|m| anyhow!("--spp: {m}"))?;
+    }
+    if args.sampler.is_some() || args.spp.is_some() {
+        let name = args.sampler.as_deref().unwrap_or(s.sampler.name());
+        s.sampler = Sampler::from_name(name, args.spp).map_err(|m| anyhow!("--sampler: {m}"))?;
+    }
+    s.seed = args.seed.unwrap_or(s.seed);
+    Ok(())
+}
+
+/// A progress bar on stderr that appears only once a render has run for a second (and
+/// only on a terminal).
+struct Progress {
+    bar: ProgressBar,
+    start: Instant,
+    shown: AtomicBool,
+}
+
+impl Progress {
+    fn new(rows: u32) -> Progress {
+        let bar = ProgressBar::with_draw_target(Some(rows as u64), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        Progress {
+            bar,
+            start: Instant::now(),
+            shown: AtomicBool::new(false),
+        }
+    }
+
+    fn row_done(&self) {
+        self.bar.inc(1);
+        if self.start.elapsed() > Duration::from_secs(1)
+            && !self.shown.swap(true, Ordering::Relaxed)
+        {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+}
+
+fn run_render(args: RenderArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let (mut scene, scene_path) = match &args.scene {
+        Some(p) => (load_scene(p)?, p.clone()),
+        None => {
+            let p = PathBuf::from(DEFAULT_SCENE_PATH);
+            (
+                parse_scene(DEFAULT_SCENE, &p).context("the built-in scene 3")?,
+                p,
+            )
+        }
+    };
+    apply_overrides(&mut scene, &args)?;
+    let output = match &args.output {
+        Some(o) => o.clone(),
+        None => default_output(&scene_path),
+    };
+    FileFormat::from_path(&output)?; // refuse a bad name before rendering, not after
+    let tracer = match args.tracer {
+        TracerArg::Reference => Tracer::Reference,
+    };
+    let load = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let progress = Progress::new(scene.settings.height);
+    let (fb, rays) = render(&scene, tracer, args.threads, &|| progress.row_done())
+        .context("cannot start the render threads")?;
+    progress.bar.finish_and_clear();
+    let render_seconds = t1.elapsed().as_secs_f64();
+
+    let t2 = Instant::now();
+    write_image(&output, &fb, scene.settings.tone_map)?;
+    let write = t2.elapsed().as_secs_f64();
+
+    if let Some(format) = args.stats {
+        let threads = if args.threads == 0 {
+            rayon::current_num_threads()
+        } else {
+            args.threads
+        };
+        let stats = Stats {
+            scene: scene_path.display().to_string(),
+            tracer: tracer.name(),
+            sampler: scene.settings.sampler.name(),
+            threads,
+            width: fb.width,
+            height: fb.height,
+            samples: rays.primary,
+            rays,
+            seconds: Seconds {
+                total: t0.elapsed().as_secs_f64(),
+                load,
+                render: render_seconds,
+                write,
+            },
+            mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
+        };
+        match format {
+            StatsFormat::Json => println!("{}", serde_json::to_string(&stats)?),
+            StatsFormat::Text => print_stats(&stats, &output),
+        }
+    }
+    Ok(())
+}
+
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map_or_else(|| "render".into(), |s| s.to_string_lossy());
+    PathBuf::from(format!("{stem}.png"))
+}
+
+fn print_stats(s: &Stats, output: &Path) {
+    println!(
+        "{} -> {}: {}×{}, {} tracer, {} sampler, {} threads",
+        s.scene,
+        output.display(),
+        s.width,
+        s.height,
+        s.tracer,
+        s.sampler,
+        s.threads
+    );
+    let r = &s.rays;
+    println!(
+        "rays: {} primary, {} shadow, {} reflection, {} refraction ({} in all)",
+        r.primary,
+        r.shadow,
+        r.reflection,
+        r.refraction,
+        r.total()
+    );
+    let t = &s.seconds;
+    println!(
+        "time: {:.3} s render, {:.3} s load, {:.3} s write, {:.3} s total; {:.2} Mrays/s",
+        t.render, t.load, t.write, t.total, s.mrays_per_s
+    );
+}

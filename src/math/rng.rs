@@ -1,0 +1,78 @@
+//! Counter-based random numbers keyed by (pixel, sample index, seed), as SCENES.md and
+//! pbrt's `StartPixelSample` ask: the n-th number a pixel's sample draws is a pure function
+//! of its key and n, so traversal order, threads and tracer never change a pixel.
+//!
+//! The generator hashes the key and a dimension counter with the SplitMix64 finaliser
+//! (Steele, Lea & Flood 2014), which passes BigCrush as a counter-based generator.
+
+/// The random stream of one camera sample of one pixel.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleRng {
+    key: u64,
+    dimension: u64,
+}
+
+const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
+
+fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl SampleRng {
+    /// The stream of sample `sample` of pixel `pixel` (row-major index) under `seed`.
+    pub fn new(pixel: u64, sample: u64, seed: u64) -> Self {
+        let key = mix64(mix64(mix64(seed ^ GOLDEN) ^ pixel) ^ sample.wrapping_mul(GOLDEN));
+        SampleRng { key, dimension: 0 }
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.dimension += 1;
+        mix64(self.key.wrapping_add(self.dimension.wrapping_mul(GOLDEN)))
+    }
+
+    /// A uniform number in [0, 1): the top 24 bits, so every value is exact in f32.
+    pub fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_key_gives_the_same_numbers() {
+        let mut a = SampleRng::new(1234, 5, 42);
+        let mut b = SampleRng::new(1234, 5, 42);
+        for _ in 0..100 {
+            assert_eq!(a.next_u64(), b.next_u64());
+        }
+    }
+
+    #[test]
+    fn neighbouring_keys_differ() {
+        let first = |p, s, seed| SampleRng::new(p, s, seed).next_u64();
+        assert_ne!(first(0, 0, 0), first(1, 0, 0));
+        assert_ne!(first(0, 0, 0), first(0, 1, 0));
+        assert_ne!(first(0, 0, 0), first(0, 0, 1));
+    }
+
+    #[test]
+    fn floats_are_uniform_in_the_unit_interval() {
+        let mut rng = SampleRng::new(7, 0, 0);
+        let n = 100_000;
+        let mut histogram = [0u32; 10];
+        for _ in 0..n {
+            let x = rng.next_f32();
+            assert!((0.0..1.0).contains(&x));
+            histogram[(x * 10.0) as usize] += 1;
+        }
+        // Each decile expects 10 000 draws; 4 standard deviations is ±380.
+        for count in histogram {
+            assert!((count as i32 - 10_000).abs() < 380, "{histogram:?}");
+        }
+    }
+}

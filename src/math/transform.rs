@@ -1,0 +1,99 @@
+//! Affine object-to-world transforms in homogeneous notation (SPEC.md §4): points have
+//! w = 1, directions w = 0, normals transform by the inverse transpose.
+
+use glam::{Mat4, Vec3};
+
+use super::Ray;
+
+/// An invertible object-to-world transform with its inverse kept beside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub to_world: Mat4,
+    pub to_object: Mat4,
+}
+
+impl Transform {
+    pub const IDENTITY: Transform = Transform {
+        to_world: Mat4::IDENTITY,
+        to_object: Mat4::IDENTITY,
+    };
+
+    /// The transform of `m`, or `None` when `m` is singular or not finite (a zero scale,
+    /// for instance): such an object has no inside-out mapping to intersect in.
+    pub fn from_matrix(m: Mat4) -> Option<Transform> {
+        let det = m.determinant();
+        if !det.is_finite() || det.abs() < 1e-12 || !m.is_finite() {
+            return None;
+        }
+        let inv = m.inverse();
+        inv.is_finite().then_some(Transform {
+            to_world: m,
+            to_object: inv,
+        })
+    }
+
+    /// `self` followed by `outer` (the matrix `outer · self`), as a group's transform is
+    /// applied over the transforms of its children.
+    pub fn then(&self, outer: &Transform) -> Transform {
+        Transform {
+            to_world: outer.to_world * self.to_world,
+            to_object: self.to_object * outer.to_object,
+        }
+    }
+
+    pub fn is_identity(&self) -> bool {
+        self.to_world == Mat4::IDENTITY
+    }
+
+    /// The ray in object space. The direction is not renormalised, so a hit's `t` is
+    /// valid in world space too.
+    pub fn ray_to_object(&self, ray: &Ray) -> Ray {
+        Ray::new(
+            self.to_object.transform_point3(ray.origin),
+            self.to_object.transform_vector3(ray.dir),
+        )
+    }
+
+    pub fn point_to_world(&self, p: Vec3) -> Vec3 {
+        self.to_world.transform_point3(p)
+    }
+
+    /// A normal in world space, unit length: the inverse transpose keeps it perpendicular
+    /// to the surface under non-uniform scale.
+    pub fn normal_to_world(&self, n: Vec3) -> Vec3 {
+        self.to_object.transpose().transform_vector3(n).normalize()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn singular_matrices_are_refused() {
+        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0))).is_none());
+        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(f32::NAN))).is_none());
+        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(2.0))).is_some());
+    }
+
+    #[test]
+    fn normals_stay_perpendicular_under_non_uniform_scale() {
+        let t = Transform::from_matrix(Mat4::from_scale(Vec3::new(4.0, 1.0, 1.0))).unwrap();
+        // Surface of the unit sphere at 45° in x-y; its tangent maps by the matrix itself.
+        let p = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let tangent = Vec3::new(-1.0, 1.0, 0.0);
+        let n_world = t.normal_to_world(p);
+        let tangent_world = t.to_world.transform_vector3(tangent);
+        assert!(n_world.dot(tangent_world).abs() < 1e-6);
+    }
+
+    #[test]
+    fn composition_applies_the_outer_transform_last() {
+        let inner = Transform::from_matrix(Mat4::from_scale(Vec3::splat(2.0))).unwrap();
+        let outer = Transform::from_matrix(Mat4::from_translation(Vec3::X)).unwrap();
+        let both = inner.then(&outer);
+        assert_eq!(both.point_to_world(Vec3::ONE), Vec3::new(3.0, 2.0, 2.0));
+        let back = both.to_object.transform_point3(Vec3::new(3.0, 2.0, 2.0));
+        assert!((back - Vec3::ONE).length() < 1e-6);
+    }
+}

@@ -1,0 +1,179 @@
+//! Image files: PNG (8-bit, tone mapped, sRGB transfer), Radiance HDR and OpenEXR
+//! (linear float). Files are written atomically: to a temporary file beside the target,
+//! flushed to disk, then renamed over it, so a failed or interrupted write never leaves a
+//! truncated file or destroys an existing one.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use image::{ImageFormat, Rgb32FImage, RgbImage};
+
+use crate::math::{Rgb, luminance};
+use crate::render::Framebuffer;
+use crate::scene::ToneMap;
+
+/// The file formats raypack writes, chosen by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileFormat {
+    Png,
+    Hdr,
+    Exr,
+}
+
+impl FileFormat {
+    pub fn from_path(path: &Path) -> Result<FileFormat> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png") => Ok(FileFormat::Png),
+            Some("hdr") => Ok(FileFormat::Hdr),
+            Some("exr") => Ok(FileFormat::Exr),
+            _ => bail!(
+                "{}: unknown image format; the output must end in .png, .hdr or .exr",
+                path.display()
+            ),
+        }
+    }
+}
+
+/// Linear radiance to display-referred [0, 1] (before the sRGB transfer).
+pub fn tone_map(c: Rgb, tone_map: ToneMap) -> Rgb {
+    match tone_map {
+        ToneMap::Clamp { exposure } => (c * exposure).clamp(Rgb::ZERO, Rgb::ONE),
+        ToneMap::Reinhard { exposure } => {
+            let c = c * exposure;
+            let l = luminance(c);
+            if l <= 0.0 {
+                return Rgb::ZERO;
+            }
+            (c * (1.0 / (1.0 + l))).clamp(Rgb::ZERO, Rgb::ONE)
+        }
+    }
+}
+
+/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
+pub fn srgb_encode(x: f32) -> f32 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The 8-bit sRGB image of `fb`.
+pub fn to_srgb8(fb: &Framebuffer, tm: ToneMap) -> RgbImage {
+    let bytes = fb
+        .pixels
+        .iter()
+        .flat_map(|&c| tone_map(c, tm).to_array())
+        .map(|x| (srgb_encode(x) * 255.0).round() as u8)
+        .collect();
+    RgbImage::from_raw(fb.width, fb.height, bytes).expect("buffer matches the framebuffer size")
+}
+
+/// Writes `fb` to `path`, atomically, in the format its extension names.
+pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
+    let format = FileFormat::from_path(path)?;
+    write_atomically(path, |w| {
+        match format {
+            FileFormat::Png => to_srgb8(fb, tm).write_to(w, ImageFormat::Png)?,
+            FileFormat::Hdr | FileFormat::Exr => {
+                let floats = fb.pixels.iter().flat_map(|c| c.to_array()).collect();
+                let img = Rgb32FImage::from_raw(fb.width, fb.height, floats)
+                    .expect("buffer matches the framebuffer size");
+                let f = if format == FileFormat::Hdr {
+                    ImageFormat::Hdr
+                } else {
+                    ImageFormat::OpenExr
+                };
+                img.write_to(w, f)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The temporary file `write_atomically` writes before renaming: hidden, beside the
+/// target (a rename is atomic only within one file system), unique per process.
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy());
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Writes through `write` into a temporary file, flushes it to disk and renames it to
+/// `path`; on any error the temporary file is removed and `path` is left untouched.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
+) -> Result<()> {
+    let tmp = temporary_path(path);
+    let result = (|| {
+        let file =
+            File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut w = BufWriter::new(file);
+        write(&mut w).with_context(|| format!("cannot encode {}", path.display()))?;
+        w.flush()?;
+        w.get_ref().sync_all()?;
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_transfer_hits_its_known_points() {
+        assert_eq!(srgb_encode(0.0), 0.0);
+        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
+        assert!((srgb_encode(0.5) - 0.735_356_6).abs() < 1e-5);
+        assert!((srgb_encode(0.002) - 0.02584).abs() < 1e-5);
+    }
+
+    #[test]
+    fn reinhard_compresses_luminance() {
+        let out = tone_map(Rgb::splat(1.0), ToneMap::Reinhard { exposure: 1.0 });
+        assert!((out - Rgb::splat(0.5)).length() < 1e-6);
+        let bright = tone_map(Rgb::splat(100.0), ToneMap::Reinhard { exposure: 1.0 });
+        assert!(bright.x < 1.0 && bright.x > 0.99);
+    }
+
+    #[test]
+    fn unknown_extension_is_refused() {
+        assert!(FileFormat::from_path(Path::new("a.jpg")).is_err());
+        assert_eq!(
+            FileFormat::from_path(Path::new("a.EXR")).unwrap(),
+            FileFormat::Exr
+        );
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file() {
+        let dir = std::env::temp_dir().join(format!("raypack-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("keep.png");
+        std::fs::write(&target, b"old").unwrap();
+        let r = write_atomically(&target, |w| {
+            w.write_all(b"partial")?;
+            bail!("encoder failed")
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&target).unwrap(), b"old");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            1,
+            "temporary file removed"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

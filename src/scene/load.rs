@@ -1,0 +1,629 @@
+//! From TOML text to a validated [`Scene`]: parse, check every value a renderer cannot
+//! use (with the file, line and column of the value), resolve material and texture
+//! names, and flatten groups by composing their transforms over their children.
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::Path;
+
+use toml::Spanned;
+
+use super::desc::{
+    BoxDesc, CameraDesc, CylinderDesc, GroupDesc, MaterialDesc, PlaneDesc, ProjectionName,
+    RenderDesc, SceneDesc, SphereDesc, TextureDesc, ToneMapName, TransformDesc, TransformStep,
+    TriangleDesc, Triple,
+};
+use super::error::SceneError;
+use super::model::{Object, Objects, RenderSettings, Scene, ToneMap};
+use crate::background::Background;
+use crate::camera::{Camera, Projection};
+use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
+use crate::light::PointLight;
+use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3};
+use crate::sampler::Sampler;
+use crate::shading::{Material, MaterialId};
+use crate::texture::Texture;
+
+type Result<T> = std::result::Result<T, SceneError>;
+
+/// Reads and validates the scene file at `path`.
+pub fn load_scene(path: &Path) -> Result<Scene> {
+    let source = std::fs::read_to_string(path).map_err(|error| SceneError::Read {
+        path: path.display().to_string(),
+        error,
+    })?;
+    parse_scene(&source, path)
+}
+
+/// Validates the scene text `source`; `path` names it in messages.
+pub fn parse_scene(source: &str, path: &Path) -> Result<Scene> {
+    let toml_error = |e: toml::de::Error, prefix: &str| {
+        let span = e.span().unwrap_or(0..0);
+        SceneError::at(
+            path,
+            source,
+            span,
+            format!("{prefix}{}", e.message().trim_end()),
+        )
+    };
+    // Syntax first, so that a file that is not TOML at all says so.
+    source
+        .parse::<toml::Table>()
+        .map_err(|e| toml_error(e, "not valid TOML: "))?;
+    let desc: SceneDesc = toml::from_str(source).map_err(|e| toml_error(e, ""))?;
+    Loader {
+        path,
+        source,
+        materials: Vec::new(),
+        material_ids: HashMap::new(),
+        default_material: None,
+        textures: Vec::new(),
+        objects: Objects::default(),
+    }
+    .scene(desc)
+}
+
+struct Loader<'a> {
+    path: &'a Path,
+    source: &'a str,
+    materials: Vec<Material>,
+    material_ids: HashMap<String, MaterialId>,
+    default_material: Option<MaterialId>,
+    textures: Vec<Texture>,
+    objects: Objects,
+}
+
+/// A group's contribution to its children: the transform into world space and the
+/// material of children that name none.
+#[derive(Clone, Copy)]
+struct Inherited {
+    transform: Option<Transform>,
+    material: Option<MaterialId>,
+}
+
+impl Loader<'_> {
+    fn err(&self, span: Range<usize>, message: impl Into<String>) -> SceneError {
+        SceneError::at(self.path, self.source, span, message)
+    }
+
+    fn positive(&self, v: &Spanned<f32>, what: &str) -> Result<f32> {
+        let x = *v.get_ref();
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.err(v.span(), format!("{what} must be greater than 0, got {x}")))
+        }
+    }
+
+    fn positive_or(&self, v: &Option<Spanned<f32>>, default: f32, what: &str) -> Result<f32> {
+        v.as_ref().map_or(Ok(default), |v| self.positive(v, what))
+    }
+
+    /// A colour: finite, no channel negative; `max` bounds each channel where given.
+    fn color(
+        &self,
+        v: &Option<Spanned<Triple>>,
+        default: Rgb,
+        what: &str,
+        max: Option<f32>,
+    ) -> Result<Rgb> {
+        let Some(v) = v else { return Ok(default) };
+        let c = Rgb::from(v.get_ref().0);
+        if !c.is_finite() || c.min_element() < 0.0 {
+            return Err(self.err(
+                v.span(),
+                format!("{what} must be finite and not negative, got {c}"),
+            ));
+        }
+        if let Some(max) = max
+            && c.max_element() > max
+        {
+            return Err(self.err(
+                v.span(),
+                format!("{what} must be at most {max} per channel, got {c}"),
+            ));
+        }
+        Ok(c)
+    }
+
+    fn finite_vec(&self, v: [f32; 3], span: Range<usize>, what: &str) -> Result<Vec3> {
+        let v = Vec3::from(v);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(span, format!("{what} must be finite, got {v}")))
+        }
+    }
+
+    fn scene(mut self, desc: SceneDesc) -> Result<Scene> {
+        let settings = self.render_settings(&desc.render)?;
+        let camera = self.camera(&desc.camera)?;
+        let ambient = self.color(&desc.ambient, Rgb::ZERO, "ambient", None)?;
+        let background = Background::Constant(self.color(
+            &desc.background.color,
+            Rgb::ZERO,
+            "background color",
+            None,
+        )?);
+        let lights = desc
+            .light
+            .iter()
+            .map(|l| {
+                Ok(PointLight {
+                    position: self.finite_vec(l.get_ref().position, l.span(), "light position")?,
+                    color: self.color(&l.get_ref().color, Rgb::ONE, "light color", None)?,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+
+        let texture_ids = self.textures(&desc)?;
+        for (name, m) in &desc.material {
+            let material = self.material(name, m, &texture_ids)?;
+            self.material_ids
+                .insert(name.clone(), self.materials.len() as MaterialId);
+            self.materials.push(material);
+        }
+
+        let root = Inherited {
+            transform: None,
+            material: None,
+        };
+        self.children(
+            root,
+            (
+                &desc.sphere,
+                &desc.plane,
+                &desc.boxes,
+                &desc.cylinder,
+                &desc.triangle,
+                &desc.group,
+            ),
+        )?;
+
+        Ok(Scene {
+            settings,
+            camera,
+            ambient,
+            background,
+            lights,
+            materials: self.materials,
+            textures: self.textures,
+            objects: self.objects,
+        })
+    }
+
+    fn render_settings(&self, r: &RenderDesc) -> Result<RenderSettings> {
+        let width = r.width.as_ref().map_or(640, |w| *w.get_ref());
+        let height = r.height.as_ref().map_or(480, |h| *h.get_ref());
+        for (what, side) in [("width", &r.width), ("height", &r.height)] {
+            if let Some(side) = side {
+                RenderSettings::check_side(what, *side.get_ref())
+                    .map_err(|msg| self.err(side.span(), msg))?;
+            }
+        }
+        let max_depth = r.max_depth.as_ref().map_or(Ok(5), |d| {
+            RenderSettings::check_depth(*d.get_ref())
+                .map(|()| *d.get_ref())
+                .map_err(|msg| self.err(d.span(), msg))
+        })?;
+        if let Some(spp) = &r.spp {
+            RenderSettings::check_samples(*spp.get_ref())
+                .map_err(|msg| self.err(spp.span(), msg))?;
+        }
+        let spp = r.spp.as_ref().map(|s| *s.get_ref());
+        let name = r
+            .sampler
+            .as_ref()
+            .map_or("single", |s| s.get_ref().as_str());
+        let sampler = Sampler::from_name(name, spp).map_err(|msg| {
+            let at = r.sampler.as_ref().map(Spanned::span);
+            self.err(
+                at.or(r.spp.as_ref().map(Spanned::span)).unwrap_or(0..0),
+                msg,
+            )
+        })?;
+        let exposure = self.positive_or(&r.exposure, 1.0, "exposure")?;
+        let tone_map = match r.tonemap.unwrap_or(ToneMapName::Clamp) {
+            ToneMapName::Clamp => ToneMap::Clamp { exposure },
+            ToneMapName::Reinhard => ToneMap::Reinhard { exposure },
+        };
+        Ok(RenderSettings {
+            width,
+            height,
+            max_depth,
+            sampler,
+            seed: r.seed.unwrap_or(0),
+            tone_map,
+        })
+    }
+
+    fn camera(&self, c: &Spanned<CameraDesc>) -> Result<Camera> {
+        let span = c.span();
+        let c = c.get_ref();
+        let position = self.finite_vec(c.position, span.clone(), "camera position")?;
+        let look_at = self.finite_vec(c.look_at, span.clone(), "camera look_at")?;
+        let up = self.finite_vec(c.up.unwrap_or([0.0, 1.0, 0.0]), span.clone(), "camera up")?;
+        let forward = look_at - position;
+        if forward.length_squared() < 1e-12 {
+            return Err(self.err(
+                span,
+                "camera position and look_at coincide: no view direction",
+            ));
+        }
+        if forward
+            .normalize()
+            .cross(up.normalize_or_zero())
+            .length_squared()
+            < 1e-10
+        {
+            return Err(self.err(span, "camera up is zero or parallel to the view direction"));
+        }
+        let projection = match c.projection {
+            ProjectionName::Perspective => {
+                if let Some(h) = &c.view_height {
+                    return Err(self.err(
+                        h.span(),
+                        "view_height applies to orthographic cameras; use fov",
+                    ));
+                }
+                let fov = c.fov.as_ref().map_or(45.0, |f| *f.get_ref());
+                if !(fov > 0.0 && fov < 180.0) {
+                    let at = c.fov.as_ref().map_or(span.clone(), |f| f.span());
+                    return Err(self.err(
+                        at,
+                        format!("fov must lie strictly between 0 and 180 degrees, got {fov}"),
+                    ));
+                }
+                Projection::Perspective { fov_degrees: fov }
+            }
+            ProjectionName::Orthographic => {
+                if let Some(f) = &c.fov {
+                    return Err(self.err(
+                        f.span(),
+                        "fov applies to perspective cameras; use view_height",
+                    ));
+                }
+                Projection::Orthographic {
+                    view_height: self.positive_or(&c.view_height, 2.0, "view_height")?,
+                }
+            }
+        };
+        if let Some(a) = &c.aperture {
+            let r = *a.get_ref();
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(self.err(a.span(), format!("aperture must be 0 or more, got {r}")));
+            }
+            if r > 0.0 {
+                return Err(self.err(
+                    a.span(),
+                    "depth of field (aperture > 0) is not implemented yet; it comes with the effects issue",
+                ));
+            }
+        }
+        self.positive_or(&c.focus_distance, 1.0, "focus_distance")?;
+        Ok(Camera::look_at(projection, position, look_at, up))
+    }
+
+    fn textures(&mut self, desc: &SceneDesc) -> Result<HashMap<String, u32>> {
+        let mut ids = HashMap::new();
+        for (name, t) in &desc.texture {
+            let texture = match t.get_ref() {
+                TextureDesc::Solid(c) => {
+                    let c = Some(Spanned::new(t.span(), *c));
+                    Texture::Solid(self.color(&c, Rgb::ZERO, "solid texture colour", None)?)
+                }
+                TextureDesc::Checker { size, a, b } => Texture::Checker {
+                    size: self.positive(size, "checker size")?,
+                    a: self.color(&Some(a.clone()), Rgb::ZERO, "checker colour a", None)?,
+                    b: self.color(&Some(b.clone()), Rgb::ZERO, "checker colour b", None)?,
+                },
+            };
+            ids.insert(name.clone(), self.textures.len() as u32);
+            self.textures.push(texture);
+        }
+        Ok(ids)
+    }
+
+    fn material(
+        &self,
+        name: &str,
+        m: &Spanned<MaterialDesc>,
+        textures: &HashMap<String, u32>,
+    ) -> Result<Material> {
+        let span = m.span();
+        let m = m.get_ref();
+        let texture = match &m.texture {
+            None => None,
+            Some(t) => Some(*textures.get(t.get_ref()).ok_or_else(|| {
+                self.err(
+                    t.span(),
+                    format!(
+                        "unknown texture `{}`{}",
+                        t.get_ref(),
+                        known(textures.keys())
+                    ),
+                )
+            })?),
+        };
+        let transmit = match &m.transmit {
+            None => 0.0,
+            Some(t) if (0.0..=1.0).contains(t.get_ref()) => *t.get_ref(),
+            Some(t) => {
+                return Err(self.err(
+                    t.span(),
+                    format!("transmit must lie in [0, 1], got {}", t.get_ref()),
+                ));
+            }
+        };
+        let shininess = match &m.shininess {
+            None => 20.0,
+            Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
+            Some(s) => {
+                return Err(self.err(
+                    s.span(),
+                    format!("shininess must be 0 or more, got {}", s.get_ref()),
+                ));
+            }
+        };
+        let material = Material {
+            name: name.to_string(),
+            diffuse: self.color(&m.diffuse, Rgb::ZERO, "diffuse", Some(1.0))?,
+            texture,
+            specular: self.color(&m.specular, Rgb::ZERO, "specular", None)?,
+            shininess,
+            reflect: self.color(&m.reflect, Rgb::ZERO, "reflect", Some(1.0))?,
+            transmit,
+            ior: self.positive_or(&m.ior, 1.0, "ior")?,
+            filter: self.color(&m.filter, Rgb::ONE, "filter", Some(1.0))?,
+            fresnel: m.fresnel,
+        };
+        // SPEC.md §2: the weights of the parts together stay within 100 %.
+        let diffuse_max = match material.texture {
+            Some(t) => match &self.textures[t as usize] {
+                Texture::Solid(c) => *c,
+                Texture::Checker { a, b, .. } => a.max(*b),
+            },
+            None => material.diffuse,
+        };
+        let total = diffuse_max + material.reflect + Rgb::splat(material.transmit);
+        if total.max_element() > 1.0 + 1e-4 {
+            return Err(self.err(
+                span,
+                format!(
+                    "material `{name}`: diffuse + reflect + transmit is {total} and must stay \
+                     at most 1 in every channel (SPEC.md §2)"
+                ),
+            ));
+        }
+        Ok(material)
+    }
+
+    fn material_ref(
+        &mut self,
+        name: &Option<Spanned<String>>,
+        inherited: Option<MaterialId>,
+    ) -> Result<MaterialId> {
+        match name {
+            Some(n) => self.material_ids.get(n.get_ref()).copied().ok_or_else(|| {
+                self.err(
+                    n.span(),
+                    format!(
+                        "unknown material `{}`{}",
+                        n.get_ref(),
+                        known(self.material_ids.keys())
+                    ),
+                )
+            }),
+            None => Ok(inherited.unwrap_or_else(|| {
+                *self.default_material.get_or_insert_with(|| {
+                    self.materials.push(Material::default_matte());
+                    (self.materials.len() - 1) as MaterialId
+                })
+            })),
+        }
+    }
+
+    /// The transform of a list of steps, applied in order, composed under `parent`.
+    fn transform(
+        &self,
+        steps: &Option<TransformDesc>,
+        parent: Option<Transform>,
+    ) -> Result<Option<Transform>> {
+        let Some(steps) = steps else {
+            return Ok(parent);
+        };
+        let mut m = Mat4::IDENTITY;
+        for step in steps.get_ref() {
+            let s = match step {
+                TransformStep::Scale(Triple(v)) => Mat4::from_scale(Vec3::from(*v)),
+                TransformStep::Translate(v) => Mat4::from_translation(Vec3::from(*v)),
+                TransformStep::Rotate { axis, degrees } => {
+                    let axis = Vec3::from(*axis);
+                    if !axis.is_finite() || axis.length_squared() < 1e-12 {
+                        return Err(
+                            self.err(steps.span(), "rotation axis must be a non-zero vector")
+                        );
+                    }
+                    Mat4::from_axis_angle(axis.normalize(), degrees.to_radians())
+                }
+                TransformStep::Matrix(rows) => {
+                    if rows[3] != [0.0, 0.0, 0.0, 1.0] {
+                        return Err(self.err(
+                            steps.span(),
+                            "a matrix's last row must be [0, 0, 0, 1]: transforms are affine",
+                        ));
+                    }
+                    Mat4::from_cols_array_2d(rows).transpose()
+                }
+            };
+            m = s * m;
+        }
+        let own = Transform::from_matrix(m).ok_or_else(|| {
+            self.err(
+                steps.span(),
+                format!(
+                    "singular transform (determinant {}): it flattens the object",
+                    m.determinant()
+                ),
+            )
+        })?;
+        let world = match parent {
+            Some(p) => own.then(&p),
+            None => own,
+        };
+        Ok((!world.is_identity()).then_some(world))
+    }
+
+    fn place<S>(
+        &mut self,
+        shape: S,
+        transform: Option<Transform>,
+        material: MaterialId,
+    ) -> Object<S> {
+        let id = self.objects.len() as u32;
+        Object {
+            shape,
+            transform,
+            material,
+            id,
+        }
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn children(
+        &mut self,
+        inherited: Inherited,
+        (spheres, planes, boxes, cylinders, triangles, groups): (
+            &[Spanned<SphereDesc>],
+            &[Spanned<PlaneDesc>],
+            &[Spanned<BoxDesc>],
+            &[Spanned<CylinderDesc>],
+            &[Spanned<TriangleDesc>],
+            &[Spanned<GroupDesc>],
+        ),
+    ) -> Result<()> {
+        for s in spheres {
+            let (span, s): (_, &SphereDesc) = (s.span(), s.get_ref());
+            let shape = Sphere {
+                center: self.finite_vec(s.center, span, "sphere center")?,
+                radius: self.positive(&s.radius, "sphere radius")?,
+            };
+            let (xf, mat) = self.placement(&s.transform, &s.material, inherited)?;
+            let o = self.place(shape, xf, mat);
+            self.objects.spheres.push(o);
+        }
+        for p in planes {
+            let (span, p): (_, &PlaneDesc) = (p.span(), p.get_ref());
+            let normal = match &p.normal {
+                None => Vec3::Y,
+                Some(n) => {
+                    let v = Vec3::from(*n.get_ref());
+                    if !v.is_finite() || v.length_squared() < 1e-12 {
+                        return Err(self.err(n.span(), "plane normal must be a non-zero vector"));
+                    }
+                    v
+                }
+            };
+            let shape = Plane::new(normal, self.finite_vec(p.point, span, "plane point")?);
+            let (xf, mat) = self.placement(&p.transform, &p.material, inherited)?;
+            let o = self.place(shape, xf, mat);
+            self.objects.planes.push(o);
+        }
+        for b in boxes {
+            let (span, b): (_, &BoxDesc) = (b.span(), b.get_ref());
+            let size = match &b.size {
+                None => Vec3::ONE,
+                Some(s) => {
+                    let v = Vec3::from(*s.get_ref());
+                    if !(v.is_finite() && v.min_element() > 0.0) {
+                        return Err(self.err(
+                            s.span(),
+                            format!("box size must be greater than 0 on every axis, got {v}"),
+                        ));
+                    }
+                    v
+                }
+            };
+            let shape =
+                Cuboid::from_center_size(self.finite_vec(b.center, span, "box center")?, size);
+            let (xf, mat) = self.placement(&b.transform, &b.material, inherited)?;
+            let o = self.place(shape, xf, mat);
+            self.objects.boxes.push(o);
+        }
+        for c in cylinders {
+            let (span, c): (_, &CylinderDesc) = (c.span(), c.get_ref());
+            let shape = Cylinder {
+                center: self.finite_vec(c.center, span, "cylinder center")?,
+                radius: self.positive_or(&c.radius, 1.0, "cylinder radius")?,
+                half_height: 0.5 * self.positive_or(&c.height, 1.0, "cylinder height")?,
+                open: c.open,
+            };
+            let (xf, mat) = self.placement(&c.transform, &c.material, inherited)?;
+            let o = self.place(shape, xf, mat);
+            self.objects.cylinders.push(o);
+        }
+        for t in triangles {
+            let (span, t): (_, &TriangleDesc) = (t.span(), t.get_ref());
+            let [v0, v1, v2] = t.vertices;
+            let mut shape = Triangle::new(
+                self.finite_vec(v0, span.clone(), "triangle vertex")?,
+                self.finite_vec(v1, span.clone(), "triangle vertex")?,
+                self.finite_vec(v2, span.clone(), "triangle vertex")?,
+            );
+            if shape.double_area().is_nan() || shape.double_area() <= 1e-12 {
+                return Err(self.err(span, "degenerate triangle: its vertices are collinear"));
+            }
+            if let Some(uv) = t.uv {
+                shape.uv = uv.map(Vec2::from);
+            }
+            let (xf, mat) = self.placement(&t.transform, &t.material, inherited)?;
+            let o = self.place(shape, xf, mat);
+            self.objects.triangles.push(o);
+        }
+        for g in groups {
+            let g: &GroupDesc = g.get_ref();
+            let inner = Inherited {
+                transform: self.transform(&g.transform, inherited.transform)?,
+                material: match &g.material {
+                    None => inherited.material,
+                    Some(_) => Some(self.material_ref(&g.material, None)?),
+                },
+            };
+            self.children(
+                inner,
+                (
+                    &g.sphere,
+                    &g.plane,
+                    &g.boxes,
+                    &g.cylinder,
+                    &g.triangle,
+                    &g.group,
+                ),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn placement(
+        &mut self,
+        transform: &Option<TransformDesc>,
+        material: &Option<Spanned<String>>,
+        inherited: Inherited,
+    ) -> Result<(Option<Transform>, MaterialId)> {
+        Ok((
+            self.transform(transform, inherited.transform)?,
+            self.material_ref(material, inherited.material)?,
+        ))
+    }
+}
+
+/// ", known: a, b, c" for a message about an unknown name.
+fn known<'a>(names: impl Iterator<Item = &'a String>) -> String {
+    let mut names: Vec<&str> = names.map(String::as_str).collect();
+    names.sort_unstable();
+    if names.is_empty() {
+        " (none are defined)".to_string()
+    } else {
+        format!(" (defined: {})", names.join(", "))
+    }
+}

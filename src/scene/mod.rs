@@ -1,0 +1,12 @@
+//! Scenes: the TOML file format ([`desc`]), its loading and validation with
+//! `file:line:column` errors ([`load`], [`error`]), and the validated model both tracers
+//! render ([`model`]). The format is documented key by key in `scenes/README.md`.
+
+pub mod desc;
+pub mod error;
+pub mod load;
+pub mod model;
+
+pub use error::SceneError;
+pub use load::{load_scene, parse_scene};
+pub use model::{Object, ObjectId, Objects, RenderSettings, Scene, ToneMap};

@@ -1,0 +1,174 @@
+//! The validated scene both tracers render: objects grouped by primitive kind (one list
+//! per kind, no per-object dynamic dispatch), each with its world transform and material.
+
+use crate::background::Background;
+use crate::camera::Camera;
+use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Triangle};
+use crate::light::PointLight;
+use crate::math::{Ray, Rgb, Transform, Vec3};
+use crate::sampler::Sampler;
+use crate::shading::{Material, MaterialId};
+use crate::texture::Texture;
+
+/// A unique index of an object over all kinds (for the stack of media a ray is inside).
+pub type ObjectId = u32;
+
+/// A primitive placed in the world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object<S> {
+    pub shape: S,
+    /// Object-to-world; `None` when the primitive is given in world space.
+    pub transform: Option<Transform>,
+    pub material: MaterialId,
+    pub id: ObjectId,
+}
+
+/// The surface at a world-space hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldSurface {
+    pub point: Vec3,
+    /// Unit outward (geometric) normal in world space.
+    pub normal: Vec3,
+    pub uv: crate::math::Vec2,
+}
+
+impl<S: Shape> Object<S> {
+    /// The nearest hit `0 < t < t_max` of the world-space `ray`; intersected in object
+    /// space, where `t` means the same as in world space.
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        match &self.transform {
+            None => self.shape.intersect(ray, t_max),
+            Some(xf) => self.shape.intersect(&xf.ray_to_object(ray), t_max),
+        }
+    }
+
+    /// The world-space surface where `ray` meets the object at `t`.
+    pub fn surface(&self, ray: &Ray, t: f32) -> WorldSurface {
+        match &self.transform {
+            None => {
+                let point = ray.at(t);
+                let Surface { normal, uv } = self.shape.surface(point);
+                WorldSurface { point, normal, uv }
+            }
+            Some(xf) => {
+                let local = xf.ray_to_object(ray).at(t);
+                let Surface { normal, uv } = self.shape.surface(local);
+                WorldSurface {
+                    point: xf.point_to_world(local),
+                    normal: xf.normal_to_world(normal),
+                    uv,
+                }
+            }
+        }
+    }
+}
+
+/// All objects of a scene, one list per primitive kind.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Objects {
+    pub spheres: Vec<Object<Sphere>>,
+    pub planes: Vec<Object<Plane>>,
+    pub boxes: Vec<Object<Cuboid>>,
+    pub cylinders: Vec<Object<Cylinder>>,
+    pub triangles: Vec<Object<Triangle>>,
+}
+
+impl Objects {
+    pub fn len(&self) -> usize {
+        self.spheres.len()
+            + self.planes.len()
+            + self.boxes.len()
+            + self.cylinders.len()
+            + self.triangles.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// How linear radiance becomes display values for 8-bit output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ToneMap {
+    /// Clamp to [0, 1] (times the exposure).
+    Clamp { exposure: f32 },
+    /// Reinhard's `L/(1+L)` on luminance after the exposure (SCENES.md, HDR scenes).
+    Reinhard { exposure: f32 },
+}
+
+/// Image size, sampling and recursion; the CLI may override each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Bounces a path may take: a ray of depth `max_depth` is shaded without spawning
+    /// reflection or refraction rays.
+    pub max_depth: u32,
+    pub sampler: Sampler,
+    pub seed: u64,
+    pub tone_map: ToneMap,
+}
+
+impl RenderSettings {
+    /// Images larger than this on a side are refused as a likely typo.
+    pub const MAX_RESOLUTION: u32 = 16_384;
+    /// More camera samples per pixel than this are refused.
+    pub const MAX_SAMPLES: u32 = 4_096;
+    /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
+    pub const MAX_DEPTH: u32 = 64;
+
+    /// Checks one side of the image (`what` is "width" or "height").
+    pub fn check_side(what: &str, pixels: u32) -> Result<(), String> {
+        if pixels == 0 || pixels > Self::MAX_RESOLUTION {
+            return Err(format!(
+                "image {what} {pixels} is out of range: it must be 1 to {}",
+                Self::MAX_RESOLUTION
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn check_samples(spp: u32) -> Result<(), String> {
+        if spp == 0 || spp > Self::MAX_SAMPLES {
+            return Err(format!(
+                "sample count {spp} is out of range: it must be 1 to {} per pixel",
+                Self::MAX_SAMPLES
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn check_depth(depth: u32) -> Result<(), String> {
+        if depth > Self::MAX_DEPTH {
+            return Err(format!(
+                "maximum recursion depth {depth} is out of range: it must be 0 to {}",
+                Self::MAX_DEPTH
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A scene ready to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub settings: RenderSettings,
+    pub camera: Camera,
+    /// Ambient light; the ambient term is `ambient ⊗ diffuse`.
+    pub ambient: Rgb,
+    pub background: Background,
+    pub lights: Vec<PointLight>,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub objects: Objects,
+}
+
+impl Scene {
+    /// The diffuse colour of `material` at texture coordinates `uv`.
+    pub fn diffuse(&self, material: &Material, uv: crate::math::Vec2) -> Rgb {
+        match material.texture {
+            Some(t) => self.textures[t as usize].eval(uv),
+            None => material.diffuse,
+        }
+    }
+}

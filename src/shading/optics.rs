@@ -1,0 +1,136 @@
+//! Mirror reflection, refraction by Bec's formula, the Fresnel term of Haines and Möller
+//! and Beer's law (SPEC.md §2). `i` is the incoming direction (towards the surface),
+//! `n` the unit normal on the side the ray comes from (`i·n < 0`).
+
+use crate::math::{Rgb, Vec3};
+
+/// `r = i − 2(n·i) n`.
+pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
+    i - 2.0 * n.dot(i) * n
+}
+
+/// Bec's refraction with `eta = n1/n2`: `c1 = −(i·n)`, `k = 1 + η²(c1² − 1)`;
+/// `None` when `k < 0` (total internal reflection), else `t = η i + (η c1 − √k) n`.
+pub fn refract(i: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let c1 = -i.dot(n);
+    let k = 1.0 + eta * eta * (c1 * c1 - 1.0);
+    if k < 0.0 {
+        return None;
+    }
+    Some(eta * i + (eta * c1 - k.sqrt()) * n)
+}
+
+/// The unpolarised Fresnel reflectance of Haines and Möller: `c = v·h` (cosine of the
+/// angle of incidence), `eta = n2/n1`, `g = √(η² + c² − 1)`,
+/// `F = ½ (g−c)²/(g+c)² · (1 + ((c(g+c) − 1)/(c(g−c) + 1))²)`; 1 when `η² + c² − 1 < 0`
+/// (total internal reflection).
+pub fn fresnel(c: f32, eta: f32) -> f32 {
+    let g2 = eta * eta + c * c - 1.0;
+    if g2 < 0.0 {
+        return 1.0;
+    }
+    let g = g2.sqrt();
+    let a = (g - c) / (g + c);
+    let b = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
+    (0.5 * a * a * (1.0 + b * b)).min(1.0)
+}
+
+/// Schlick's approximation `F0 + (1 − F0)(1 − c)^5`, `F0 = ((η−1)/(η+1))²` — the faster,
+/// documented alternative to [`fresnel`] (not the default). Handles total internal
+/// reflection by Snell's law like [`fresnel`] does.
+pub fn schlick(c: f32, eta: f32) -> f32 {
+    if eta * eta + c * c - 1.0 < 0.0 {
+        return 1.0;
+    }
+    let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
+    f0 + (1.0 - f0) * (1.0 - c).powi(5)
+}
+
+/// Beer's law: the share of light left after `distance` metres in a medium that passes
+/// `filter` per metre, `filter^distance` per channel.
+pub fn beer(filter: Rgb, distance: f32) -> Rgb {
+    Rgb::new(
+        filter.x.powf(distance),
+        filter.y.powf(distance),
+        filter.z.powf(distance),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f32, b: f32, tol: f32) -> bool {
+        (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn fresnel_at_normal_incidence_is_the_reflectance_of_the_interface() {
+        for eta in [1.33f32, 1.5, 2.4, 1.0 / 1.5] {
+            let expected = ((eta - 1.0) / (eta + 1.0)).powi(2);
+            assert!(close(fresnel(1.0, eta), expected, 1e-6), "eta {eta}");
+        }
+    }
+
+    #[test]
+    fn fresnel_tends_to_one_at_grazing_incidence() {
+        assert!(close(fresnel(1e-4, 1.5), 1.0, 1e-3));
+        assert!(fresnel(0.05, 1.5) > fresnel(0.5, 1.5));
+    }
+
+    #[test]
+    fn fresnel_is_one_beyond_the_critical_angle() {
+        // Glass → air: sin θc = 1/1.5.
+        let critical = (1.0f32 / 1.5).asin();
+        let just_below = (critical - 1e-3).cos();
+        let just_above = (critical + 1e-3).cos();
+        assert!(fresnel(just_below, 1.0 / 1.5) < 1.0);
+        assert_eq!(fresnel(just_above, 1.0 / 1.5), 1.0);
+    }
+
+    #[test]
+    fn schlick_agrees_at_normal_incidence() {
+        assert!(close(schlick(1.0, 1.5), fresnel(1.0, 1.5), 1e-6));
+    }
+
+    #[test]
+    fn reflection_mirrors_about_the_normal() {
+        let i = Vec3::new(1.0, -1.0, 0.0).normalize();
+        let r = reflect(i, Vec3::Y);
+        assert!((r - Vec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-6);
+    }
+
+    #[test]
+    fn refraction_obeys_snell() {
+        for (deg, n1, n2) in [
+            (30.0f32, 1.0f32, 1.5f32),
+            (60.0, 1.0, 1.33),
+            (20.0, 1.5, 1.0),
+        ] {
+            let theta1 = deg.to_radians();
+            let i = Vec3::new(theta1.sin(), -theta1.cos(), 0.0);
+            let t = refract(i, Vec3::Y, n1 / n2).unwrap();
+            assert!(close(t.length(), 1.0, 1e-6), "refracted direction is unit");
+            let sin2 = t.x; // the tangential part of a unit vector below the surface
+            assert!(t.y < 0.0);
+            assert!(close(n1 * theta1.sin(), n2 * sin2, 1e-6), "{deg}°");
+        }
+    }
+
+    #[test]
+    fn total_internal_reflection_exactly_where_snell_says() {
+        let critical = (1.0f32 / 1.5).asin();
+        let ray = |theta: f32| Vec3::new(theta.sin(), -theta.cos(), 0.0);
+        assert!(refract(ray(critical - 1e-3), Vec3::Y, 1.5).is_some());
+        assert!(refract(ray(critical + 1e-3), Vec3::Y, 1.5).is_none());
+        // Entering the denser medium never reflects totally.
+        assert!(refract(ray(89.9f32.to_radians()), Vec3::Y, 1.0 / 1.5).is_some());
+    }
+
+    #[test]
+    fn beer_attenuates_per_metre() {
+        let f = Rgb::new(0.5, 1.0, 0.25);
+        assert_eq!(beer(f, 0.0), Rgb::ONE);
+        assert!((beer(f, 2.0) - Rgb::new(0.25, 1.0, 0.0625)).length() < 1e-6);
+    }
+}
