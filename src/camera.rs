@@ -57,6 +57,33 @@ impl Camera {
             }
         }
     }
+
+    /// The film point (pixel units, y down) whose primary ray passes through the world
+    /// point `p`, or `None` when `p` is behind the camera: the inverse of
+    /// [`Camera::generate_ray`], for tests and tools that look at known points.
+    pub fn project(&self, p: Vec3, width: u32, height: u32) -> Option<Vec2> {
+        let aspect = width as f32 / height as f32;
+        let (sx, sy) = match self.projection {
+            Projection::Perspective { fov_degrees } => {
+                let d = p - self.position;
+                let depth = d.dot(self.forward);
+                if depth <= 0.0 {
+                    return None;
+                }
+                let half = (0.5 * fov_degrees.to_radians()).tan();
+                (d.dot(self.right) / (depth * half), d.dot(self.up) / (depth * half))
+            }
+            Projection::Orthographic { view_height } => {
+                let d = p - self.position;
+                let half = 0.5 * view_height;
+                (d.dot(self.right) / half, d.dot(self.up) / half)
+            }
+        };
+        Some(Vec2::new(
+            0.5 * (sx / aspect + 1.0) * width as f32,
+            0.5 * (1.0 - sy) * height as f32,
+        ))
+    }
 }
 
 #[cfg(test)]
@@ -83,6 +110,20 @@ mod tests {
         // Film x grows to image right, which is +x for a camera looking down −z.
         let right = cam.generate_ray(Vec2::new(640.0, 240.0), 640, 480);
         assert!(right.dir.x > 0.0);
+    }
+
+    #[test]
+    fn projection_inverts_ray_generation() {
+        for projection in [
+            Projection::Perspective { fov_degrees: 50.0 },
+            Projection::Orthographic { view_height: 3.0 },
+        ] {
+            let cam = Camera::look_at(projection, Vec3::new(1.0, 2.0, 6.0), Vec3::ZERO, Vec3::Y);
+            let film = Vec2::new(123.5, 401.25);
+            let ray = cam.generate_ray(film, 640, 480);
+            let back = cam.project(ray.at(3.7), 640, 480).unwrap();
+            assert!((back - film).length() < 1e-3, "{back} != {film}");
+        }
     }
 
     #[test]

@@ -172,3 +172,79 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Mat4;
+
+    fn placed<S>(shape: S, m: Mat4) -> Object<S> {
+        Object {
+            shape,
+            transform: Transform::from_matrix(m),
+            material: 0,
+            id: 0,
+        }
+    }
+
+    #[test]
+    fn a_scaled_sphere_is_an_ellipsoid() {
+        let unit = Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+        };
+        let o = placed(unit, Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0)));
+        let ray = Ray::new(Vec3::new(-5.0, 0.0, 0.0), Vec3::X);
+        assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 3.0).abs() < 1e-5);
+        // The point (√2, √0.5, 0) lies on the ellipsoid; its normal is ∝ (x/4, y, 0).
+        let p = Vec3::new(2f32.sqrt(), 0.5f32.sqrt(), 0.0);
+        let ray = Ray::new(p + Vec3::new(0.0, 3.0, 0.0), -Vec3::Y);
+        let t = o.intersect(&ray, f32::INFINITY).unwrap();
+        let s = o.surface(&ray, t);
+        assert!((s.point - p).length() < 1e-5);
+        let expected = Vec3::new(p.x / 4.0, p.y, 0.0).normalize();
+        assert!((s.normal - expected).length() < 1e-5, "{}", s.normal);
+    }
+
+    #[test]
+    fn a_rotated_translated_box_keeps_its_faces() {
+        let cube = Cuboid::from_center_size(Vec3::ZERO, Vec3::ONE);
+        let m = Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0))
+            * Mat4::from_rotation_y(45f32.to_radians());
+        let o = placed(cube, m);
+        // Looking down −z at the box's vertical edge, which now points at the viewer.
+        let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
+        let t = o.intersect(&ray, f32::INFINITY).unwrap();
+        assert!((t - (3.0 - 0.5 * 2f32.sqrt())).abs() < 1e-5);
+        // Slightly right of the edge: the face turned 45° to the right.
+        let ray = Ray::new(Vec3::new(0.1, 0.0, 0.0), -Vec3::Z);
+        let t = o.intersect(&ray, f32::INFINITY).unwrap();
+        let n = o.surface(&ray, t).normal;
+        assert!((n - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5, "{n}");
+    }
+
+    #[test]
+    fn a_transformed_triangle_and_cylinder_hit_where_expected() {
+        let tri = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
+        let o = placed(tri, Mat4::from_translation(Vec3::new(0.0, 0.0, -2.0)));
+        let ray = Ray::new(Vec3::new(0.2, 0.2, 0.0), -Vec3::Z);
+        assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 2.0).abs() < 1e-6);
+        let cyl = Cylinder {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            half_height: 0.5,
+            open: false,
+        };
+        // Lying along x (rotated 90° about z), stretched to 4 m long.
+        let m = Mat4::from_rotation_z(90f32.to_radians()) * Mat4::from_scale(Vec3::new(0.5, 4.0, 0.5));
+        let o = placed(cyl, m);
+        let ray = Ray::new(Vec3::new(1.9, 0.0, 5.0), -Vec3::Z);
+        assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 4.5).abs() < 1e-5);
+        let ray = Ray::new(Vec3::new(2.1, 0.0, 5.0), -Vec3::Z);
+        assert!(o.intersect(&ray, f32::INFINITY).is_none());
+        let ray = Ray::new(Vec3::new(5.0, 0.1, 0.0), -Vec3::X);
+        let t = o.intersect(&ray, f32::INFINITY).unwrap();
+        assert!((t - 3.0).abs() < 1e-5);
+        assert!((o.surface(&ray, t).normal - Vec3::X).length() < 1e-5);
+    }
+}

@@ -1,0 +1,150 @@
+//! Every kind of bad scene input gets a clear error naming the file, the line and column
+//! and what is wrong — never a panic (issue 2, "Scene format").
+
+use std::path::Path;
+
+use raypack::scene::{SceneError, load_scene, parse_scene};
+
+/// A valid scene that each test breaks in one place.
+const CAMERA: &str = "[camera]\nposition = [0, 1, 5]\nlook_at = [0, 1, 0]\nfov = 45\n";
+
+/// The error of `source` (which must be invalid), as the CLI prints it, with its location.
+fn error_of(source: &str) -> (String, Option<(usize, usize)>) {
+    match parse_scene(source, Path::new("bad.toml")) {
+        Ok(_) => panic!("scene should have been refused:\n{source}"),
+        Err(e) => (e.to_string(), e.location()),
+    }
+}
+
+/// Asserts the message names the file and location and contains `what`.
+fn assert_error(source: &str, line: usize, column: usize, what: &str) {
+    let (message, location) = error_of(source);
+    assert_eq!(location, Some((line, column)), "{message}");
+    assert!(
+        message.starts_with(&format!("bad.toml:{line}:{column}: ")),
+        "{message}"
+    );
+    assert!(message.contains(what), "expected `{what}` in:\n{message}");
+}
+
+#[test]
+fn the_base_scene_is_valid() {
+    let scene = parse_scene(CAMERA, Path::new("ok.toml")).unwrap();
+    assert!(scene.objects.is_empty());
+}
+
+#[test]
+fn not_toml() {
+    let src = format!("{CAMERA}[[sphere]\nradius = 1\n");
+    assert_error(&src, 5, 10, "not valid TOML");
+}
+
+#[test]
+fn unknown_key() {
+    let src = format!("{CAMERA}[[sphere]]\nradus = 1\n");
+    assert_error(&src, 6, 1, "unknown field `radus`");
+}
+
+#[test]
+fn wrong_type() {
+    let src = format!("{CAMERA}[[sphere]]\nradius = \"big\"\n");
+    assert_error(&src, 6, 10, "invalid type: string \"big\"");
+}
+
+#[test]
+fn missing_field() {
+    let src = format!("{CAMERA}[[sphere]]\ncenter = [0, 0, 0]\n");
+    let (message, location) = error_of(&src);
+    assert!(message.contains("missing field `radius`"), "{message}");
+    assert_eq!(location.map(|l| l.0), Some(5), "{message}");
+    // And a scene without a camera:
+    let (message, _) = error_of("[[sphere]]\nradius = 1\n");
+    assert!(message.contains("missing field `camera`"), "{message}");
+}
+
+#[test]
+fn radius_not_positive() {
+    let src = format!("{CAMERA}[[sphere]]\nradius = -0.5\n");
+    assert_error(&src, 6, 10, "sphere radius must be greater than 0, got -0.5");
+    let src = format!("{CAMERA}[[sphere]]\nradius = 0\n");
+    assert_error(&src, 6, 10, "sphere radius must be greater than 0, got 0");
+    let src = format!("{CAMERA}[[cylinder]]\nradius = 0\n");
+    assert_error(&src, 6, 10, "cylinder radius must be greater than 0");
+}
+
+#[test]
+fn ior_not_positive() {
+    let src = format!("{CAMERA}[material.glass]\ntransmit = 1\nior = 0\n");
+    assert_error(&src, 7, 7, "ior must be greater than 0, got 0");
+}
+
+#[test]
+fn fov_outside_the_open_interval() {
+    for (fov, col) in [("0", 7), ("180", 7), ("-10", 7), ("200.5", 7)] {
+        let src = CAMERA.replace("fov = 45", &format!("fov = {fov}"));
+        assert_error(&src, 4, col, "fov must lie strictly between 0 and 180 degrees");
+    }
+}
+
+#[test]
+fn singular_transform() {
+    let src = format!(
+        "{CAMERA}[[box]]\ntransform = [{{ scale = [1, 0, 1] }}, {{ translate = [0, 1, 0] }}]\n"
+    );
+    assert_error(&src, 6, 13, "singular transform");
+    // A zero scale in a group is caught at the group.
+    let src = format!("{CAMERA}[[group]]\ntransform = [{{ scale = 0 }}]\n[[group.sphere]]\nradius = 1\n");
+    assert_error(&src, 6, 13, "singular transform");
+}
+
+#[test]
+fn unknown_material() {
+    let src = format!("{CAMERA}[material.red]\ndiffuse = [1, 0, 0]\n[[sphere]]\nradius = 1\nmaterial = \"blue\"\n");
+    assert_error(&src, 9, 12, "unknown material `blue` (defined: red)");
+}
+
+#[test]
+fn absurd_resolution_or_sample_count() {
+    let src = format!("[render]\nwidth = 100000\n{CAMERA}");
+    assert_error(&src, 2, 9, "image width 100000 is out of range: it must be 1 to 16384");
+    let src = format!("[render]\nheight = 0\n{CAMERA}");
+    assert_error(&src, 2, 10, "image height 0 is out of range");
+    let src = format!("[render]\nsampler = \"random\"\nspp = 1000000\n{CAMERA}");
+    assert_error(&src, 3, 7, "sample count 1000000 is out of range: it must be 1 to 4096");
+    // Larger than u32: the TOML integer does not fit.
+    let src = format!("[render]\nwidth = 99999999999\n{CAMERA}");
+    let (message, location) = error_of(&src);
+    assert_eq!(location, Some((2, 9)), "{message}");
+}
+
+#[test]
+fn file_not_found() {
+    let e = load_scene(Path::new("scenes/no-such-scene.toml")).unwrap_err();
+    assert!(matches!(e, SceneError::Read { .. }));
+    let message = e.to_string();
+    assert!(
+        message.starts_with("scenes/no-such-scene.toml: cannot read the scene file: "),
+        "{message}"
+    );
+}
+
+#[test]
+fn further_range_checks_point_at_the_value() {
+    let cases = [
+        // (addition, line, column, message)
+        ("[material.m]\ntransmit = 1.5\n", 6, 12, "transmit must lie in [0, 1]"),
+        ("[material.m]\ndiffuse = [0.8, 0.8, 0.8]\nreflect = 0.5\n", 5, 1, "must stay at most 1"),
+        ("[material.m]\ndiffuse = [1, -1, 0]\n", 6, 11, "must be finite and not negative"),
+        ("[[box]]\nsize = [1, 0, 1]\n", 6, 8, "box size must be greater than 0"),
+        ("[[plane]]\nnormal = [0, 0, 0]\n", 6, 10, "plane normal must be a non-zero vector"),
+        ("[[triangle]]\nvertices = [[0, 0, 0], [1, 1, 1], [2, 2, 2]]\n", 5, 1, "degenerate triangle"),
+        ("[render]\nsampler = \"bogus\"\n", 6, 11, "unknown sampler `bogus`"),
+        ("[material.m]\ntexture = \"wood\"\n", 6, 11, "unknown texture `wood` (none are defined)"),
+        ("[[group]]\ntransform = [{ rotate = { axis = [0, 0, 0], degrees = 5 } }]\n", 6, 13, "rotation axis"),
+    ];
+    for (addition, line, column, what) in cases {
+        assert_error(&format!("{CAMERA}{addition}"), line, column, what);
+    }
+    let src = CAMERA.replace("look_at = [0, 1, 0]", "look_at = [0, 1, 5]");
+    assert_error(&src, 1, 1, "camera position and look_at coincide");
+}
