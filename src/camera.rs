@@ -71,7 +71,10 @@ impl Camera {
                     return None;
                 }
                 let half = (0.5 * fov_degrees.to_radians()).tan();
-                (d.dot(self.right) / (depth * half), d.dot(self.up) / (depth * half))
+                (
+                    d.dot(self.right) / (depth * half),
+                    d.dot(self.up) / (depth * half),
+                )
             }
             Projection::Orthographic { view_height } => {
                 let d = p - self.position;

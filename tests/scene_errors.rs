@@ -65,7 +65,12 @@ fn missing_field() {
 #[test]
 fn radius_not_positive() {
     let src = format!("{CAMERA}[[sphere]]\nradius = -0.5\n");
-    assert_error(&src, 6, 10, "sphere radius must be greater than 0, got -0.5");
+    assert_error(
+        &src,
+        6,
+        10,
+        "sphere radius must be greater than 0, got -0.5",
+    );
     let src = format!("{CAMERA}[[sphere]]\nradius = 0\n");
     assert_error(&src, 6, 10, "sphere radius must be greater than 0, got 0");
     let src = format!("{CAMERA}[[cylinder]]\nradius = 0\n");
@@ -82,7 +87,12 @@ fn ior_not_positive() {
 fn fov_outside_the_open_interval() {
     for (fov, col) in [("0", 7), ("180", 7), ("-10", 7), ("200.5", 7)] {
         let src = CAMERA.replace("fov = 45", &format!("fov = {fov}"));
-        assert_error(&src, 4, col, "fov must lie strictly between 0 and 180 degrees");
+        assert_error(
+            &src,
+            4,
+            col,
+            "fov must lie strictly between 0 and 180 degrees",
+        );
     }
 }
 
@@ -93,24 +103,37 @@ fn singular_transform() {
     );
     assert_error(&src, 6, 13, "singular transform");
     // A zero scale in a group is caught at the group.
-    let src = format!("{CAMERA}[[group]]\ntransform = [{{ scale = 0 }}]\n[[group.sphere]]\nradius = 1\n");
+    let src =
+        format!("{CAMERA}[[group]]\ntransform = [{{ scale = 0 }}]\n[[group.sphere]]\nradius = 1\n");
     assert_error(&src, 6, 13, "singular transform");
 }
 
 #[test]
 fn unknown_material() {
-    let src = format!("{CAMERA}[material.red]\ndiffuse = [1, 0, 0]\n[[sphere]]\nradius = 1\nmaterial = \"blue\"\n");
+    let src = format!(
+        "{CAMERA}[material.red]\ndiffuse = [1, 0, 0]\n[[sphere]]\nradius = 1\nmaterial = \"blue\"\n"
+    );
     assert_error(&src, 9, 12, "unknown material `blue` (defined: red)");
 }
 
 #[test]
 fn absurd_resolution_or_sample_count() {
     let src = format!("[render]\nwidth = 100000\n{CAMERA}");
-    assert_error(&src, 2, 9, "image width 100000 is out of range: it must be 1 to 16384");
+    assert_error(
+        &src,
+        2,
+        9,
+        "image width 100000 is out of range: it must be 1 to 16384",
+    );
     let src = format!("[render]\nheight = 0\n{CAMERA}");
     assert_error(&src, 2, 10, "image height 0 is out of range");
     let src = format!("[render]\nsampler = \"random\"\nspp = 1000000\n{CAMERA}");
-    assert_error(&src, 3, 7, "sample count 1000000 is out of range: it must be 1 to 4096");
+    assert_error(
+        &src,
+        3,
+        7,
+        "sample count 1000000 is out of range: it must be 1 to 4096",
+    );
     // Larger than u32: the TOML integer does not fit.
     let src = format!("[render]\nwidth = 99999999999\n{CAMERA}");
     let (message, location) = error_of(&src);
@@ -132,15 +155,60 @@ fn file_not_found() {
 fn further_range_checks_point_at_the_value() {
     let cases = [
         // (addition, line, column, message)
-        ("[material.m]\ntransmit = 1.5\n", 6, 12, "transmit must lie in [0, 1]"),
-        ("[material.m]\ndiffuse = [0.8, 0.8, 0.8]\nreflect = 0.5\n", 5, 1, "must stay at most 1"),
-        ("[material.m]\ndiffuse = [1, -1, 0]\n", 6, 11, "must be finite and not negative"),
-        ("[[box]]\nsize = [1, 0, 1]\n", 6, 8, "box size must be greater than 0"),
-        ("[[plane]]\nnormal = [0, 0, 0]\n", 6, 10, "plane normal must be a non-zero vector"),
-        ("[[triangle]]\nvertices = [[0, 0, 0], [1, 1, 1], [2, 2, 2]]\n", 5, 1, "degenerate triangle"),
-        ("[render]\nsampler = \"bogus\"\n", 6, 11, "unknown sampler `bogus`"),
-        ("[material.m]\ntexture = \"wood\"\n", 6, 11, "unknown texture `wood` (none are defined)"),
-        ("[[group]]\ntransform = [{ rotate = { axis = [0, 0, 0], degrees = 5 } }]\n", 6, 13, "rotation axis"),
+        (
+            "[material.m]\ntransmit = 1.5\n",
+            6,
+            12,
+            "transmit must lie in [0, 1]",
+        ),
+        (
+            "[material.m]\ndiffuse = [0.8, 0.8, 0.8]\nreflect = 0.5\n",
+            5,
+            1,
+            "must stay at most 1",
+        ),
+        (
+            "[material.m]\ndiffuse = [1, -1, 0]\n",
+            6,
+            11,
+            "must be finite and not negative",
+        ),
+        (
+            "[[box]]\nsize = [1, 0, 1]\n",
+            6,
+            8,
+            "box size must be greater than 0",
+        ),
+        (
+            "[[plane]]\nnormal = [0, 0, 0]\n",
+            6,
+            10,
+            "plane normal must be a non-zero vector",
+        ),
+        (
+            "[[triangle]]\nvertices = [[0, 0, 0], [1, 1, 1], [2, 2, 2]]\n",
+            5,
+            1,
+            "degenerate triangle",
+        ),
+        (
+            "[render]\nsampler = \"bogus\"\n",
+            6,
+            11,
+            "unknown sampler `bogus`",
+        ),
+        (
+            "[material.m]\ntexture = \"wood\"\n",
+            6,
+            11,
+            "unknown texture `wood` (none are defined)",
+        ),
+        (
+            "[[group]]\ntransform = [{ rotate = { axis = [0, 0, 0], degrees = 5 } }]\n",
+            6,
+            13,
+            "rotation axis",
+        ),
     ];
     for (addition, line, column, what) in cases {
         assert_error(&format!("{CAMERA}{addition}"), line, column, what);

@@ -220,7 +220,10 @@ mod tests {
         let ray = Ray::new(Vec3::new(0.1, 0.0, 0.0), -Vec3::Z);
         let t = o.intersect(&ray, f32::INFINITY).unwrap();
         let n = o.surface(&ray, t).normal;
-        assert!((n - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5, "{n}");
+        assert!(
+            (n - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5,
+            "{n}"
+        );
     }
 
     #[test]
@@ -236,7 +239,8 @@ mod tests {
             open: false,
         };
         // Lying along x (rotated 90° about z), stretched to 4 m long.
-        let m = Mat4::from_rotation_z(90f32.to_radians()) * Mat4::from_scale(Vec3::new(0.5, 4.0, 0.5));
+        let m =
+            Mat4::from_rotation_z(90f32.to_radians()) * Mat4::from_scale(Vec3::new(0.5, 4.0, 0.5));
         let o = placed(cyl, m);
         let ray = Ray::new(Vec3::new(1.9, 0.0, 5.0), -Vec3::Z);
         assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 4.5).abs() < 1e-5);

@@ -1,0 +1,170 @@
+//! The `raypack` binary end to end: defaults, flags, `--stats json`, output formats, and
+//! that bad input is a clear error with a non-zero exit that leaves files alone.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn raypack(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the raypack binary runs")
+}
+
+/// A fresh, empty directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("raypack-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn render_without_a_scene_writes_scene3_png() {
+    let dir = scratch("default");
+    let out = raypack(&dir, &["render", "--width", "64", "--height", "48"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let img = image::open(dir.join("scene3.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+}
+
+#[test]
+fn stats_json_has_the_documented_keys() {
+    let dir = scratch("stats");
+    let s4 = scene("scene4.toml");
+    let out = raypack(
+        &dir,
+        &[
+            "render", &s4, "-o", "four.png", "--width", "40", "--height", "30", "--stats", "json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["width"], 40);
+    assert_eq!(v["height"], 30);
+    assert_eq!(v["samples"], 40 * 30);
+    assert_eq!(v["rays"]["primary"], 40 * 30);
+    for key in ["shadow", "reflection", "refraction"] {
+        assert!(v["rays"][key].is_u64(), "rays.{key}");
+    }
+    assert!(v["rays"]["reflection"].as_u64().unwrap() > 0);
+    assert!(v["seconds"]["total"].as_f64().unwrap() > 0.0);
+    assert!(v["mrays_per_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn sampler_flags_change_the_sample_count() {
+    let dir = scratch("sampler");
+    let s3 = scene("scene3.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "render", &s3, "--width", "8", "--height", "6", "--stats", "json",
+        ];
+        args.extend_from_slice(extra);
+        let out = raypack(&dir, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["samples"].as_u64().unwrap()
+    };
+    assert_eq!(run(&["--sampler", "rgss"]), 48 * 4);
+    assert_eq!(run(&["--sampler", "random", "--spp", "3"]), 48 * 3);
+    assert_eq!(run(&["--sampler", "grid4", "--threads", "1"]), 48 * 16);
+}
+
+#[test]
+fn hdr_and_exr_hold_linear_floats() {
+    let dir = scratch("float");
+    let s3 = scene("scene3.toml");
+    for name in ["out.hdr", "out.exr"] {
+        let out = raypack(
+            &dir,
+            &["render", &s3, "-o", name, "--width", "16", "--height", "12"],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        let img = image::open(dir.join(name)).unwrap().into_rgb32f();
+        // The top-left pixel sees the sky, (0.55, 0.7, 0.9) in linear RGB.
+        let sky = img.get_pixel(0, 0).0;
+        let tolerance = if name.ends_with("hdr") { 0.01 } else { 0.0 };
+        for (got, want) in sky.iter().zip([0.55, 0.7, 0.9]) {
+            assert!((got - want).abs() <= tolerance, "{name}: {sky:?}");
+        }
+    }
+}
+
+#[test]
+fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
+    let dir = scratch("bad");
+    std::fs::write(
+        dir.join("bad.toml"),
+        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 400\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("bad.png"), b"previous render").unwrap();
+    let out = raypack(&dir, &["render", "bad.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.starts_with("error: bad.toml:4:7: fov must lie strictly between 0 and 180"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(
+        std::fs::read(dir.join("bad.png")).unwrap(),
+        b"previous render"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        2,
+        "no stray files"
+    );
+}
+
+#[test]
+fn missing_scene_file_and_bad_flags_fail_cleanly() {
+    let dir = scratch("flags");
+    let s3 = scene("scene3.toml");
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["render", "nowhere.toml"],
+            "nowhere.toml: cannot read the scene file",
+        ),
+        (&["render", &s3, "-o", "x.jpg"], "unknown image format"),
+        (
+            &["render", &s3, "--width", "0"],
+            "--width: image width 0 is out of range",
+        ),
+        (
+            &["render", &s3, "--spp", "100000"],
+            "--spp: sample count 100000 is out of range",
+        ),
+        (
+            &["render", &s3, "--sampler", "rgss", "--spp", "7"],
+            "always takes 4 samples",
+        ),
+    ];
+    for (args, what) in cases {
+        let out = raypack(&dir, args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = stderr(&out);
+        assert!(err.contains(what), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}

@@ -1,0 +1,145 @@
+//! Image tests on small renders of the shipped scenes and on analytic scenes whose
+//! radiance is known in closed form (pbrt's `integrators_test.cpp` in spirit).
+
+use std::path::Path;
+
+use raypack::math::{Rgb, Vec3};
+use raypack::render::{Framebuffer, Tracer, render};
+use raypack::scene::{Scene, load_scene, parse_scene};
+
+fn small(path: &str, width: u32, height: u32) -> Scene {
+    let mut scene = load_scene(Path::new(path)).unwrap();
+    scene.settings.width = width;
+    scene.settings.height = height;
+    scene
+}
+
+fn render_reference(scene: &Scene) -> Framebuffer {
+    render(scene, Tracer::Reference, 0, &|| {}).unwrap().0
+}
+
+/// The pixel whose centre sees the world point `p`.
+fn pixel_of(scene: &Scene, fb: &Framebuffer, p: Vec3) -> Rgb {
+    let film = scene.camera.project(p, fb.width, fb.height).unwrap();
+    assert!(
+        film.x >= 0.0 && film.y >= 0.0 && film.x < fb.width as f32 && film.y < fb.height as f32,
+        "{p} is outside the image (film point {film})"
+    );
+    fb.pixel(film.x as u32, film.y as u32)
+}
+
+fn luminance(c: Rgb) -> f32 {
+    raypack::math::luminance(c)
+}
+
+#[test]
+fn scene3_background_pixel_is_the_background_colour() {
+    let scene = small("scenes/scene3.toml", 160, 120);
+    let fb = render_reference(&scene);
+    // The top corners look at the sky above the horizon.
+    assert_eq!(fb.pixel(0, 0), Rgb::new(0.55, 0.7, 0.9));
+    assert_eq!(fb.pixel(159, 0), Rgb::new(0.55, 0.7, 0.9));
+}
+
+#[test]
+fn scene3_pixel_through_the_red_glass_is_red_dominant() {
+    let scene = small("scenes/scene3.toml", 160, 120);
+    let fb = render_reference(&scene);
+    // Below the centre, clear of the highlight: through the glass onto the floor.
+    let c = pixel_of(&scene, &fb, Vec3::new(-0.8, 0.6, 1.5));
+    assert!(c.x > 2.0 * c.y && c.x > 2.0 * c.z, "{c}");
+}
+
+#[test]
+fn scene3_shadowed_floor_is_darker_than_lit_floor() {
+    let scene = small("scenes/scene3.toml", 320, 240);
+    let fb = render_reference(&scene);
+    // The centre of the blue sphere's shadow from the main light (-5, 8, 7), found by
+    // similar triangles from the light through the sphere's centre (1.7, 0.6, 1.2) to
+    // y = 0, and a floor point of the same (light) checker colour in the open.
+    let light = Vec3::new(-5.0, 8.0, 7.0);
+    let center = Vec3::new(1.7, 0.6, 1.2);
+    let shadow = light + (center - light) * (light.y / (light.y - center.y));
+    assert!((shadow.x.floor() + shadow.z.floor()) as i32 % 2 == 0);
+    let lit = Vec3::new(0.5, 0.0, 2.5);
+    let (s, l) = (pixel_of(&scene, &fb, shadow), pixel_of(&scene, &fb, lit));
+    assert!(luminance(s) < 0.7 * luminance(l), "shadow {s}, lit {l}");
+}
+
+#[test]
+fn no_nan_or_negative_value_anywhere() {
+    for path in ["scenes/scene3.toml", "scenes/scene4.toml"] {
+        let scene = small(path, 160, 120);
+        let fb = render_reference(&scene);
+        for (i, c) in fb.pixels.iter().enumerate() {
+            assert!(
+                c.is_finite() && c.min_element() >= 0.0,
+                "{path}: pixel {i} = {c}"
+            );
+        }
+    }
+}
+
+/// An 8×8 orthographic view straight down at the origin, 1 m across; `top` holds
+/// top-level keys, `body` the tables.
+fn top_down(top: &str, body: &str) -> Scene {
+    let src = format!(
+        "{top}\n[render]\nwidth = 8\nheight = 8\n\
+         [camera]\nprojection = \"orthographic\"\nposition = [0, 5, 0]\nlook_at = [0, 0, 0]\n\
+         up = [0, 0, -1]\nview_height = 1\n{body}"
+    );
+    parse_scene(&src, Path::new("analytic.toml")).unwrap()
+}
+
+#[test]
+fn lambert_floor_under_an_overhead_light_has_the_known_radiance() {
+    // L = ambient ⊗ d + max(n·l, 0) d ⊗ light, with n·l = 1 straight below the light
+    // and n·l = 10/√(10² + r²) at r metres beside it.
+    let scene = top_down(
+        "ambient = 0.1",
+        "[[light]]\nposition = [0, 10, 0]\ncolor = [1, 0.5, 0.25]\n\
+         [material.grey]\ndiffuse = 0.5\n[[plane]]\nmaterial = \"grey\"\n",
+    );
+    let fb = render_reference(&scene);
+    for (x, y) in [(4, 4), (0, 0), (7, 3)] {
+        let p = Vec3::new(
+            (x as f32 + 0.5) / 8.0 - 0.5,
+            0.0,
+            (y as f32 + 0.5) / 8.0 - 0.5,
+        );
+        let cos = 10.0 / (100.0 + p.length_squared()).sqrt();
+        let expected = 0.5 * 0.1 + 0.5 * cos * Rgb::new(1.0, 0.5, 0.25);
+        let c = fb.pixel(x, y);
+        assert!(
+            (c - expected).abs().max_element() < 1e-5,
+            "({x}, {y}): {c} != {expected}"
+        );
+    }
+}
+
+#[test]
+fn beer_law_through_nested_media() {
+    // Looking down through a 2 m thick slab (ior 1, so rays go straight) that passes half
+    // per metre, with a 1 m air pocket inside it: 1 m of filtering remains, 0.5 of the
+    // background. Outside the pocket's footprint, 2 m: 0.25. The origin offsets against
+    // acne (1e-4 m a surface) shorten each segment slightly, hence the tolerance.
+    let scene = top_down(
+        "",
+        "[background]\ncolor = 1\n\
+         [material.slab]\ntransmit = 1\nior = 1\nfilter = 0.5\n\
+         [material.air]\ntransmit = 1\nior = 1\n\
+         [[box]]\nsize = [10, 2, 10]\nmaterial = \"slab\"\n\
+         [[box]]\nsize = [0.5, 1, 0.5]\nmaterial = \"air\"\n",
+    );
+    let fb = render_reference(&scene);
+    let through_pocket = fb.pixel(4, 4);
+    let beside = fb.pixel(0, 0);
+    assert!(
+        (through_pocket - Rgb::splat(0.5)).abs().max_element() < 5e-4,
+        "{through_pocket}"
+    );
+    assert!(
+        (beside - Rgb::splat(0.25)).abs().max_element() < 5e-4,
+        "{beside}"
+    );
+}
