@@ -11,12 +11,14 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
-use raypack::render::{Tracer, render};
+use raypack::render::{Threads, Tracer, render};
 use raypack::sampler::Sampler;
 use raypack::scene::{Scene, load_scene};
 
 fn scene(name: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
     load_scene(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -35,13 +37,16 @@ fn shipped_scenes() -> Vec<(String, Scene)> {
 }
 
 fn render_once(scene: &Scene) {
-    let (fb, counts) = render(black_box(scene), Tracer::Reference, 1, &|| {}).unwrap();
+    let (fb, counts) =
+        render(black_box(scene), Tracer::Reference, Threads::new(1), &|| {}).unwrap();
     black_box((fb, counts));
 }
 
 fn per_scene(c: &mut Criterion) {
     let mut group = c.benchmark_group("per_scene");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     for (name, mut scene) in shipped_scenes() {
         scene.settings.width = 640;
         scene.settings.height = 480;
@@ -56,7 +61,9 @@ fn per_scene(c: &mut Criterion) {
 
 fn per_sampler(c: &mut Criterion) {
     let mut group = c.benchmark_group("per_sampler");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     let mut scene = scene("scene3.toml");
     scene.settings.width = 640;
     scene.settings.height = 480;

@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::output::{FileFormat, write_image};
-use raypack::render::{Tracer, render};
+use raypack::render::{Threads, Tracer, render};
 use raypack::sampler::Sampler;
 use raypack::scene::{RenderSettings, Scene, load_scene, parse_scene};
 use raypack::stats::{Seconds, Stats};
@@ -60,6 +60,9 @@ struct RenderArgs {
     /// Worker threads; 0 uses one per core.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Pin each worker thread to a core.
+    #[arg(long)]
+    pin: bool,
     /// Maximum recursion depth of reflection and refraction (overrides the scene's).
     #[arg(long)]
     max_depth: Option<u32>,
@@ -185,7 +188,11 @@ fn run_render(args: RenderArgs) -> Result<()> {
 
     let t1 = Instant::now();
     let progress = Progress::new(scene.settings.height);
-    let (fb, rays) = render(&scene, tracer, args.threads, &|| progress.row_done())
+    let threads = Threads {
+        count: args.threads,
+        pin: args.pin,
+    };
+    let (fb, rays) = render(&scene, tracer, threads, &|| progress.row_done())
         .context("cannot start the render threads")?;
     progress.bar.finish_and_clear();
     let render_seconds = t1.elapsed().as_secs_f64();

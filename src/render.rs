@@ -1,5 +1,5 @@
 //! Rendering a scene into a framebuffer: rows in parallel on a rayon pool of the asked
-//! size, ray counts summed over rows.
+//! size (optionally pinned to cores with core_affinity), ray counts summed over rows.
 
 use rayon::prelude::*;
 
@@ -45,17 +45,42 @@ impl Tracer {
     }
 }
 
-/// Renders `scene` at its settings' size on `threads` threads (0: one per core),
-/// calling `on_row` after each finished row (for a progress bar).
+/// How the work is spread over the machine.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Threads {
+    /// Worker threads; 0 is one per core.
+    pub count: usize,
+    /// Pin worker i to core i (mod the number of cores), so the OS does not migrate it.
+    pub pin: bool,
+}
+
+impl Threads {
+    pub fn new(count: usize) -> Threads {
+        Threads { count, pin: false }
+    }
+
+    fn pool(&self) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+        let mut builder = rayon::ThreadPoolBuilder::new().num_threads(self.count);
+        if self.pin
+            && let Some(cores) = core_affinity::get_core_ids().filter(|c| !c.is_empty())
+        {
+            builder = builder.start_handler(move |i| {
+                core_affinity::set_for_current(cores[i % cores.len()]);
+            });
+        }
+        builder.build()
+    }
+}
+
+/// Renders `scene` at its settings' size on a pool of `threads`, calling `on_row` after
+/// each finished row (for a progress bar).
 pub fn render(
     scene: &Scene,
     tracer: Tracer,
-    threads: usize,
+    threads: Threads,
     on_row: &(dyn Fn() + Sync),
 ) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let pool = threads.pool()?;
     let mut fb = Framebuffer::new(scene.settings.width, scene.settings.height);
     let width = fb.width as usize;
     let counts = pool.install(|| {

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use raypack::math::{Rgb, Vec3};
-use raypack::render::{Framebuffer, Tracer, render};
+use raypack::render::{Framebuffer, Threads, Tracer, render};
 use raypack::scene::{Scene, load_scene, parse_scene};
 
 fn small(path: &str, width: u32, height: u32) -> Scene {
@@ -15,7 +15,9 @@ fn small(path: &str, width: u32, height: u32) -> Scene {
 }
 
 fn render_reference(scene: &Scene) -> Framebuffer {
-    render(scene, Tracer::Reference, 0, &|| {}).unwrap().0
+    render(scene, Tracer::Reference, Threads::new(0), &|| {})
+        .unwrap()
+        .0
 }
 
 /// The pixel whose centre sees the world point `p`.

@@ -253,3 +253,35 @@ pub struct GroupDesc {
     #[serde(default)]
     pub group: Vec<Spanned<GroupDesc>>,
 }
+
+/// The objects listed directly in the scene file or in one group, borrowed.
+#[derive(Clone, Copy)]
+pub struct Children<'a> {
+    pub spheres: &'a [Spanned<SphereDesc>],
+    pub planes: &'a [Spanned<PlaneDesc>],
+    pub boxes: &'a [Spanned<BoxDesc>],
+    pub cylinders: &'a [Spanned<CylinderDesc>],
+    pub triangles: &'a [Spanned<TriangleDesc>],
+    pub groups: &'a [Spanned<GroupDesc>],
+}
+
+/// The top level and groups hold the same object lists (serde cannot flatten them into
+/// one struct and still refuse unknown keys, so each spells them out).
+macro_rules! impl_children {
+    ($t:ty) => {
+        impl $t {
+            pub fn children(&self) -> Children<'_> {
+                Children {
+                    spheres: &self.sphere,
+                    planes: &self.plane,
+                    boxes: &self.boxes,
+                    cylinders: &self.cylinder,
+                    triangles: &self.triangle,
+                    groups: &self.group,
+                }
+            }
+        }
+    };
+}
+impl_children!(SceneDesc);
+impl_children!(GroupDesc);

@@ -9,9 +9,9 @@ use std::path::Path;
 use toml::Spanned;
 
 use super::desc::{
-    BoxDesc, CameraDesc, CylinderDesc, GroupDesc, MaterialDesc, PlaneDesc, ProjectionName,
-    RenderDesc, SceneDesc, SphereDesc, TextureDesc, ToneMapName, TransformDesc, TransformStep,
-    TriangleDesc, Triple,
+    BoxDesc, CameraDesc, Children, CylinderDesc, GroupDesc, MaterialDesc, PlaneDesc,
+    ProjectionName, RenderDesc, SceneDesc, SphereDesc, TextureDesc, ToneMapName, TransformDesc,
+    TransformStep, TriangleDesc, Triple,
 };
 use super::error::SceneError;
 use super::model::{Object, Objects, RenderSettings, Scene, ToneMap};
@@ -168,17 +168,7 @@ impl Loader<'_> {
             transform: None,
             material: None,
         };
-        self.children(
-            root,
-            (
-                &desc.sphere,
-                &desc.plane,
-                &desc.boxes,
-                &desc.cylinder,
-                &desc.triangle,
-                &desc.group,
-            ),
-        )?;
+        self.children(root, desc.children())?;
 
         Ok(Scene {
             settings,
@@ -489,19 +479,15 @@ impl Loader<'_> {
         }
     }
 
-    #[allow(clippy::type_complexity)]
-    fn children(
-        &mut self,
-        inherited: Inherited,
-        (spheres, planes, boxes, cylinders, triangles, groups): (
-            &[Spanned<SphereDesc>],
-            &[Spanned<PlaneDesc>],
-            &[Spanned<BoxDesc>],
-            &[Spanned<CylinderDesc>],
-            &[Spanned<TriangleDesc>],
-            &[Spanned<GroupDesc>],
-        ),
-    ) -> Result<()> {
+    fn children(&mut self, inherited: Inherited, children: Children<'_>) -> Result<()> {
+        let Children {
+            spheres,
+            planes,
+            boxes,
+            cylinders,
+            triangles,
+            groups,
+        } = children;
         for s in spheres {
             let (span, s): (_, &SphereDesc) = (s.span(), s.get_ref());
             let shape = Sphere {
@@ -589,17 +575,7 @@ impl Loader<'_> {
                     Some(_) => Some(self.material_ref(&g.material, None)?),
                 },
             };
-            self.children(
-                inner,
-                (
-                    &g.sphere,
-                    &g.plane,
-                    &g.boxes,
-                    &g.cylinder,
-                    &g.triangle,
-                    &g.group,
-                ),
-            )?;
+            self.children(inner, g.children())?;
         }
         Ok(())
     }
