@@ -53,9 +53,14 @@ impl Shape for Cuboid {
         let mut normal = Vec3::ZERO;
         normal[axis] = rel[axis].signum();
         let (i, j) = [(2, 1), (0, 2), (0, 1)][axis];
+        let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
+        dpdu[i] = 2.0 * half[i];
+        dpdv[j] = 2.0 * half[j];
         Surface {
             normal,
             uv: Vec2::new(0.5 * (rel[i] + 1.0), 0.5 * (rel[j] + 1.0)),
+            dpdu,
+            dpdv,
         }
     }
 }

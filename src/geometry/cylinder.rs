@@ -68,17 +68,26 @@ impl Shape for Cylinder {
         let side_off = (radial - self.radius).abs() / self.radius;
         let cap_off = (o.y.abs() - self.half_height).abs() / self.half_height;
         if self.open || side_off <= cap_off {
+            let normal = Vec3::new(o.x, 0.0, o.z) / radial;
+            let uv = Vec2::new(
+                0.5 + o.x.atan2(-o.z) / (2.0 * PI),
+                0.5 - 0.5 * o.y / self.half_height,
+            );
+            if !normal.is_finite() {
+                return Surface::with_any_tangents(Vec3::Y, uv); // on the axis: no side point
+            }
             Surface {
-                normal: Vec3::new(o.x, 0.0, o.z) / radial,
-                uv: Vec2::new(
-                    0.5 + o.x.atan2(-o.z) / (2.0 * PI),
-                    0.5 - 0.5 * o.y / self.half_height,
-                ),
+                normal,
+                uv,
+                dpdu: 2.0 * PI * Vec3::new(-o.z, 0.0, o.x),
+                dpdv: Vec3::new(0.0, -2.0 * self.half_height, 0.0),
             }
         } else {
             Surface {
                 normal: Vec3::new(0.0, o.y.signum(), 0.0),
                 uv: Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius),
+                dpdu: Vec3::new(2.0 * self.radius, 0.0, 0.0),
+                dpdv: Vec3::new(0.0, 0.0, 2.0 * self.radius),
             }
         }
     }

@@ -23,6 +23,24 @@ pub struct Surface {
     pub normal: Vec3,
     /// Texture coordinates; each primitive says how it maps them.
     pub uv: Vec2,
+    /// ∂p/∂u and ∂p/∂v: how the point moves with its texture coordinates (for bump
+    /// mapping). Not unit length; on a plane, metres per metre.
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
+}
+
+impl Surface {
+    /// A surface frame where the parametrisation gives none (a pole, degenerate uv):
+    /// any two tangents perpendicular to `normal`.
+    pub fn with_any_tangents(normal: Vec3, uv: Vec2) -> Surface {
+        let (dpdu, dpdv) = crate::math::sampling::orthonormal_basis(normal);
+        Surface {
+            normal,
+            uv,
+            dpdu,
+            dpdv,
+        }
+    }
 }
 
 /// What every primitive offers the tracers.

@@ -50,6 +50,8 @@ impl Shape for Plane {
         Surface {
             normal: self.normal,
             uv: Vec2::new(p.dot(self.u_axis), p.dot(self.v_axis)),
+            dpdu: self.u_axis,
+            dpdv: self.v_axis,
         }
     }
 }

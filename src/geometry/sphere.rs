@@ -3,7 +3,8 @@
 use std::f32::consts::PI;
 
 use super::{Shape, Surface};
-use crate::math::{Ray, Vec2, Vec3};
+use crate::math::spherical::latlong_from_direction;
+use crate::math::{Ray, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
@@ -34,15 +35,23 @@ impl Shape for Sphere {
         (t > 0.0 && t < t_max).then_some(t)
     }
 
-    /// Normal `(p − c)/r`; `u` runs once around the y axis from −z through +x (0 → 1),
+    /// Normal `(p − c)/r`; uv is the lat-long mapping of the normal
+    /// ([`latlong_from_direction`]): `u` once around the y axis from −z through +x,
     /// `v` from the north pole (+y, v = 0) to the south pole (v = 1).
     fn surface(&self, p: Vec3) -> Surface {
         let normal = ((p - self.center) / self.radius).normalize();
-        let u = 0.5 + normal.x.atan2(-normal.z) / (2.0 * PI);
-        let v = normal.y.clamp(-1.0, 1.0).acos() / PI;
+        let uv = latlong_from_direction(normal);
+        let d = normal * self.radius; // p − c, on the surface exactly
+        let rho = (d.x * d.x + d.z * d.z).sqrt();
+        if rho < 1e-6 * self.radius {
+            return Surface::with_any_tangents(normal, uv);
+        }
         Surface {
             normal,
-            uv: Vec2::new(u, v),
+            uv,
+            // u turns φ by 2π, v turns θ (from +y) by π.
+            dpdu: 2.0 * PI * Vec3::new(-d.z, 0.0, d.x),
+            dpdv: PI * Vec3::new(d.y * d.x / rho, -rho, d.y * d.z / rho),
         }
     }
 }
@@ -101,6 +110,23 @@ mod tests {
         let t = UNIT.intersect(&r, f32::INFINITY).unwrap();
         assert_close(r.at(t).length(), 1.0);
         assert!(r.at(t).z < 0.0);
+    }
+
+    #[test]
+    fn tangents_follow_the_uv_parametrisation() {
+        let s = UNIT.surface(Vec3::new(0.6, 0.0, -0.8));
+        // Moving along dp/du by a small du changes u by du (and v not at all).
+        let du = 1e-3;
+        let p2 = Vec3::new(0.6, 0.0, -0.8) + du * s.dpdu;
+        let s2 = UNIT.surface(p2.normalize());
+        assert!((s2.uv.x - s.uv.x - du).abs() < 1e-5 && (s2.uv.y - s.uv.y).abs() < 1e-5);
+        let p3 = Vec3::new(0.6, 0.0, -0.8) + du * s.dpdv;
+        let s3 = UNIT.surface(p3.normalize());
+        assert!((s3.uv.y - s.uv.y - du).abs() < 1e-5 && (s3.uv.x - s.uv.x).abs() < 1e-5);
+        assert!(
+            s.dpdu.cross(s.dpdv).dot(s.normal) > 0.0,
+            "frame faces outward"
+        );
     }
 
     #[test]

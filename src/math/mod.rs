@@ -1,10 +1,13 @@
-//! Vectors, rays, 4×4 transforms and the counter-based random numbers (SPEC.md §4).
+//! Vectors, rays, 4×4 transforms, direction mappings and the counter-based random
+//! numbers (SPEC.md §4).
 //!
 //! glam supplies the scalar vector and matrix types used by the scene model, the camera
 //! and the reference tracer; SIMD packets (later) use `wide` instead.
 
 mod ray;
 mod rng;
+pub mod sampling;
+pub mod spherical;
 mod transform;
 
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};

@@ -27,6 +27,17 @@ impl SampleRng {
         SampleRng { key, dimension: 0 }
     }
 
+    /// An independent stream derived from this one by `stream`, a label of what it is for
+    /// (a bounce, a light, a glossy sample). Tracers fork by purpose instead of drawing in
+    /// sequence, so the numbers a ray sees depend on its path, never on the order in which
+    /// a tracer visits the tree of rays.
+    pub fn fork(&self, stream: u64) -> SampleRng {
+        SampleRng {
+            key: mix64(self.key ^ mix64(stream.wrapping_add(1).wrapping_mul(GOLDEN))),
+            dimension: 0,
+        }
+    }
+
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.dimension += 1;
@@ -36,6 +47,12 @@ impl SampleRng {
     /// A uniform number in [0, 1): the top 24 bits, so every value is exact in f32.
     pub fn next_f32(&mut self) -> f32 {
         (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+
+    /// A uniform point in [0, 1)².
+    pub fn next_2d(&mut self) -> glam::Vec2 {
+        let x = self.next_f32();
+        glam::Vec2::new(x, self.next_f32())
     }
 }
 
@@ -58,6 +75,15 @@ mod tests {
         assert_ne!(first(0, 0, 0), first(1, 0, 0));
         assert_ne!(first(0, 0, 0), first(0, 1, 0));
         assert_ne!(first(0, 0, 0), first(0, 0, 1));
+    }
+
+    #[test]
+    fn forks_are_repeatable_and_distinct() {
+        let base = SampleRng::new(3, 1, 9);
+        assert_eq!(base.fork(2).next_u64(), base.fork(2).next_u64());
+        assert_ne!(base.fork(2).next_u64(), base.fork(3).next_u64());
+        let mut same_key = base;
+        assert_ne!(base.fork(0).next_u64(), same_key.next_u64());
     }
 
     #[test]

@@ -5,7 +5,7 @@ use crate::background::Background;
 use crate::camera::Camera;
 use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Triangle};
 use crate::light::PointLight;
-use crate::math::{Ray, Rgb, Transform, Vec3};
+use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::shading::{Material, MaterialId};
 use crate::texture::Texture;
@@ -29,7 +29,10 @@ pub struct WorldSurface {
     pub point: Vec3,
     /// Unit outward (geometric) normal in world space.
     pub normal: Vec3,
-    pub uv: crate::math::Vec2,
+    pub uv: Vec2,
+    /// ∂p/∂u, ∂p/∂v in world space (see [`Surface`]).
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
 }
 
 impl<S: Shape> Object<S> {
@@ -47,16 +50,34 @@ impl<S: Shape> Object<S> {
         match &self.transform {
             None => {
                 let point = ray.at(t);
-                let Surface { normal, uv } = self.shape.surface(point);
-                WorldSurface { point, normal, uv }
+                let Surface {
+                    normal,
+                    uv,
+                    dpdu,
+                    dpdv,
+                } = self.shape.surface(point);
+                WorldSurface {
+                    point,
+                    normal,
+                    uv,
+                    dpdu,
+                    dpdv,
+                }
             }
             Some(xf) => {
                 let local = xf.ray_to_object(ray).at(t);
-                let Surface { normal, uv } = self.shape.surface(local);
+                let Surface {
+                    normal,
+                    uv,
+                    dpdu,
+                    dpdv,
+                } = self.shape.surface(local);
                 WorldSurface {
                     point: xf.point_to_world(local),
                     normal: xf.normal_to_world(normal),
                     uv,
+                    dpdu: xf.to_world.transform_vector3(dpdu),
+                    dpdv: xf.to_world.transform_vector3(dpdv),
                 }
             }
         }
@@ -165,7 +186,7 @@ pub struct Scene {
 
 impl Scene {
     /// The diffuse colour of `material` at texture coordinates `uv`.
-    pub fn diffuse(&self, material: &Material, uv: crate::math::Vec2) -> Rgb {
+    pub fn diffuse(&self, material: &Material, uv: Vec2) -> Rgb {
         match material.texture {
             Some(t) => self.textures[t as usize].eval(uv),
             None => material.diffuse,
