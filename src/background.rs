@@ -1,17 +1,118 @@
-//! The background shader: the radiance of a ray that hits nothing.
+//! The background shader: the radiance of a ray that hits nothing — a constant colour,
+//! or an HDR environment probe looked up by direction (lat-long or Debevec's angular map).
 
-use crate::math::{Rgb, Vec3};
+use std::sync::Arc;
+
+use crate::math::spherical::{angular_from_direction, latlong_from_direction};
+use crate::math::{Mat3, Rgb, Vec3};
+use crate::texture::{ImageMap, Wrap};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mapping {
+    LatLong,
+    Angular,
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Background {
     Constant(Rgb),
+    Probe {
+        map: Arc<ImageMap>,
+        mapping: Mapping,
+        /// World direction → probe direction (the inverse of the probe's rotation).
+        to_probe: Mat3,
+        intensity: f32,
+    },
 }
 
 impl Background {
-    /// Radiance arriving along `-dir` from infinitely far away.
-    pub fn radiance(&self, _dir: Vec3) -> Rgb {
-        match *self {
-            Background::Constant(c) => c,
+    /// An environment probe turned by `degrees` about +y (counter-clockwise seen from above).
+    pub fn probe(map: Arc<ImageMap>, mapping: Mapping, degrees: f32, intensity: f32) -> Background {
+        Background::Probe {
+            map,
+            mapping,
+            to_probe: Mat3::from_rotation_y(-degrees.to_radians()),
+            intensity,
         }
+    }
+
+    /// Radiance arriving along `-dir` from infinitely far away (`dir` unit length).
+    pub fn radiance(&self, dir: Vec3) -> Rgb {
+        match self {
+            Background::Constant(c) => *c,
+            Background::Probe {
+                map,
+                mapping,
+                to_probe,
+                intensity,
+            } => {
+                let d = *to_probe * dir;
+                let texel = match mapping {
+                    Mapping::LatLong => {
+                        map.bilinear(latlong_from_direction(d), Wrap::Repeat, Wrap::Clamp)
+                    }
+                    Mapping::Angular => {
+                        map.bilinear(angular_from_direction(d), Wrap::Clamp, Wrap::Clamp)
+                    }
+                };
+                *intensity * texel
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec2;
+
+    /// A probe whose texel (x, y) holds (x, y, 0): the lookup says where it landed.
+    fn coordinates(width: u32, height: u32) -> Arc<ImageMap> {
+        let texels = (0..height)
+            .flat_map(|y| (0..width).map(move |x| Rgb::new(x as f32, y as f32, 0.0)))
+            .collect();
+        Arc::new(ImageMap::new(width, height, texels))
+    }
+
+    /// The texel a direction's lookup lands on: the bilinear weights are all on it when
+    /// the uv is that texel's centre.
+    fn landed(bg: &Background, d: Vec3) -> Vec2 {
+        let c = bg.radiance(d);
+        Vec2::new(c.x, c.y)
+    }
+
+    #[test]
+    fn axis_directions_land_on_the_texels_the_mappings_define() {
+        // Odd sizes put texel centres at u, v = ½ and the lat-long ¼ / ¾ points on
+        // centres too: 2k + 1 = 4j + 2 has no solution, so use 9 × 5 for the centre
+        // and a size of 4m + 2 columns (here 10) for ±x.
+        let ll = Background::probe(coordinates(9, 5), Mapping::LatLong, 0.0, 1.0);
+        assert_eq!(landed(&ll, -Vec3::Z), Vec2::new(4.0, 2.0));
+        let ll = Background::probe(coordinates(10, 5), Mapping::LatLong, 0.0, 1.0);
+        assert_eq!(landed(&ll, Vec3::X), Vec2::new(7.0, 2.0));
+        assert_eq!(landed(&ll, -Vec3::X), Vec2::new(2.0, 2.0));
+        // Poles: the top and bottom rows (clamped).
+        assert_eq!(landed(&ll, Vec3::Y).y, 0.0);
+        assert_eq!(landed(&ll, -Vec3::Y).y, 4.0);
+        // Angular map, 10 × 10: ±x and ±y land half-way to the rim, −z at the centre.
+        let ang = Background::probe(coordinates(9, 9), Mapping::Angular, 0.0, 1.0);
+        assert_eq!(landed(&ang, -Vec3::Z), Vec2::new(4.0, 4.0));
+        let ang = Background::probe(coordinates(10, 10), Mapping::Angular, 0.0, 1.0);
+        assert_eq!(landed(&ang, Vec3::X), Vec2::new(7.0, 4.5));
+        assert_eq!(landed(&ang, Vec3::Y), Vec2::new(4.5, 2.0));
+        assert_eq!(landed(&ang, -Vec3::Y), Vec2::new(4.5, 7.0));
+        // +z is the rim: the bottom row, clamped.
+        assert_eq!(landed(&ang, Vec3::Z), Vec2::new(4.5, 9.0));
+    }
+
+    #[test]
+    fn rotation_and_intensity() {
+        let ll = Background::probe(coordinates(10, 5), Mapping::LatLong, 90.0, 2.0);
+        // Turned 90° counter-clockwise from above, the probe's −z now lies towards −x.
+        let c = ll.radiance(-Vec3::X);
+        assert!(
+            (Vec2::new(c.x, c.y) / 2.0 - Vec2::new(4.5, 2.0)).length() < 1e-4,
+            "{c}"
+        );
     }
 }

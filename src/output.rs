@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use image::{ImageFormat, Rgb32FImage, RgbImage};
 
+use crate::math::color::srgb_encode;
 use crate::math::{Rgb, luminance};
 use crate::render::Framebuffer;
 use crate::scene::ToneMap;
@@ -52,15 +53,6 @@ pub fn tone_map(c: Rgb, tone_map: ToneMap) -> Rgb {
             }
             (c * (1.0 / (1.0 + l))).clamp(Rgb::ZERO, Rgb::ONE)
         }
-    }
-}
-
-/// The sRGB transfer function (IEC 61966-2-1) of a linear value in [0, 1].
-pub fn srgb_encode(x: f32) -> f32 {
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
     }
 }
 
@@ -131,14 +123,6 @@ pub fn write_atomically(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn srgb_transfer_hits_its_known_points() {
-        assert_eq!(srgb_encode(0.0), 0.0);
-        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
-        assert!((srgb_encode(0.5) - 0.735_356_6).abs() < 1e-5);
-        assert!((srgb_encode(0.002) - 0.02584).abs() < 1e-5);
-    }
 
     #[test]
     fn reinhard_compresses_luminance() {

@@ -4,12 +4,14 @@
 //! glam supplies the scalar vector and matrix types used by the scene model, the camera
 //! and the reference tracer; SIMD packets (later) use `wide` instead.
 
+pub mod color;
 mod ray;
 mod rng;
 pub mod sampling;
 pub mod spherical;
 mod transform;
 
+pub use color::luminance;
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 pub use ray::Ray;
 pub use rng::SampleRng;
@@ -17,8 +19,3 @@ pub use transform::Transform;
 
 /// Linear RGB radiance or reflectance; one f32 per channel, no alpha.
 pub type Rgb = Vec3;
-
-/// Luminance of linear Rec. 709 / sRGB primaries.
-pub fn luminance(c: Rgb) -> f32 {
-    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
-}

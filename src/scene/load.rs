@@ -369,10 +369,7 @@ impl Loader<'_> {
         };
         // SPEC.md §2: the weights of the parts together stay within 100 %.
         let diffuse_max = match material.texture {
-            Some(t) => match &self.textures[t as usize] {
-                Texture::Solid(c) => *c,
-                Texture::Checker { a, b, .. } => a.max(*b),
-            },
+            Some(t) => self.textures[t as usize].max_value(),
             None => material.diffuse,
         };
         let total = diffuse_max + material.reflect + Rgb::splat(material.transmit);

@@ -1,8 +1,9 @@
 //! Shading: what a surface does with light (SPEC.md §2). The formulas live here once, as
 //! plain functions of unit vectors, for both tracers: local illumination (ambient,
 //! Lambert, Blinn) in this file, mirror/refraction/Fresnel/Beer in [`optics`], the
-//! surface description in [`material`].
+//! surface description in [`material`], normal perturbation in [`bump`].
 
+pub mod bump;
 pub mod material;
 pub mod optics;
 

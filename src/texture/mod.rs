@@ -1,6 +1,36 @@
-//! Textures: a colour looked up by surface uv.
+//! Textures: a colour looked up by surface uv — solid, checker, or an image map.
+
+mod image;
+
+use std::sync::Arc;
+
+pub use image::{Encoding, ImageMap, Wrap};
 
 use crate::math::{Rgb, Vec2};
+
+/// An image placed on a surface: texture coordinates `uv · scale + offset`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageTexture {
+    pub map: Arc<ImageMap>,
+    pub scale: Vec2,
+    pub offset: Vec2,
+    pub wrap: Wrap,
+}
+
+impl ImageTexture {
+    pub fn eval(&self, uv: Vec2) -> Rgb {
+        self.map
+            .bilinear(uv * self.scale + self.offset, self.wrap, self.wrap)
+    }
+
+    /// One texel's step in surface uv along u and v (for finite differences).
+    pub fn texel_step(&self) -> Vec2 {
+        Vec2::new(
+            1.0 / (self.map.width as f32 * self.scale.x.abs()),
+            1.0 / (self.map.height as f32 * self.scale.y.abs()),
+        )
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Texture {
@@ -12,9 +42,19 @@ pub enum Texture {
         a: Rgb,
         b: Rgb,
     },
+    Image(ImageTexture),
 }
 
 impl Texture {
+    /// The largest value the texture takes, per channel (for the loader's energy check).
+    pub fn max_value(&self) -> Rgb {
+        match self {
+            Texture::Solid(c) => *c,
+            Texture::Checker { a, b, .. } => a.max(*b),
+            Texture::Image(image) => image.map.max_texel(),
+        }
+    }
+
     pub fn eval(&self, uv: Vec2) -> Rgb {
         match *self {
             Texture::Solid(c) => c,
@@ -27,6 +67,7 @@ impl Texture {
                     b
                 }
             }
+            Texture::Image(ref image) => image.eval(uv),
         }
     }
 }
