@@ -1,7 +1,32 @@
 //! Cameras: a primary ray for a point on the film (SCENES.md conventions: y up, image
-//! right = forward × up, vertical field of view, film y pointing down).
+//! right = forward × up, vertical field of view, film y pointing down), through a pinhole
+//! or a thin lens (depth of field: rays from points on the lens through the focal plane).
 
+use crate::math::sampling::concentric_disk;
 use crate::math::{Ray, Vec2, Vec3};
+
+/// The thin lens in front of the film.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lens {
+    /// Lens radius in metres; 0 is a pinhole.
+    pub aperture: f32,
+    /// Distance of the plane in focus, along the view direction.
+    pub focus_distance: f32,
+    /// Lens samples per camera sample (1 for a pinhole).
+    pub samples: u32,
+}
+
+impl Lens {
+    pub const PINHOLE: Lens = Lens {
+        aperture: 0.0,
+        focus_distance: 1.0,
+        samples: 1,
+    };
+
+    pub fn is_pinhole(&self) -> bool {
+        self.aperture == 0.0
+    }
+}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
@@ -19,6 +44,7 @@ pub struct Camera {
     pub forward: Vec3,
     pub right: Vec3,
     pub up: Vec3,
+    pub lens: Lens,
 }
 
 impl Camera {
@@ -33,6 +59,7 @@ impl Camera {
             forward,
             right,
             up: right.cross(forward),
+            lens: Lens::PINHOLE,
         }
     }
 
@@ -56,6 +83,21 @@ impl Camera {
                 Ray::new(origin, self.forward)
             }
         }
+    }
+
+    /// The ray through `film` from the point `lens` (in the unit square, mapped onto the
+    /// lens disc) through the focal plane: every lens point's ray meets the pinhole ray
+    /// where that crosses the plane `focus_distance` ahead, so that plane stays sharp.
+    /// With a pinhole lens it is [`Camera::generate_ray`] exactly.
+    pub fn generate_lens_ray(&self, film: Vec2, lens: Vec2, width: u32, height: u32) -> Ray {
+        let pinhole = self.generate_ray(film, width, height);
+        if self.lens.is_pinhole() {
+            return pinhole;
+        }
+        let focus = pinhole.at(self.lens.focus_distance / pinhole.dir.dot(self.forward));
+        let disk = self.lens.aperture * concentric_disk(lens);
+        let origin = pinhole.origin + disk.x * self.right + disk.y * self.up;
+        Ray::new(origin, (focus - origin).normalize())
     }
 
     /// The film point (pixel units, y down) whose primary ray passes through the world
@@ -126,6 +168,33 @@ mod tests {
             let ray = cam.generate_ray(film, 640, 480);
             let back = cam.project(ray.at(3.7), 640, 480).unwrap();
             assert!((back - film).length() < 1e-3, "{back} != {film}");
+        }
+    }
+
+    #[test]
+    fn lens_rays_meet_on_the_focal_plane() {
+        let mut cam = camera(Projection::Perspective { fov_degrees: 50.0 });
+        let film = Vec2::new(100.0, 300.0);
+        let pinhole = cam.generate_ray(film, 640, 480);
+        assert_eq!(
+            cam.generate_lens_ray(film, Vec2::new(0.9, 0.1), 640, 480),
+            pinhole
+        );
+        cam.lens = Lens {
+            aperture: 0.2,
+            focus_distance: 4.0,
+            samples: 4,
+        };
+        let focus = pinhole.at(4.0 / pinhole.dir.dot(cam.forward));
+        for lens in [
+            Vec2::new(0.1, 0.2),
+            Vec2::new(0.9, 0.5),
+            Vec2::new(0.5, 0.99),
+        ] {
+            let r = cam.generate_lens_ray(film, lens, 640, 480);
+            assert!((r.origin - cam.position).length() <= 0.2 + 1e-6);
+            let t = (focus - r.origin).dot(r.dir);
+            assert!((r.at(t) - focus).length() < 1e-5);
         }
     }
 

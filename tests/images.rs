@@ -52,20 +52,79 @@ fn scene3_pixel_through_the_red_glass_is_red_dominant() {
     assert!(c.x > 2.0 * c.y && c.x > 2.0 * c.z, "{c}");
 }
 
+/// The spheres of scene 3 (centre, radius), for visibility checks done here by plain
+/// geometry, independently of the tracer.
+const SCENE3_SPHERES: [([f32; 3], f32); 3] = [
+    ([-0.8, 1.0, 0.5], 1.0),
+    ([-0.2, 1.3, -2.5], 1.3),
+    ([1.7, 0.6, 1.2], 0.6),
+];
+
+/// The smallest clearance (distance to the surface, negative inside) of the segment
+/// a → b from scene 3's spheres.
+fn clearance(a: Vec3, b: Vec3) -> f32 {
+    SCENE3_SPHERES
+        .iter()
+        .map(|&(c, r)| {
+            let c = Vec3::from(c);
+            let d = b - a;
+            let t = ((c - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+            (a + t * d - c).length() - r
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
 #[test]
 fn scene3_shadowed_floor_is_darker_than_lit_floor() {
     let scene = small("scenes/scene3.toml", 320, 240);
     let fb = render_reference(&scene);
-    // The centre of the blue sphere's shadow from the main light (-5, 8, 7), found by
-    // similar triangles from the light through the sphere's centre (1.7, 0.6, 1.2) to
-    // y = 0, and a floor point of the same (light) checker colour in the open.
-    let light = Vec3::new(-5.0, 8.0, 7.0);
-    let center = Vec3::new(1.7, 0.6, 1.2);
-    let shadow = light + (center - light) * (light.y / (light.y - center.y));
-    assert!((shadow.x.floor() + shadow.z.floor()) as i32 % 2 == 0);
-    let lit = Vec3::new(0.5, 0.0, 2.5);
-    let (s, l) = (pixel_of(&scene, &fb, shadow), pixel_of(&scene, &fb, lit));
-    assert!(luminance(s) < 0.7 * luminance(l), "shadow {s}, lit {l}");
+    let eye = Vec3::new(0.0, 1.6, 6.0);
+    let (main, fill) = (Vec3::new(-5.0, 8.0, 7.0), Vec3::new(6.0, 5.0, 4.0));
+    // Floor points of the light checker colour that the camera sees clearly: one deep in
+    // a shadow of the main light (and lit by the fill light), one lit by both.
+    let mut shadowed = None;
+    let mut lit = None;
+    for i in 0..200 {
+        for k in 0..200 {
+            let p = Vec3::new(
+                -4.0 + 0.04 * i as f32 + 0.01,
+                0.0,
+                -4.0 + 0.05 * k as f32 + 0.01,
+            );
+            let light_colour = (p.x.floor() + p.z.floor()).rem_euclid(2.0) == 0.0;
+            let cell = (p.x.fract().abs() - 0.5)
+                .abs()
+                .max((p.z.fract().abs() - 0.5).abs());
+            let in_view = scene
+                .camera
+                .project(p, fb.width, fb.height)
+                .is_some_and(|f| {
+                    f.x > 2.0
+                        && f.y > 2.0
+                        && f.x < fb.width as f32 - 2.0
+                        && f.y < fb.height as f32 - 2.0
+                });
+            if !light_colour || cell > 0.4 || !in_view || clearance(eye, p) < 0.1 {
+                continue;
+            }
+            if clearance(p, main) < -0.1 && clearance(p, fill) > 0.1 {
+                shadowed.get_or_insert(p);
+            }
+            if clearance(p, main) > 0.1 && clearance(p, fill) > 0.1 {
+                lit.get_or_insert(p);
+            }
+        }
+    }
+    let (shadowed, lit) = (
+        shadowed.expect("a visible shadow"),
+        lit.expect("a visible lit point"),
+    );
+    let (s, l) = (pixel_of(&scene, &fb, shadowed), pixel_of(&scene, &fb, lit));
+    // The main light gives the floor more than the fill light and ambient together.
+    assert!(
+        luminance(s) < 0.7 * luminance(l),
+        "shadow {s} at {shadowed}, lit {l} at {lit}"
+    );
 }
 
 #[test]
@@ -117,6 +176,26 @@ fn lambert_floor_under_an_overhead_light_has_the_known_radiance() {
             "({x}, {y}): {c} != {expected}"
         );
     }
+}
+
+#[test]
+fn an_opaque_occluder_leaves_exactly_the_ambient_term() {
+    // A light off to the side and a small sphere on the feeler from the floor's centre
+    // to it, outside the orthographic camera's 1 m window (so it hides nothing).
+    let scene = top_down(
+        "ambient = 0.1",
+        "[[light]]\nposition = [0, 10, 2]\ncolor = 1\n\
+         [material.grey]\ndiffuse = 0.5\n[[plane]]\nmaterial = \"grey\"\n\
+         [[sphere]]\ncenter = [0, 5, 1]\nradius = 0.3\n",
+    );
+    let fb = render_reference(&scene);
+    // The feeler from the floor centre (0, 0, 0) to (0, 10, 2) passes (0, 5, 1): shadow.
+    assert_eq!(fb.pixel(4, 4), Rgb::splat(0.5 * 0.1));
+    // A corner is lit: ambient + Lambert.
+    let p = Vec3::new(-0.4375, 0.0, -0.4375);
+    let l = (Vec3::new(0.0, 10.0, 2.0) - p).normalize();
+    let expected = 0.5 * 0.1 + 0.5 * l.y;
+    assert!((fb.pixel(0, 0) - Rgb::splat(expected)).abs().max_element() < 1e-5);
 }
 
 #[test]

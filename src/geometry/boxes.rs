@@ -21,15 +21,26 @@ impl Cuboid {
 
 impl Shape for Cuboid {
     /// `t_min` = max of the slabs' entry distances, `t_max` = min of their exits; the
-    /// hit is the smaller positive one. A zero direction component divides to ±∞, and
-    /// `f32::min`/`max` drop the NaN of `0 · ∞` (origin on a slab plane), so the slab
-    /// then constrains nothing rather than poisoning the result.
+    /// hit is the smaller positive one. A ray parallel to a slab (a zero direction
+    /// component) is inside it for every t or for none, decided by its origin — so no
+    /// `0 · ∞` NaN arises. The box is closed: a ray lying in a face plane grazes it.
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let inv = ray.dir.recip();
-        let t0 = (self.min - ray.origin) * inv;
-        let t1 = (self.max - ray.origin) * inv;
-        let near = t0.min(t1).max_element();
-        let far = t0.max(t1).min_element();
+        let mut near = f32::NEG_INFINITY;
+        let mut far = f32::INFINITY;
+        for axis in 0..3 {
+            let (o, d) = (ray.origin[axis], ray.dir[axis]);
+            let (lo, hi) = (self.min[axis], self.max[axis]);
+            if d == 0.0 {
+                if o < lo || o > hi {
+                    return None;
+                }
+                continue;
+            }
+            let inv = 1.0 / d;
+            let (t0, t1) = ((lo - o) * inv, (hi - o) * inv);
+            near = near.max(t0.min(t1));
+            far = far.min(t0.max(t1));
+        }
         if near > far {
             return None;
         }
@@ -109,11 +120,19 @@ mod tests {
     }
 
     #[test]
-    fn grazing_along_an_edge_stays_finite() {
-        // Parallel to z, in the plane x = 0.5: the NaN of 0·∞ must not leak out.
-        if let Some(t) = unit().intersect(&ray([0.5, 0.0, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY) {
-            assert!(t.is_finite());
-        }
+    fn grazing_in_a_face_plane_hits_the_closed_box() {
+        // Parallel to z in the face plane x = 0.5: it meets the front face's edge.
+        let t = unit().intersect(&ray([0.5, 0.0, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 2.5);
+        // From inside, along a face: it leaves through the back face.
+        let t = unit().intersect(&ray([-0.5, 0.1, 0.0], [0.0, 0.0, 1.0]), f32::INFINITY);
+        assert_close(t.unwrap(), 0.5);
+        // Just outside the face plane: a miss.
+        assert!(
+            unit()
+                .intersect(&ray([0.5001, 0.0, -3.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
         // Parallel to a face, outside: a clean miss.
         assert!(
             unit()

@@ -159,13 +159,26 @@ mod tests {
 
     #[test]
     fn grazing_the_side_is_a_tangent_hit_or_a_miss() {
+        // Tangent to the side at x = 1: a double root, t = 5.
         let r = ray([1.0, 0.0, -5.0], [0.0, 0.0, 1.0]);
-        if let Some(t) = unit(false).intersect(&r, f32::INFINITY) {
-            assert_close(t, 5.0);
-        }
+        assert_close(unit(false).intersect(&r, f32::INFINITY).unwrap(), 5.0);
         assert!(
             unit(false)
                 .intersect(&ray([1.0001, 0.0, -5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn cylinder_behind_the_origin_misses() {
+        assert!(
+            unit(false)
+                .intersect(&ray([0.0, 0.0, 5.0], [0.0, 0.0, 1.0]), f32::INFINITY)
+                .is_none()
+        );
+        assert!(
+            unit(false)
+                .intersect(&ray([0.0, 3.0, 0.0], [0.0, 1.0, 0.0]), f32::INFINITY)
                 .is_none()
         );
     }

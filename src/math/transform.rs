@@ -20,9 +20,18 @@ impl Transform {
 
     /// The transform of `m`, or `None` when `m` is singular or not finite (a zero scale,
     /// for instance): such an object has no inside-out mapping to intersect in.
+    /// Singularity is judged relative to scale — `|det|` against the product of the
+    /// column lengths (Hadamard's bound), which is 1 for any rotation and uniform scale —
+    /// so a tiny but well-shaped object is fine and a flattened one is not.
     pub fn from_matrix(m: Mat4) -> Option<Transform> {
+        if !m.is_finite() {
+            return None;
+        }
+        let bound = m.x_axis.truncate().length()
+            * m.y_axis.truncate().length()
+            * m.z_axis.truncate().length();
         let det = m.determinant();
-        if !det.is_finite() || det.abs() < 1e-12 || !m.is_finite() {
+        if !(bound > 0.0 && bound.is_finite() && det.abs() > 1e-6 * bound) {
             return None;
         }
         let inv = m.inverse();
@@ -68,12 +77,18 @@ impl Transform {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec4;
 
     #[test]
     fn singular_matrices_are_refused() {
         assert!(Transform::from_matrix(Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0))).is_none());
         assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(f32::NAN))).is_none());
         assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(2.0))).is_some());
+        // Two nearly parallel axes flatten space, whatever the scale.
+        let sheared = Mat4::from_cols(Vec4::X, Vec4::new(1.0, 1e-9, 0.0, 0.0), Vec4::Z, Vec4::W);
+        assert!(Transform::from_matrix(sheared).is_none());
+        // Small is not singular: a millimetre-scale object keeps its transform.
+        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(1e-4))).is_some());
     }
 
     #[test]

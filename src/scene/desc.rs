@@ -56,14 +56,15 @@ impl<'de> Deserialize<'de> for Triple {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneDesc {
-    #[serde(default)]
-    pub render: RenderDesc,
+    pub render: Option<Spanned<RenderDesc>>,
     pub camera: Spanned<CameraDesc>,
     pub ambient: Option<Spanned<Triple>>,
     #[serde(default)]
     pub background: BackgroundDesc,
     #[serde(default)]
     pub light: Vec<Spanned<PointLightDesc>>,
+    #[serde(default)]
+    pub area_light: Vec<Spanned<AreaLightDesc>>,
     #[serde(default)]
     pub material: BTreeMap<String, Spanned<MaterialDesc>>,
     #[serde(default)]
@@ -78,6 +79,8 @@ pub struct SceneDesc {
     pub cylinder: Vec<Spanned<CylinderDesc>>,
     #[serde(default)]
     pub triangle: Vec<Spanned<TriangleDesc>>,
+    #[serde(default)]
+    pub mesh: Vec<Spanned<MeshDesc>>,
     #[serde(default)]
     pub group: Vec<Spanned<GroupDesc>>,
 }
@@ -120,16 +123,51 @@ pub struct CameraDesc {
     pub up: Option<V3>,
     pub fov: Option<Spanned<f32>>,
     pub view_height: Option<Spanned<f32>>,
-    /// Thin-lens radius in metres; 0 is a pinhole. Depth of field comes with the effects
-    /// issue: the loader refuses a positive aperture until then.
+    /// Thin-lens radius in metres; 0 is a pinhole.
     pub aperture: Option<Spanned<f32>>,
     pub focus_distance: Option<Spanned<f32>>,
+    pub lens_samples: Option<Spanned<u32>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BackgroundDesc {
     pub color: Option<Spanned<Triple>>,
+    pub probe: Option<Spanned<ProbeDesc>>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum MappingName {
+    LatLong,
+    Angular,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeDesc {
+    pub file: Spanned<String>,
+    pub mapping: Option<MappingName>,
+    /// Degrees about +y.
+    pub rotation: Option<Spanned<f32>>,
+    pub intensity: Option<Spanned<f32>>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum WrapName {
+    Repeat,
+    Clamp,
+}
+
+/// An image file placed on surfaces by their uv.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageDesc {
+    pub file: Spanned<String>,
+    pub scale: Option<Spanned<[f32; 2]>>,
+    pub offset: Option<[f32; 2]>,
+    pub wrap: Option<WrapName>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -137,6 +175,17 @@ pub struct BackgroundDesc {
 pub struct PointLightDesc {
     pub position: V3,
     pub color: Option<Spanned<Triple>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaLightDesc {
+    pub center: V3,
+    /// Edge vectors; the light shines to the side of `u × v`.
+    pub u: V3,
+    pub v: V3,
+    pub color: Option<Spanned<Triple>>,
+    pub samples: Option<Spanned<u32>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -152,6 +201,24 @@ pub struct MaterialDesc {
     pub filter: Option<Spanned<Triple>>,
     #[serde(default)]
     pub fresnel: bool,
+    pub roughness: Option<Spanned<f32>>,
+    pub glossy_samples: Option<Spanned<u32>>,
+    pub bump: Option<Spanned<BumpDesc>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpDesc {
+    pub strength: Option<Spanned<f32>>,
+    pub grout: Option<GroutDesc>,
+    pub image: Option<ImageDesc>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroutDesc {
+    pub size: Spanned<f32>,
+    pub width: Spanned<f32>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -163,6 +230,7 @@ pub enum TextureDesc {
         a: Spanned<Triple>,
         b: Spanned<Triple>,
     },
+    Image(ImageDesc),
 }
 
 /// One step of a transform list, applied in the order written.
@@ -233,6 +301,18 @@ pub struct TriangleDesc {
     pub transform: Option<TransformDesc>,
 }
 
+/// A triangle mesh: shared vertices, faces as index triples (counter-clockwise faces
+/// the viewer), optional per-vertex uv.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshDesc {
+    pub vertices: Vec<V3>,
+    pub faces: Vec<[u32; 3]>,
+    pub uv: Option<Vec<[f32; 2]>>,
+    pub material: Option<Spanned<String>>,
+    pub transform: Option<TransformDesc>,
+}
+
 /// A transform (and optionally a material) over child objects of every kind.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -251,6 +331,8 @@ pub struct GroupDesc {
     #[serde(default)]
     pub triangle: Vec<Spanned<TriangleDesc>>,
     #[serde(default)]
+    pub mesh: Vec<Spanned<MeshDesc>>,
+    #[serde(default)]
     pub group: Vec<Spanned<GroupDesc>>,
 }
 
@@ -262,6 +344,7 @@ pub struct Children<'a> {
     pub boxes: &'a [Spanned<BoxDesc>],
     pub cylinders: &'a [Spanned<CylinderDesc>],
     pub triangles: &'a [Spanned<TriangleDesc>],
+    pub meshes: &'a [Spanned<MeshDesc>],
     pub groups: &'a [Spanned<GroupDesc>],
 }
 
@@ -277,6 +360,7 @@ macro_rules! impl_children {
                     boxes: &self.boxes,
                     cylinders: &self.cylinder,
                     triangles: &self.triangle,
+                    meshes: &self.mesh,
                     groups: &self.group,
                 }
             }

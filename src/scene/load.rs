@@ -4,25 +4,28 @@
 
 use std::collections::HashMap;
 use std::ops::Range;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use toml::Spanned;
 
 use super::desc::{
-    BoxDesc, CameraDesc, Children, CylinderDesc, GroupDesc, MaterialDesc, PlaneDesc,
-    ProjectionName, RenderDesc, SceneDesc, SphereDesc, TextureDesc, ToneMapName, TransformDesc,
-    TransformStep, TriangleDesc, Triple,
+    AreaLightDesc, BackgroundDesc, BoxDesc, BumpDesc, CameraDesc, Children, CylinderDesc,
+    GroupDesc, ImageDesc, MappingName, MaterialDesc, MeshDesc, PlaneDesc, ProjectionName,
+    RenderDesc, SceneDesc, SphereDesc, TextureDesc, ToneMapName, TransformDesc, TransformStep,
+    TriangleDesc, Triple, WrapName,
 };
 use super::error::SceneError;
 use super::model::{Object, Objects, RenderSettings, Scene, ToneMap};
-use crate::background::Background;
-use crate::camera::{Camera, Projection};
+use crate::background::{Background, Mapping};
+use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
-use crate::light::PointLight;
+use crate::light::{AreaLight, PointLight};
 use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
+use crate::shading::bump::{Bump, BumpPattern};
 use crate::shading::{Material, MaterialId};
-use crate::texture::Texture;
+use crate::texture::{Encoding, ImageMap, ImageTexture, Texture, Wrap};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
@@ -79,7 +82,14 @@ struct Loader<'a> {
 struct Inherited {
     transform: Option<Transform>,
     material: Option<MaterialId>,
+    /// How many groups enclose the children.
+    depth: u32,
 }
+
+/// Groups nest at most this deep (the loader recurses once per level).
+const MAX_GROUP_DEPTH: u32 = 64;
+/// An area light's n is at most this (n² shadow rays per shading point).
+const MAX_AREA_SAMPLES: u32 = 64;
 
 impl Loader<'_> {
     fn err(&self, span: Range<usize>, message: impl Into<String>) -> SceneError {
@@ -136,15 +146,26 @@ impl Loader<'_> {
     }
 
     fn scene(mut self, desc: SceneDesc) -> Result<Scene> {
-        let settings = self.render_settings(&desc.render)?;
+        let default_render = RenderDesc::default();
+        let render = desc
+            .render
+            .as_ref()
+            .map_or(&default_render, |r| r.get_ref());
+        let settings = self.render_settings(render)?;
         let camera = self.camera(&desc.camera)?;
+        let rays_per_pixel =
+            settings.sampler.samples_per_pixel() as u64 * camera.lens.samples as u64;
+        RenderSettings::check_budget(settings.width, settings.height, rays_per_pixel).map_err(
+            |msg| {
+                let at = desc
+                    .render
+                    .as_ref()
+                    .map_or(desc.camera.span(), |r| r.span());
+                self.err(at, msg)
+            },
+        )?;
         let ambient = self.color(&desc.ambient, Rgb::ZERO, "ambient", None)?;
-        let background = Background::Constant(self.color(
-            &desc.background.color,
-            Rgb::ZERO,
-            "background color",
-            None,
-        )?);
+        let background = self.background(&desc.background)?;
         let lights = desc
             .light
             .iter()
@@ -154,6 +175,11 @@ impl Loader<'_> {
                     color: self.color(&l.get_ref().color, Rgb::ONE, "light color", None)?,
                 })
             })
+            .collect::<Result<Vec<_>>>()?;
+        let area_lights = desc
+            .area_light
+            .iter()
+            .map(|l| self.area_light(l))
             .collect::<Result<Vec<_>>>()?;
 
         let texture_ids = self.textures(&desc)?;
@@ -167,6 +193,7 @@ impl Loader<'_> {
         let root = Inherited {
             transform: None,
             material: None,
+            depth: 0,
         };
         self.children(root, desc.children())?;
 
@@ -176,10 +203,128 @@ impl Loader<'_> {
             ambient,
             background,
             lights,
+            area_lights,
             materials: self.materials,
             textures: self.textures,
             objects: self.objects,
         })
+    }
+
+    /// Where relative file names in the scene point from: the scene file's folder.
+    fn resolve(&self, file: &str) -> PathBuf {
+        self.path.parent().unwrap_or(Path::new("")).join(file)
+    }
+
+    /// Loads the image file named at `file` (relative to the scene file).
+    fn image_map(&self, file: &Spanned<String>, encoding: Encoding) -> Result<Arc<ImageMap>> {
+        let path = self.resolve(file.get_ref());
+        ImageMap::load(&path, encoding).map(Arc::new).map_err(|e| {
+            self.err(
+                file.span(),
+                format!(
+                    "cannot load image `{}` ({}): {e}",
+                    file.get_ref(),
+                    path.display()
+                ),
+            )
+        })
+    }
+
+    fn image_texture(&self, d: &ImageDesc, encoding: Encoding) -> Result<ImageTexture> {
+        let scale = match &d.scale {
+            None => Vec2::ONE,
+            Some(s) => {
+                let v = Vec2::from(*s.get_ref());
+                if !(v.is_finite() && v.x != 0.0 && v.y != 0.0) {
+                    return Err(self.err(
+                        s.span(),
+                        format!("image scale must be finite and non-zero, got {v}"),
+                    ));
+                }
+                v
+            }
+        };
+        let offset = Vec2::from(d.offset.unwrap_or([0.0, 0.0]));
+        if !offset.is_finite() {
+            return Err(self.err(d.file.span(), "image offset must be finite"));
+        }
+        Ok(ImageTexture {
+            map: self.image_map(&d.file, encoding)?,
+            scale,
+            offset,
+            wrap: match d.wrap.unwrap_or(WrapName::Repeat) {
+                WrapName::Repeat => Wrap::Repeat,
+                WrapName::Clamp => Wrap::Clamp,
+            },
+        })
+    }
+
+    fn background(&self, b: &BackgroundDesc) -> Result<Background> {
+        match (&b.color, &b.probe) {
+            (Some(_), Some(p)) => Err(self.err(
+                p.span(),
+                "the background is either a color or a probe, not both",
+            )),
+            (_, None) => Ok(Background::Constant(self.color(
+                &b.color,
+                Rgb::ZERO,
+                "background color",
+                None,
+            )?)),
+            (None, Some(p)) => {
+                let p = p.get_ref();
+                let rotation = p.rotation.as_ref().map_or(0.0, |r| *r.get_ref());
+                if !rotation.is_finite() {
+                    let at = p.rotation.as_ref().map_or(0..0, |r| r.span());
+                    return Err(self.err(at, "probe rotation must be a finite number of degrees"));
+                }
+                let mapping = match p.mapping.unwrap_or(MappingName::LatLong) {
+                    MappingName::LatLong => Mapping::LatLong,
+                    MappingName::Angular => Mapping::Angular,
+                };
+                let intensity = self.positive_or(&p.intensity, 1.0, "probe intensity")?;
+                Ok(Background::probe(
+                    self.image_map(&p.file, Encoding::Color)?,
+                    mapping,
+                    rotation,
+                    intensity,
+                ))
+            }
+        }
+    }
+
+    fn area_light(&self, l: &Spanned<AreaLightDesc>) -> Result<AreaLight> {
+        let span = l.span();
+        let l = l.get_ref();
+        let center = self.finite_vec(l.center, span.clone(), "area light center")?;
+        let u = self.finite_vec(l.u, span.clone(), "area light u")?;
+        let v = self.finite_vec(l.v, span.clone(), "area light v")?;
+        if u.cross(v).length_squared() < 1e-12 {
+            return Err(self.err(
+                span,
+                "area light edges u and v must span a rectangle (not zero or parallel)",
+            ));
+        }
+        let samples = self.count(
+            &l.samples,
+            4,
+            MAX_AREA_SAMPLES,
+            "area light samples (n of n × n)",
+        )?;
+        let color = self.color(&l.color, Rgb::ONE, "area light color", None)?;
+        Ok(AreaLight::new(center, u, v, color, samples))
+    }
+
+    /// A count in 1..=max, `default` when absent.
+    fn count(&self, v: &Option<Spanned<u32>>, default: u32, max: u32, what: &str) -> Result<u32> {
+        match v {
+            None => Ok(default),
+            Some(n) if (1..=max).contains(n.get_ref()) => Ok(*n.get_ref()),
+            Some(n) => Err(self.err(
+                n.span(),
+                format!("{what} must be 1 to {max}, got {}", n.get_ref()),
+            )),
+        }
     }
 
     fn render_settings(&self, r: &RenderDesc) -> Result<RenderSettings> {
@@ -278,20 +423,32 @@ impl Loader<'_> {
                 }
             }
         };
-        if let Some(a) = &c.aperture {
-            let r = *a.get_ref();
-            if !(r.is_finite() && r >= 0.0) {
-                return Err(self.err(a.span(), format!("aperture must be 0 or more, got {r}")));
-            }
-            if r > 0.0 {
+        let aperture = match &c.aperture {
+            None => 0.0,
+            Some(a) if a.get_ref().is_finite() && *a.get_ref() >= 0.0 => *a.get_ref(),
+            Some(a) => {
                 return Err(self.err(
                     a.span(),
-                    "depth of field (aperture > 0) is not implemented yet; it comes with the effects issue",
+                    format!("aperture must be 0 or more, got {}", a.get_ref()),
                 ));
             }
-        }
-        self.positive_or(&c.focus_distance, 1.0, "focus_distance")?;
-        Ok(Camera::look_at(projection, position, look_at, up))
+        };
+        let focus_distance =
+            self.positive_or(&c.focus_distance, forward.length(), "focus_distance")?;
+        let samples = self.count(
+            &c.lens_samples,
+            1,
+            RenderSettings::MAX_SAMPLES,
+            "lens_samples",
+        )?;
+        let mut camera = Camera::look_at(projection, position, look_at, up);
+        camera.lens = Lens {
+            aperture,
+            focus_distance,
+            // A pinhole has one point to sample.
+            samples: if aperture > 0.0 { samples } else { 1 },
+        };
+        Ok(camera)
     }
 
     fn textures(&mut self, desc: &SceneDesc) -> Result<HashMap<String, u32>> {
@@ -301,6 +458,9 @@ impl Loader<'_> {
                 TextureDesc::Solid(c) => {
                     let c = Some(Spanned::new(t.span(), *c));
                     Texture::Solid(self.color(&c, Rgb::ZERO, "solid texture colour", None)?)
+                }
+                TextureDesc::Image(image) => {
+                    Texture::Image(self.image_texture(image, Encoding::Color)?)
                 }
                 TextureDesc::Checker { size, a, b } => Texture::Checker {
                     size: self.positive(size, "checker size")?,
@@ -366,6 +526,23 @@ impl Loader<'_> {
             ior: self.positive_or(&m.ior, 1.0, "ior")?,
             filter: self.color(&m.filter, Rgb::ONE, "filter", Some(1.0))?,
             fresnel: m.fresnel,
+            roughness: match &m.roughness {
+                None => 0.0,
+                Some(r) if (0.0..=1.0).contains(r.get_ref()) => *r.get_ref(),
+                Some(r) => {
+                    return Err(self.err(
+                        r.span(),
+                        format!("roughness must lie in [0, 1], got {}", r.get_ref()),
+                    ));
+                }
+            },
+            glossy_samples: self.count(
+                &m.glossy_samples,
+                8,
+                RenderSettings::MAX_SAMPLES,
+                "glossy_samples",
+            )?,
+            bump: m.bump.as_ref().map(|b| self.bump(b)).transpose()?,
         };
         // SPEC.md §2: the weights of the parts together stay within 100 %.
         let diffuse_max = match material.texture {
@@ -383,6 +560,39 @@ impl Loader<'_> {
             ));
         }
         Ok(material)
+    }
+
+    fn bump(&self, b: &Spanned<BumpDesc>) -> Result<Bump> {
+        let span = b.span();
+        let b = b.get_ref();
+        let strength = match &b.strength {
+            None => 1.0,
+            Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
+            Some(s) => {
+                return Err(self.err(
+                    s.span(),
+                    format!("bump strength must be 0 or more, got {}", s.get_ref()),
+                ));
+            }
+        };
+        let pattern = match (&b.grout, &b.image) {
+            (Some(g), None) => {
+                let size = self.positive(&g.size, "grout size")?;
+                let width = self.positive(&g.width, "grout width")?;
+                if width >= size {
+                    return Err(self.err(
+                        g.width.span(),
+                        format!("grout width {width} must be less than the tile size {size}"),
+                    ));
+                }
+                BumpPattern::Grout { size, width }
+            }
+            (None, Some(image)) => {
+                BumpPattern::HeightMap(self.image_texture(image, Encoding::Data)?)
+            }
+            _ => return Err(self.err(span, "a bump map needs exactly one of `grout` or `image`")),
+        };
+        Ok(Bump { pattern, strength })
     }
 
     fn material_ref(
@@ -421,6 +631,18 @@ impl Loader<'_> {
         };
         let mut m = Mat4::IDENTITY;
         for step in steps.get_ref() {
+            let finite = match step {
+                TransformStep::Scale(Triple(v)) | TransformStep::Translate(v) => {
+                    v.iter().all(|x| x.is_finite())
+                }
+                TransformStep::Rotate { axis, degrees } => {
+                    axis.iter().all(|x| x.is_finite()) && degrees.is_finite()
+                }
+                TransformStep::Matrix(rows) => rows.iter().flatten().all(|x| x.is_finite()),
+            };
+            if !finite {
+                return Err(self.err(steps.span(), "transform values must be finite numbers"));
+            }
             let s = match step {
                 TransformStep::Scale(Triple(v)) => Mat4::from_scale(Vec3::from(*v)),
                 TransformStep::Translate(v) => Mat4::from_translation(Vec3::from(*v)),
@@ -483,6 +705,7 @@ impl Loader<'_> {
             boxes,
             cylinders,
             triangles,
+            meshes,
             groups,
         } = children;
         for s in spheres {
@@ -563,9 +786,19 @@ impl Loader<'_> {
             let o = self.place(shape, xf, mat);
             self.objects.triangles.push(o);
         }
+        for m in meshes {
+            self.mesh(m, inherited)?;
+        }
         for g in groups {
+            if inherited.depth >= MAX_GROUP_DEPTH {
+                return Err(self.err(
+                    g.span(),
+                    format!("groups nest deeper than {MAX_GROUP_DEPTH} levels"),
+                ));
+            }
             let g: &GroupDesc = g.get_ref();
             let inner = Inherited {
+                depth: inherited.depth + 1,
                 transform: self.transform(&g.transform, inherited.transform)?,
                 material: match &g.material {
                     None => inherited.material,
@@ -573,6 +806,56 @@ impl Loader<'_> {
                 },
             };
             self.children(inner, g.children())?;
+        }
+        Ok(())
+    }
+
+    /// A mesh becomes one triangle object per face, sharing its transform and material.
+    fn mesh(&mut self, m: &Spanned<MeshDesc>, inherited: Inherited) -> Result<()> {
+        let span = m.span();
+        let m = m.get_ref();
+        let vertices = m
+            .vertices
+            .iter()
+            .map(|&v| self.finite_vec(v, span.clone(), "mesh vertex"))
+            .collect::<Result<Vec<_>>>()?;
+        if let Some(uv) = &m.uv
+            && uv.len() != vertices.len()
+        {
+            return Err(self.err(
+                span,
+                format!(
+                    "mesh has {} vertices but {} uv pairs",
+                    vertices.len(),
+                    uv.len()
+                ),
+            ));
+        }
+        let (xf, mat) = self.placement(&m.transform, &m.material, inherited)?;
+        for (k, face) in m.faces.iter().enumerate() {
+            let corner = |i: u32| {
+                vertices.get(i as usize).copied().ok_or_else(|| {
+                    self.err(
+                        span.clone(),
+                        format!(
+                            "mesh face {k} names vertex {i}, but there are {}",
+                            vertices.len()
+                        ),
+                    )
+                })
+            };
+            let mut shape = Triangle::new(corner(face[0])?, corner(face[1])?, corner(face[2])?);
+            if shape.double_area().is_nan() || shape.double_area() <= 1e-12 {
+                return Err(self.err(
+                    span.clone(),
+                    format!("mesh face {k} is degenerate: its vertices are collinear"),
+                ));
+            }
+            if let Some(uv) = &m.uv {
+                shape.uv = face.map(|i| Vec2::from(uv[i as usize]));
+            }
+            let o = self.place(shape, xf, mat);
+            self.objects.triangles.push(o);
         }
         Ok(())
     }

@@ -4,7 +4,7 @@
 use crate::background::Background;
 use crate::camera::Camera;
 use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Triangle};
-use crate::light::PointLight;
+use crate::light::{AreaLight, PointLight};
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::shading::{Material, MaterialId};
@@ -137,6 +137,31 @@ impl RenderSettings {
     pub const MAX_SAMPLES: u32 = 4_096;
     /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
     pub const MAX_DEPTH: u32 = 64;
+    /// Images of more pixels than this (64 Mpx, 768 MB of framebuffer) are refused.
+    pub const MAX_PIXELS: u64 = 1 << 26;
+    /// Renders of more camera rays than this (≈ 6.9 · 10¹⁰) are refused as a likely typo.
+    pub const MAX_CAMERA_RAYS: u64 = 1 << 36;
+
+    /// Checks the image size and the camera rays it costs together:
+    /// `width × height ≤ MAX_PIXELS` and `× samples per pixel ≤ MAX_CAMERA_RAYS`.
+    pub fn check_budget(width: u32, height: u32, rays_per_pixel: u64) -> Result<(), String> {
+        let pixels = width as u64 * height as u64;
+        if pixels > Self::MAX_PIXELS {
+            return Err(format!(
+                "{width}×{height} is {pixels} pixels; at most {} are allowed",
+                Self::MAX_PIXELS
+            ));
+        }
+        let rays = pixels.saturating_mul(rays_per_pixel);
+        if rays > Self::MAX_CAMERA_RAYS {
+            return Err(format!(
+                "{width}×{height} pixels × {rays_per_pixel} camera rays each is {rays} rays; \
+                 at most {} are allowed",
+                Self::MAX_CAMERA_RAYS
+            ));
+        }
+        Ok(())
+    }
 
     /// Checks one side of the image (`what` is "width" or "height").
     pub fn check_side(what: &str, pixels: u32) -> Result<(), String> {
@@ -179,12 +204,18 @@ pub struct Scene {
     pub ambient: Rgb,
     pub background: Background,
     pub lights: Vec<PointLight>,
+    pub area_lights: Vec<AreaLight>,
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub objects: Objects,
 }
 
 impl Scene {
+    /// Camera rays per pixel: pixel samples × lens samples.
+    pub fn camera_rays_per_pixel(&self) -> u64 {
+        self.settings.sampler.samples_per_pixel() as u64 * self.camera.lens.samples as u64
+    }
+
     /// The diffuse colour of `material` at texture coordinates `uv`.
     pub fn diffuse(&self, material: &Material, uv: Vec2) -> Rgb {
         match material.texture {

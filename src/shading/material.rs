@@ -1,6 +1,7 @@
 //! A surface's material (SCENES.md): the weights of its local, mirror and transmitted
 //! parts, which stay within 100 % per channel (SPEC.md §2; the scene loader checks it).
 
+use super::bump::Bump;
 use crate::math::Rgb;
 
 /// Index into the scene's material table.
@@ -26,6 +27,12 @@ pub struct Material {
     pub filter: Rgb,
     /// Split `transmit` into reflection F and refraction 1 − F by the Fresnel term.
     pub fresnel: bool,
+    /// Glossy reflection: 0 is a perfect mirror; otherwise reflection rays spread in the
+    /// Phong lobe of exponent `2/roughness² − 2` about the mirror direction.
+    pub roughness: f32,
+    /// Rays averaged per glossy reflection.
+    pub glossy_samples: u32,
+    pub bump: Option<Bump>,
 }
 
 impl Material {
@@ -42,7 +49,16 @@ impl Material {
             ior: 1.0,
             filter: Rgb::ONE,
             fresnel: false,
+            roughness: 0.0,
+            glossy_samples: 1,
+            bump: None,
         }
+    }
+
+    /// The Phong exponent of the glossy lobe (Walter et al.'s Beckmann–Phong
+    /// correspondence `α_p = 2/α_b² − 2`); infinite for a mirror.
+    pub fn glossy_exponent(&self) -> f32 {
+        2.0 / (self.roughness * self.roughness) - 2.0
     }
 
     pub fn is_transmissive(&self) -> bool {
