@@ -8,11 +8,12 @@ mod media;
 use media::Media;
 
 use crate::geometry::Shape;
-use crate::math::{Ray, Rgb, Vec2};
+use crate::math::sampling::phong_lobe;
+use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::model::WorldSurface;
 use crate::scene::{Object, ObjectId, Objects, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
-use crate::shading::{MaterialId, blinn, lambert};
+use crate::shading::{Material, MaterialId, blinn, lambert};
 use crate::stats::RayCounts;
 
 /// The nearest hit of a ray: which object, and where along the ray.
@@ -80,13 +81,33 @@ fn resolve(objects: &Objects, ray: &Ray, hit: Hit) -> (WorldSurface, MaterialId,
 
 /// How far new rays start off the surface (SPEC.md §4, "shadow acne"): a relative
 /// offset, since f32 spacing grows with the magnitude of the hit point.
-fn origin_offset(p: crate::math::Vec3) -> f32 {
+fn origin_offset(p: Vec3) -> f32 {
     1e-4 * (1.0 + p.abs().max_element())
 }
 
+/// Labels of the random streams a shading point forks (see [`SampleRng::fork`]).
+mod stream {
+    pub const REFLECT: u64 = 1;
+    pub const REFRACT: u64 = 2;
+    /// + the lens sample's index.
+    pub const LENS: u64 = 1 << 32;
+    /// + the area light's index.
+    pub const AREA_LIGHT: u64 = 2 << 32;
+    /// + the glossy sample's index.
+    pub const GLOSSY: u64 = 3 << 32;
+}
+
 /// The radiance arriving along `ray`, a ray of recursion depth `depth` travelling
-/// through `media` (the transmitting objects it is inside, innermost last).
-fn trace(scene: &Scene, ray: &Ray, depth: u32, media: Media, counts: &mut RayCounts) -> Rgb {
+/// through `media` (the transmitting objects it is inside, innermost last), drawing its
+/// random numbers from `rng`.
+fn trace(
+    scene: &Scene,
+    ray: &Ray,
+    depth: u32,
+    media: Media,
+    rng: SampleRng,
+    counts: &mut RayCounts,
+) -> Rgb {
     let Some(hit) = closest_hit(&scene.objects, ray) else {
         return scene.background.radiance(ray.dir);
     };
@@ -95,48 +116,84 @@ fn trace(scene: &Scene, ray: &Ray, depth: u32, media: Media, counts: &mut RayCou
         Some(m) => beer(scene.materials[m as usize].filter, hit.t * ray.dir.length()),
         None => Rgb::ONE,
     };
-    absorbed * shade(scene, ray, hit, depth, media, counts)
+    absorbed * shade(scene, ray, hit, depth, media, rng, counts)
 }
 
-/// The shading function (SPEC.md §2): ambient + Lambert + Blinn per visible light, then
-/// mirror reflection and refraction (Bec, Fresnel, total internal reflection).
+/// Ambient + Lambert + Blinn from every light sample the point `p` sees (SPEC.md §2):
+/// point lights, and each area light as n × n jittered point samples.
+fn direct_light(
+    scene: &Scene,
+    p: Vec3,
+    offset: Vec3,
+    ns: Vec3,
+    v: Vec3,
+    diffuse: Rgb,
+    material: &Material,
+    rng: SampleRng,
+    counts: &mut RayCounts,
+) -> Rgb {
+    let mut color = scene.ambient * diffuse;
+    let mut from = |x: Vec3, light: Rgb, counts: &mut RayCounts| {
+        let to_light = x - p;
+        let distance = to_light.length();
+        let l = to_light / distance;
+        if ns.dot(l) <= 0.0 {
+            return; // the light is behind the surface: no feeler needed
+        }
+        counts.shadow += 1;
+        if occluded(&scene.objects, &Ray::new(p + offset, l), distance) {
+            return;
+        }
+        color += lambert(ns, l, diffuse, light);
+        color += blinn(ns, l, v, material.shininess, material.specular, light);
+    };
+    for light in &scene.lights {
+        from(light.position, light.color, counts);
+    }
+    for (index, light) in scene.area_lights.iter().enumerate() {
+        let mut jitter = rng.fork(stream::AREA_LIGHT + index as u64);
+        for j in 0..light.samples {
+            for i in 0..light.samples {
+                let x = light.sample_point(i, j, jitter.next_2d());
+                if light.shines_on(x, p) {
+                    from(x, light.sample_color(), counts);
+                }
+            }
+        }
+    }
+    color
+}
+
+/// The shading function (SPEC.md §2): direct light, then mirror or glossy reflection and
+/// refraction (Bec, Fresnel, total internal reflection).
+#[allow(clippy::too_many_arguments)]
 fn shade(
     scene: &Scene,
     ray: &Ray,
     hit: Hit,
     depth: u32,
     media: Media,
+    rng: SampleRng,
     counts: &mut RayCounts,
 ) -> Rgb {
     let (surface, material_id, object_id) = resolve(&scene.objects, ray, hit);
     let material = &scene.materials[material_id as usize];
     let p = surface.point;
     // Normals face the side the ray comes from; `front` says whether that is outside.
+    // `n` is geometric (it places new ray origins), `ns` the shading normal (bumped).
     let front = surface.normal.dot(ray.dir) < 0.0;
-    let n = if front {
-        surface.normal
-    } else {
-        -surface.normal
-    };
+    let side = if front { 1.0 } else { -1.0 };
+    let n = side * surface.normal;
+    let ns = side
+        * material
+            .bump
+            .as_ref()
+            .map_or(surface.normal, |b| b.shading_normal(&surface));
     let v = -ray.dir;
-    let eps = origin_offset(p);
+    let offset = origin_offset(p) * n;
 
     let diffuse = scene.diffuse(material, surface.uv);
-    let mut color = scene.ambient * diffuse;
-    for light in &scene.lights {
-        let to_light = light.position - p;
-        let distance = to_light.length();
-        let l = to_light / distance;
-        if n.dot(l) <= 0.0 {
-            continue; // the light is behind the surface: no feeler needed
-        }
-        counts.shadow += 1;
-        if occluded(&scene.objects, &Ray::new(p + eps * n, l), distance) {
-            continue;
-        }
-        color += lambert(n, l, diffuse, light.color);
-        color += blinn(n, l, v, material.shininess, material.specular, light.color);
-    }
+    let mut color = direct_light(scene, p, offset, ns, v, diffuse, material, rng, counts);
     if depth >= scene.settings.max_depth {
         return color;
     }
@@ -151,10 +208,10 @@ fn shade(
         } else {
             1.0 / material.ior
         };
-        match refract(ray.dir, n, 1.0 / eta) {
+        match refract(ray.dir, ns, 1.0 / eta) {
             None => reflect_weight += Rgb::splat(material.transmit), // total internal reflection
             Some(t) if material.fresnel => {
-                let f = fresnel(v.dot(n), eta);
+                let f = fresnel(v.dot(ns), eta);
                 reflect_weight += Rgb::splat(f * material.transmit);
                 refraction = Some((t, (1.0 - f) * material.transmit));
             }
@@ -163,9 +220,19 @@ fn shade(
     }
 
     if reflect_weight.max_element() > 0.0 {
-        counts.reflection += 1;
-        let r = Ray::new(p + eps * n, reflect(ray.dir, n));
-        color += reflect_weight * trace(scene, &r, depth + 1, media, counts);
+        let mirror = reflect(ray.dir, ns);
+        color += reflect_weight
+            * reflection(
+                scene,
+                p + offset,
+                mirror,
+                n,
+                material,
+                depth,
+                media,
+                rng,
+                counts,
+            );
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -176,18 +243,88 @@ fn shade(
         } else {
             media.left(object_id)
         };
-        let r = Ray::new(p - eps * n, t.normalize());
-        color += weight * trace(scene, &r, depth + 1, inside, counts);
+        let r = Ray::new(p - offset, t.normalize());
+        color += weight
+            * trace(
+                scene,
+                &r,
+                depth + 1,
+                inside,
+                rng.fork(stream::REFRACT),
+                counts,
+            );
     }
     color
 }
 
-/// The radiance of one camera sample at `film` (pixel units, y down).
-pub fn render_sample(scene: &Scene, film: Vec2, counts: &mut RayCounts) -> Rgb {
+/// The radiance reflected towards the viewer, per unit reflect weight: the mirror ray, or
+/// for a rough material the mean of `glossy_samples` rays from the Phong lobe about the
+/// mirror direction (SPEC.md §2, blurry reflections). Lobe directions below the surface
+/// are mirrored back above it.
+#[allow(clippy::too_many_arguments)]
+fn reflection(
+    scene: &Scene,
+    origin: Vec3,
+    mirror: Vec3,
+    n: Vec3,
+    material: &Material,
+    depth: u32,
+    media: Media,
+    rng: SampleRng,
+    counts: &mut RayCounts,
+) -> Rgb {
+    if material.roughness == 0.0 {
+        counts.reflection += 1;
+        let r = Ray::new(origin, mirror);
+        return trace(
+            scene,
+            &r,
+            depth + 1,
+            media,
+            rng.fork(stream::REFLECT),
+            counts,
+        );
+    }
+    let exponent = material.glossy_exponent();
+    let mut sum = Rgb::ZERO;
+    for k in 0..material.glossy_samples {
+        let mut sample_rng = rng.fork(stream::GLOSSY + k as u64);
+        let mut dir = phong_lobe(mirror, exponent, sample_rng.next_2d());
+        if dir.dot(n) <= 0.0 {
+            dir -= 2.0 * dir.dot(n) * n;
+        }
+        counts.reflection += 1;
+        sum += trace(
+            scene,
+            &Ray::new(origin, dir),
+            depth + 1,
+            media,
+            sample_rng.fork(stream::REFLECT),
+            counts,
+        );
+    }
+    sum / material.glossy_samples as f32
+}
+
+/// The radiance of one camera sample at `film` (pixel units, y down): the mean over the
+/// lens samples (one for a pinhole), each a ray from a point on the lens.
+pub fn render_sample(scene: &Scene, film: Vec2, rng: SampleRng, counts: &mut RayCounts) -> Rgb {
     let s = &scene.settings;
-    let ray = scene.camera.generate_ray(film, s.width, s.height);
-    counts.primary += 1;
-    trace(scene, &ray, 0, Media::default(), counts)
+    let lens = &scene.camera.lens;
+    let mut sum = Rgb::ZERO;
+    for j in 0..lens.samples {
+        let mut lens_rng = rng.fork(stream::LENS + j as u64);
+        let ray = if lens.is_pinhole() {
+            scene.camera.generate_ray(film, s.width, s.height)
+        } else {
+            scene
+                .camera
+                .generate_lens_ray(film, lens_rng.next_2d(), s.width, s.height)
+        };
+        counts.primary += 1;
+        sum += trace(scene, &ray, 0, Media::default(), lens_rng, counts);
+    }
+    sum / lens.samples as f32
 }
 
 /// The colour of pixel (x, y): the box-filtered mean of its sampler's samples.
@@ -205,7 +342,11 @@ pub fn render_pixel(
     let corner = Vec2::new(x as f32, y as f32);
     let sum: Rgb = positions
         .iter()
-        .map(|&q| render_sample(scene, corner + q, counts))
+        .enumerate()
+        .map(|(k, &q)| {
+            let rng = SampleRng::new(pixel, k as u64, s.seed);
+            render_sample(scene, corner + q, rng, counts)
+        })
         .sum();
     sum / positions.len() as f32
 }
