@@ -119,19 +119,33 @@ fn trace(
     absorbed * shade(scene, ray, hit, depth, media, rng, counts)
 }
 
-/// Ambient + Lambert + Blinn from every light sample the point `p` sees (SPEC.md §2):
+/// A point being shaded: where it is, which way it faces, where it is seen from.
+#[derive(Clone, Copy, Debug)]
+struct ShadingPoint {
+    p: Vec3,
+    /// Geometric normal on the side the ray came from; new rays start off it.
+    n: Vec3,
+    /// Shading normal (bumped), same side.
+    ns: Vec3,
+    /// Towards the viewer.
+    v: Vec3,
+    /// `p + offset` starts rays leaving on the ray's side, `p − offset` on the other.
+    offset: Vec3,
+}
+
+/// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2):
 /// point lights, and each area light as n × n jittered point samples.
 fn direct_light(
     scene: &Scene,
-    p: Vec3,
-    offset: Vec3,
-    ns: Vec3,
-    v: Vec3,
+    at: &ShadingPoint,
     diffuse: Rgb,
     material: &Material,
     rng: SampleRng,
     counts: &mut RayCounts,
 ) -> Rgb {
+    let ShadingPoint {
+        p, ns, v, offset, ..
+    } = *at;
     let mut color = scene.ambient * diffuse;
     let mut from = |x: Vec3, light: Rgb, counts: &mut RayCounts| {
         let to_light = x - p;
@@ -191,9 +205,16 @@ fn shade(
             .map_or(surface.normal, |b| b.shading_normal(&surface));
     let v = -ray.dir;
     let offset = origin_offset(p) * n;
+    let at = ShadingPoint {
+        p,
+        n,
+        ns,
+        v,
+        offset,
+    };
 
     let diffuse = scene.diffuse(material, surface.uv);
-    let mut color = direct_light(scene, p, offset, ns, v, diffuse, material, rng, counts);
+    let mut color = direct_light(scene, &at, diffuse, material, rng, counts);
     if depth >= scene.settings.max_depth {
         return color;
     }
@@ -221,18 +242,8 @@ fn shade(
 
     if reflect_weight.max_element() > 0.0 {
         let mirror = reflect(ray.dir, ns);
-        color += reflect_weight
-            * reflection(
-                scene,
-                p + offset,
-                mirror,
-                n,
-                material,
-                depth,
-                media,
-                rng,
-                counts,
-            );
+        color +=
+            reflect_weight * reflection(scene, &at, mirror, material, depth, media, rng, counts);
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -264,15 +275,15 @@ fn shade(
 #[allow(clippy::too_many_arguments)]
 fn reflection(
     scene: &Scene,
-    origin: Vec3,
+    at: &ShadingPoint,
     mirror: Vec3,
-    n: Vec3,
     material: &Material,
     depth: u32,
     media: Media,
     rng: SampleRng,
     counts: &mut RayCounts,
 ) -> Rgb {
+    let (origin, n) = (at.p + at.offset, at.n);
     if material.roughness == 0.0 {
         counts.reflection += 1;
         let r = Ray::new(origin, mirror);
