@@ -7,11 +7,12 @@
 //! | maths | [`math`] | vectors, rays, 4×4 transforms, counter-based RNG |
 //! | primitives | [`geometry`] | sphere, plane, box, cylinder, triangle: intersect, surface |
 //! | camera, sampling | [`camera`], [`sampler`] | primary rays, pixel sample patterns |
-//! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2 |
+//! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2: lights, materials, bump maps, image maps, probes |
 //! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
 //! | frame | [`render`] | rows in parallel into a linear float framebuffer |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
+//! | tools | [`probe`] | the analytic sky behind `raypack probe` |
 
 pub mod background;
 pub mod camera;
@@ -19,6 +20,7 @@ pub mod geometry;
 pub mod light;
 pub mod math;
 pub mod output;
+pub mod probe;
 pub mod reference;
 pub mod render;
 pub mod sampler;

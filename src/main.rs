@@ -10,10 +10,12 @@ use anyhow::{Context, Result, anyhow};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use raypack::background::Mapping;
 use raypack::output::{FileFormat, write_image};
+use raypack::probe::Sky;
 use raypack::render::{Threads, Tracer, render};
 use raypack::sampler::Sampler;
-use raypack::scene::{RenderSettings, Scene, load_scene, parse_scene};
+use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
 use raypack::stats::{Seconds, Stats};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
@@ -35,6 +37,30 @@ struct Cli {
 enum Command {
     /// Render a scene file to an image.
     Render(RenderArgs),
+    /// Write an HDR environment map of an analytic sky (sun, sky gradient, ground).
+    Probe(ProbeArgs),
+}
+
+#[derive(clap::Args)]
+struct ProbeArgs {
+    /// The file to write: .hdr or .exr.
+    #[arg(short, long, default_value = "sky.hdr")]
+    output: PathBuf,
+    /// Width in texels.
+    #[arg(long, default_value_t = 1024)]
+    width: u32,
+    /// Height in texels (default: width/2 for lat-long, width for angular).
+    #[arg(long)]
+    height: Option<u32>,
+    /// The mapping: lat-long (equirectangular) or Debevec's angular map.
+    #[arg(long, value_enum, default_value_t = MappingArg::Latlong)]
+    mapping: MappingArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MappingArg {
+    Latlong,
+    Angular,
 }
 
 #[derive(clap::Args)]
@@ -90,9 +116,21 @@ enum StatsFormat {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Bad flags exit with 1 like every other error; --help and --version with 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     let result = match cli.command {
         Command::Render(args) => run_render(args),
+        Command::Probe(args) => run_probe(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -230,6 +268,29 @@ fn run_render(args: RenderArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+fn run_probe(args: ProbeArgs) -> Result<()> {
+    let format = FileFormat::from_path(&args.output)?;
+    if format == FileFormat::Png {
+        return Err(anyhow!(
+            "{}: a probe holds HDR radiance; write .hdr or .exr",
+            args.output.display()
+        ));
+    }
+    let mapping = match args.mapping {
+        MappingArg::Latlong => Mapping::LatLong,
+        MappingArg::Angular => Mapping::Angular,
+    };
+    let height = args.height.unwrap_or(match mapping {
+        Mapping::LatLong => args.width / 2,
+        Mapping::Angular => args.width,
+    });
+    for (what, v) in [("width", args.width), ("height", height)] {
+        RenderSettings::check_side(what, v).map_err(|m| anyhow!("--{what}: {m}"))?;
+    }
+    let fb = Sky::default().render(mapping, args.width, height);
+    write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
 }
 
 fn default_output(scene: &Path) -> PathBuf {
