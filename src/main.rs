@@ -1,6 +1,7 @@
 //! The `raypack` command line: parses flags, loads the scene, renders, writes the image
 //! and the statistics. No rendering logic lives here.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -160,9 +161,22 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
     }
     if args.sampler.is_some() || args.spp.is_some() {
         let name = args.sampler.as_deref().unwrap_or(s.sampler.name());
-        s.sampler = Sampler::from_name(name, args.spp).map_err(|m| anyhow!("--sampler: {m}"))?;
+        // `--sampler random` alone keeps the scene's count if it was random already.
+        let spp = args.spp.or(match s.sampler {
+            Sampler::Random { samples } => Some(samples),
+            _ => None,
+        });
+        let flag = if args.sampler.is_some() {
+            "--sampler"
+        } else {
+            "--spp"
+        };
+        s.sampler = Sampler::from_name(name, spp).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
+    let rays_per_pixel = scene.camera_rays_per_pixel();
+    let s = &scene.settings;
+    RenderSettings::check_budget(s.width, s.height, rays_per_pixel).map_err(|m| anyhow!("{m}"))?;
     Ok(())
 }
 
@@ -263,9 +277,10 @@ fn run_render(args: RenderArgs) -> Result<()> {
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
         };
         match format {
-            StatsFormat::Json => println!("{}", serde_json::to_string(&stats)?),
-            StatsFormat::Text => print_stats(&stats, &output),
+            StatsFormat::Json => writeln!(std::io::stdout(), "{}", serde_json::to_string(&stats)?),
+            StatsFormat::Text => print_stats(&mut std::io::stdout(), &stats, &output),
         }
+        .context("cannot write the statistics to stdout")?;
     }
     Ok(())
 }
@@ -300,8 +315,9 @@ fn default_output(scene: &Path) -> PathBuf {
     PathBuf::from(format!("{stem}.png"))
 }
 
-fn print_stats(s: &Stats, output: &Path) {
-    println!(
+fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Result<()> {
+    writeln!(
+        out,
         "{} -> {}: {}×{}, {} tracer, {} sampler, {} threads",
         s.scene,
         output.display(),
@@ -310,19 +326,21 @@ fn print_stats(s: &Stats, output: &Path) {
         s.tracer,
         s.sampler,
         s.threads
-    );
+    )?;
     let r = &s.rays;
-    println!(
+    writeln!(
+        out,
         "rays: {} primary, {} shadow, {} reflection, {} refraction ({} in all)",
         r.primary,
         r.shadow,
         r.reflection,
         r.refraction,
         r.total()
-    );
+    )?;
     let t = &s.seconds;
-    println!(
+    writeln!(
+        out,
         "time: {:.3} s render, {:.3} s load, {:.3} s write, {:.3} s total; {:.2} Mrays/s",
         t.render, t.load, t.write, t.total, s.mrays_per_s
-    );
+    )
 }

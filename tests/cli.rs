@@ -136,7 +136,13 @@ fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
 fn missing_scene_file_and_bad_flags_fail_cleanly() {
     let dir = scratch("flags");
     let s3 = scene("scene3.toml");
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 8] = [
+        (&["render", &s3, "--width", "abc"], "invalid value 'abc' for '--width <WIDTH>'"),
+        (&["render", &s3, "--bogus"], "unexpected argument '--bogus'"),
+        (
+            &["render", &s3, "--width", "16384", "--height", "16384"],
+            "16384×16384 is 268435456 pixels; at most 67108864 are allowed",
+        ),
         (
             &["render", "nowhere.toml"],
             "nowhere.toml: cannot read the scene file",
