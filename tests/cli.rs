@@ -137,7 +137,10 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
     let dir = scratch("flags");
     let s3 = scene("scene3.toml");
     let cases: [(&[&str], &str); 8] = [
-        (&["render", &s3, "--width", "abc"], "invalid value 'abc' for '--width <WIDTH>'"),
+        (
+            &["render", &s3, "--width", "abc"],
+            "invalid value 'abc' for '--width <WIDTH>'",
+        ),
         (&["render", &s3, "--bogus"], "unexpected argument '--bogus'"),
         (
             &["render", &s3, "--width", "16384", "--height", "16384"],

@@ -215,4 +215,23 @@ fn further_range_checks_point_at_the_value() {
     }
     let src = CAMERA.replace("look_at = [0, 1, 0]", "look_at = [0, 1, 5]");
     assert_error(&src, 1, 1, "camera position and look_at coincide");
+    let src = format!("{CAMERA}lens_samples = 0\n");
+    assert_error(&src, 5, 16, "lens_samples must be 1 to 4096");
+}
+
+#[test]
+fn groups_nest_at_most_64_deep() {
+    let deep = |levels: usize| {
+        let mut src = CAMERA.to_string();
+        for depth in 1..=levels {
+            src += &format!("[[{}]]\n", vec!["group"; depth].join("."));
+        }
+        src
+    };
+    assert!(parse_scene(&deep(64), Path::new("ok.toml")).is_ok());
+    let (message, _) = error_of(&deep(65));
+    assert!(
+        message.contains("groups nest deeper than 64 levels"),
+        "{message}"
+    );
 }
