@@ -177,3 +177,22 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
         "nothing written"
     );
 }
+
+#[test]
+fn probe_writes_a_lat_long_sky() {
+    let dir = scratch("probe");
+    let out = raypack(&dir, &["probe", "-o", "sky.hdr", "--width", "64"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let img = image::open(dir.join("sky.hdr")).unwrap().into_rgb32f();
+    assert_eq!((img.width(), img.height()), (64, 32));
+    // The top row is sky (blue-dominant), the bottom row ground, and the sun far brighter.
+    let (top, bottom) = (img.get_pixel(32, 0).0, img.get_pixel(32, 31).0);
+    assert!(
+        top[2] > top[0] && bottom[0] > bottom[2],
+        "{top:?} {bottom:?}"
+    );
+    assert!(img.pixels().any(|p| p.0[0] > 10.0), "a sun");
+    let out = raypack(&dir, &["probe", "-o", "sky.png"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("a probe holds HDR radiance"));
+}

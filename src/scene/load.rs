@@ -109,6 +109,28 @@ impl Loader<'_> {
         v.as_ref().map_or(Ok(default), |v| self.positive(v, what))
     }
 
+    fn non_negative_or(&self, v: &Option<Spanned<f32>>, default: f32, what: &str) -> Result<f32> {
+        match v {
+            None => Ok(default),
+            Some(x) if x.get_ref().is_finite() && *x.get_ref() >= 0.0 => Ok(*x.get_ref()),
+            Some(x) => Err(self.err(
+                x.span(),
+                format!("{what} must be 0 or more, got {}", x.get_ref()),
+            )),
+        }
+    }
+
+    fn unit_interval_or(&self, v: &Option<Spanned<f32>>, default: f32, what: &str) -> Result<f32> {
+        match v {
+            None => Ok(default),
+            Some(x) if (0.0..=1.0).contains(x.get_ref()) => Ok(*x.get_ref()),
+            Some(x) => Err(self.err(
+                x.span(),
+                format!("{what} must lie in [0, 1], got {}", x.get_ref()),
+            )),
+        }
+    }
+
     /// A colour: finite, no channel negative; `max` bounds each channel where given.
     fn color(
         &self,
@@ -423,16 +445,7 @@ impl Loader<'_> {
                 }
             }
         };
-        let aperture = match &c.aperture {
-            None => 0.0,
-            Some(a) if a.get_ref().is_finite() && *a.get_ref() >= 0.0 => *a.get_ref(),
-            Some(a) => {
-                return Err(self.err(
-                    a.span(),
-                    format!("aperture must be 0 or more, got {}", a.get_ref()),
-                ));
-            }
-        };
+        let aperture = self.non_negative_or(&c.aperture, 0.0, "aperture")?;
         let focus_distance =
             self.positive_or(&c.focus_distance, forward.length(), "focus_distance")?;
         let samples = self.count(
@@ -495,26 +508,8 @@ impl Loader<'_> {
                 )
             })?),
         };
-        let transmit = match &m.transmit {
-            None => 0.0,
-            Some(t) if (0.0..=1.0).contains(t.get_ref()) => *t.get_ref(),
-            Some(t) => {
-                return Err(self.err(
-                    t.span(),
-                    format!("transmit must lie in [0, 1], got {}", t.get_ref()),
-                ));
-            }
-        };
-        let shininess = match &m.shininess {
-            None => 20.0,
-            Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
-            Some(s) => {
-                return Err(self.err(
-                    s.span(),
-                    format!("shininess must be 0 or more, got {}", s.get_ref()),
-                ));
-            }
-        };
+        let transmit = self.unit_interval_or(&m.transmit, 0.0, "transmit")?;
+        let shininess = self.non_negative_or(&m.shininess, 20.0, "shininess")?;
         let material = Material {
             name: name.to_string(),
             diffuse: self.color(&m.diffuse, Rgb::ZERO, "diffuse", Some(1.0))?,
@@ -526,16 +521,7 @@ impl Loader<'_> {
             ior: self.positive_or(&m.ior, 1.0, "ior")?,
             filter: self.color(&m.filter, Rgb::ONE, "filter", Some(1.0))?,
             fresnel: m.fresnel,
-            roughness: match &m.roughness {
-                None => 0.0,
-                Some(r) if (0.0..=1.0).contains(r.get_ref()) => *r.get_ref(),
-                Some(r) => {
-                    return Err(self.err(
-                        r.span(),
-                        format!("roughness must lie in [0, 1], got {}", r.get_ref()),
-                    ));
-                }
-            },
+            roughness: self.unit_interval_or(&m.roughness, 0.0, "roughness")?,
             glossy_samples: self.count(
                 &m.glossy_samples,
                 8,
@@ -565,16 +551,7 @@ impl Loader<'_> {
     fn bump(&self, b: &Spanned<BumpDesc>) -> Result<Bump> {
         let span = b.span();
         let b = b.get_ref();
-        let strength = match &b.strength {
-            None => 1.0,
-            Some(s) if s.get_ref().is_finite() && *s.get_ref() >= 0.0 => *s.get_ref(),
-            Some(s) => {
-                return Err(self.err(
-                    s.span(),
-                    format!("bump strength must be 0 or more, got {}", s.get_ref()),
-                ));
-            }
-        };
+        let strength = self.non_negative_or(&b.strength, 1.0, "bump strength")?;
         let pattern = match (&b.grout, &b.image) {
             (Some(g), None) => {
                 let size = self.positive(&g.size, "grout size")?;

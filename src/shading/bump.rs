@@ -111,6 +111,36 @@ mod tests {
     }
 
     #[test]
+    fn a_height_map_ramp_tilts_by_its_slope() {
+        use crate::math::Rgb;
+        use crate::texture::{ImageMap, Wrap};
+        use std::sync::Arc;
+        // Heights 0, 0.1, 0.2, … across 8 texels of a map spread over 8 m of floor:
+        // slope 0.1 per metre along u, none along v.
+        let texels = (0..8 * 4)
+            .map(|i| Rgb::splat(0.1 * (i % 8) as f32))
+            .collect();
+        let tex = ImageTexture {
+            map: Arc::new(ImageMap::new(8, 4, texels)),
+            scale: Vec2::new(1.0 / 8.0, 1.0 / 4.0),
+            offset: Vec2::ZERO,
+            wrap: Wrap::Clamp,
+        };
+        let bump = Bump {
+            pattern: BumpPattern::HeightMap(tex),
+            strength: 2.0,
+        };
+        let g = bump.gradient(Vec2::new(3.5, 2.0));
+        assert!((g - Vec2::new(0.1, 0.0)).length() < 1e-5, "{g}");
+        // n' ∝ (−s h_u, 1, −s h_v) on the floor.
+        let n = bump.shading_normal(&floor_at(3.5, 2.0));
+        assert!(
+            (n - Vec3::new(-0.2, 1.0, 0.0).normalize()).length() < 1e-5,
+            "{n}"
+        );
+    }
+
+    #[test]
     fn tile_centres_stay_flat() {
         assert_eq!(grout(0.5).shading_normal(&floor_at(0.25, 0.25)), Vec3::Y);
         assert_eq!(grout(0.0).shading_normal(&floor_at(0.505, 0.25)), Vec3::Y);
