@@ -1,7 +1,7 @@
 //! Axis-aligned boxes by slabs (Kay–Kajiya as Haines presents it, SPEC.md §4). Rotated
 //! boxes are these under a transform. (`Box` is Rust's heap pointer, hence `Cuboid`.)
 
-use super::{Shape, Surface};
+use super::{Shape, Surface, Tangents};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +51,40 @@ impl Shape for Cuboid {
     /// The normal of the face whose slab `p` is deepest in (largest |offset| / half size);
     /// uv are the two other coordinates of that face, 0..1 across it.
     fn surface(&self, p: Vec3) -> Surface {
+        let face = self.face(p);
+        let mut normal = Vec3::ZERO;
+        normal[face.axis] = face.rel[face.axis].signum();
+        Surface {
+            normal,
+            uv: Vec2::new(
+                0.5 * (face.rel[face.i] + 1.0),
+                0.5 * (face.rel[face.j] + 1.0),
+            ),
+        }
+    }
+
+    fn tangents(&self, p: Vec3) -> Tangents {
+        let face = self.face(p);
+        let size = self.max - self.min;
+        let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
+        dpdu[face.i] = size[face.i];
+        dpdv[face.j] = size[face.j];
+        Tangents { dpdu, dpdv }
+    }
+}
+
+/// Which face of a box a surface point lies on.
+struct Face {
+    /// The axis of the face's normal, and the axes its u and v run along.
+    axis: usize,
+    i: usize,
+    j: usize,
+    /// The point relative to the centre, in half sizes (−1..1 per axis).
+    rel: Vec3,
+}
+
+impl Cuboid {
+    fn face(&self, p: Vec3) -> Face {
         let half = 0.5 * (self.max - self.min);
         let rel = (p - 0.5 * (self.max + self.min)) / half;
         let a = rel.abs();
@@ -61,18 +95,8 @@ impl Shape for Cuboid {
         } else {
             2
         };
-        let mut normal = Vec3::ZERO;
-        normal[axis] = rel[axis].signum();
         let (i, j) = [(2, 1), (0, 2), (0, 1)][axis];
-        let (mut dpdu, mut dpdv) = (Vec3::ZERO, Vec3::ZERO);
-        dpdu[i] = 2.0 * half[i];
-        dpdv[j] = 2.0 * half[j];
-        Surface {
-            normal,
-            uv: Vec2::new(0.5 * (rel[i] + 1.0), 0.5 * (rel[j] + 1.0)),
-            dpdu,
-            dpdv,
-        }
+        Face { axis, i, j, rel }
     }
 }
 

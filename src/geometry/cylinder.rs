@@ -3,7 +3,7 @@
 
 use std::f32::consts::PI;
 
-use super::{Shape, Surface};
+use super::{Shape, Surface, Tangents};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,35 +61,52 @@ impl Shape for Cylinder {
     }
 
     /// Side or cap, whichever surface `p` lies closer to (relative to its size); uv:
-    /// around the axis and up the side, or across the cap disc.
+    /// around the axis (as on a sphere seen from outside: ½ at −z, growing towards −x)
+    /// and down the side from the top, or across the cap disc.
     fn surface(&self, p: Vec3) -> Surface {
         let o = p - self.center;
-        let radial = (o.x * o.x + o.z * o.z).sqrt();
-        let side_off = (radial - self.radius).abs() / self.radius;
-        let cap_off = (o.y.abs() - self.half_height).abs() / self.half_height;
-        if self.open || side_off <= cap_off {
+        if self.on_side(o) {
+            let radial = (o.x * o.x + o.z * o.z).sqrt();
             let normal = Vec3::new(o.x, 0.0, o.z) / radial;
-            let uv = Vec2::new(
-                0.5 + o.x.atan2(-o.z) / (2.0 * PI),
-                0.5 - 0.5 * o.y / self.half_height,
-            );
-            if !normal.is_finite() {
-                return Surface::with_any_tangents(Vec3::Y, uv); // on the axis: no side point
-            }
             Surface {
-                normal,
-                uv,
-                dpdu: 2.0 * PI * Vec3::new(-o.z, 0.0, o.x),
-                dpdv: Vec3::new(0.0, -2.0 * self.half_height, 0.0),
+                // On the axis itself (no side point) the normal is undefined: say +y.
+                normal: if normal.is_finite() { normal } else { Vec3::Y },
+                uv: Vec2::new(
+                    0.5 + (-o.x).atan2(-o.z) / (2.0 * PI),
+                    0.5 - 0.5 * o.y / self.half_height,
+                ),
             }
         } else {
             Surface {
                 normal: Vec3::new(0.0, o.y.signum(), 0.0),
                 uv: Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius),
+            }
+        }
+    }
+
+    fn tangents(&self, p: Vec3) -> Tangents {
+        let o = p - self.center;
+        if self.on_side(o) {
+            Tangents {
+                dpdu: 2.0 * PI * Vec3::new(o.z, 0.0, -o.x),
+                dpdv: Vec3::new(0.0, -2.0 * self.half_height, 0.0),
+            }
+        } else {
+            Tangents {
                 dpdu: Vec3::new(2.0 * self.radius, 0.0, 0.0),
                 dpdv: Vec3::new(0.0, 0.0, 2.0 * self.radius),
             }
         }
+    }
+}
+
+impl Cylinder {
+    /// Whether the point `o` (relative to the centre) is on the side rather than a cap.
+    fn on_side(&self, o: Vec3) -> bool {
+        let radial = (o.x * o.x + o.z * o.z).sqrt();
+        let side_off = (radial - self.radius).abs() / self.radius;
+        let cap_off = (o.y.abs() - self.half_height).abs() / self.half_height;
+        self.open || side_off <= cap_off
     }
 }
 

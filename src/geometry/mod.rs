@@ -23,23 +23,22 @@ pub struct Surface {
     pub normal: Vec3,
     /// Texture coordinates; each primitive says how it maps them.
     pub uv: Vec2,
-    /// ∂p/∂u and ∂p/∂v: how the point moves with its texture coordinates (for bump
-    /// mapping). Not unit length; on a plane, metres per metre.
+}
+
+/// ∂p/∂u and ∂p/∂v: how a surface point moves with its texture coordinates (for bump
+/// mapping). Not unit length; on a plane, metres per metre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tangents {
     pub dpdu: Vec3,
     pub dpdv: Vec3,
 }
 
-impl Surface {
-    /// A surface frame where the parametrisation gives none (a pole, degenerate uv):
-    /// any two tangents perpendicular to `normal`.
-    pub fn with_any_tangents(normal: Vec3, uv: Vec2) -> Surface {
+impl Tangents {
+    /// A frame where the parametrisation gives none (a pole, degenerate uv): any two
+    /// unit tangents perpendicular to `normal`.
+    pub fn any(normal: Vec3) -> Tangents {
         let (dpdu, dpdv) = crate::math::sampling::orthonormal_basis(normal);
-        Surface {
-            normal,
-            uv,
-            dpdu,
-            dpdv,
-        }
+        Tangents { dpdu, dpdv }
     }
 }
 
@@ -51,6 +50,10 @@ pub trait Shape {
 
     /// The surface at `p`, a point on it (as returned by [`Shape::intersect`]).
     fn surface(&self, p: Vec3) -> Surface;
+
+    /// ∂p/∂u and ∂p/∂v at the surface point `p`; asked for only where a bump map needs
+    /// them, so the common hit does not pay for them.
+    fn tangents(&self, p: Vec3) -> Tangents;
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! Infinite planes `n·x + d = 0` (SPEC.md §4), uv in metres along two in-plane axes.
 
-use super::{Shape, Surface};
+use super::{Shape, Surface, Tangents};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,6 +50,11 @@ impl Shape for Plane {
         Surface {
             normal: self.normal,
             uv: Vec2::new(p.dot(self.u_axis), p.dot(self.v_axis)),
+        }
+    }
+
+    fn tangents(&self, _p: Vec3) -> Tangents {
+        Tangents {
             dpdu: self.u_axis,
             dpdv: self.v_axis,
         }

@@ -2,9 +2,9 @@
 
 use std::f32::consts::PI;
 
-use super::{Shape, Surface};
+use super::{Shape, Surface, Tangents};
 use crate::math::spherical::latlong_from_direction;
-use crate::math::{Ray, Vec3};
+use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
@@ -35,22 +35,30 @@ impl Shape for Sphere {
         (t > 0.0 && t < t_max).then_some(t)
     }
 
-    /// Normal `(p − c)/r`; uv is the lat-long mapping of the normal
-    /// ([`latlong_from_direction`]): `u` once around the y axis from −z through +x,
-    /// `v` from the north pole (+y, v = 0) to the south pole (v = 1).
+    /// Normal `(p − c)/r`; uv by longitude and latitude of the normal, as a globe is
+    /// seen from outside: `u` runs once around the y axis, ½ at −z and growing towards −x
+    /// (counter-clockwise seen from above, so images are not mirrored), `v` from the north
+    /// pole (+y, v = 0) to the south pole (v = 1). It is the lat-long mapping of the normal
+    /// ([`latlong_from_direction`], made for looking out from inside) with u reversed.
     fn surface(&self, p: Vec3) -> Surface {
         let normal = ((p - self.center) / self.radius).normalize();
-        let uv = latlong_from_direction(normal);
-        let d = normal * self.radius; // p − c, on the surface exactly
-        let rho = (d.x * d.x + d.z * d.z).sqrt();
-        if rho < 1e-6 * self.radius {
-            return Surface::with_any_tangents(normal, uv);
-        }
+        let ll = latlong_from_direction(normal);
         Surface {
             normal,
-            uv,
-            // u turns φ by 2π, v turns θ (from +y) by π.
-            dpdu: 2.0 * PI * Vec3::new(-d.z, 0.0, d.x),
+            uv: Vec2::new(1.0 - ll.x, ll.y),
+        }
+    }
+
+    /// u turns the longitude φ by 2π, v the polar angle θ (from +y) by π.
+    fn tangents(&self, p: Vec3) -> Tangents {
+        let n = ((p - self.center) / self.radius).normalize();
+        let d = n * self.radius;
+        let rho = (d.x * d.x + d.z * d.z).sqrt();
+        if rho < 1e-6 * self.radius {
+            return Tangents::any(n); // a pole
+        }
+        Tangents {
+            dpdu: 2.0 * PI * Vec3::new(d.z, 0.0, -d.x),
             dpdv: PI * Vec3::new(d.y * d.x / rho, -rho, d.y * d.z / rho),
         }
     }
@@ -114,19 +122,16 @@ mod tests {
 
     #[test]
     fn tangents_follow_the_uv_parametrisation() {
-        let s = UNIT.surface(Vec3::new(0.6, 0.0, -0.8));
+        let p = Vec3::new(0.6, 0.0, -0.8);
+        let (s, t) = (UNIT.surface(p), UNIT.tangents(p));
         // Moving along dp/du by a small du changes u by du (and v not at all).
         let du = 1e-3;
-        let p2 = Vec3::new(0.6, 0.0, -0.8) + du * s.dpdu;
-        let s2 = UNIT.surface(p2.normalize());
+        let s2 = UNIT.surface((p + du * t.dpdu).normalize());
         assert!((s2.uv.x - s.uv.x - du).abs() < 1e-5 && (s2.uv.y - s.uv.y).abs() < 1e-5);
-        let p3 = Vec3::new(0.6, 0.0, -0.8) + du * s.dpdv;
-        let s3 = UNIT.surface(p3.normalize());
+        let s3 = UNIT.surface((p + du * t.dpdv).normalize());
         assert!((s3.uv.y - s.uv.y - du).abs() < 1e-5 && (s3.uv.x - s.uv.x).abs() < 1e-5);
-        assert!(
-            s.dpdu.cross(s.dpdv).dot(s.normal) > 0.0,
-            "frame faces outward"
-        );
+        // Both tangents lie in the tangent plane (the bump map orients their cross product).
+        assert!(t.dpdu.dot(s.normal).abs() < 1e-5 && t.dpdv.dot(s.normal).abs() < 1e-5);
     }
 
     #[test]
@@ -135,9 +140,18 @@ mod tests {
         assert_eq!(s.normal, Vec3::Y);
         assert_close(s.uv.y, 0.0);
         let s = UNIT.surface(Vec3::X);
-        assert_close(s.uv.x, 0.75);
+        assert_close(s.uv.x, 0.25);
         assert_close(s.uv.y, 0.5);
         let s = UNIT.surface(-Vec3::Z);
         assert_close(s.uv.x, 0.5);
+    }
+
+    #[test]
+    fn images_read_left_to_right_seen_from_outside() {
+        // From a viewer on the −z side (image right = −x) and one on the +x side (image
+        // right = −z), u grows towards the right of the image.
+        let at = |x: f32, z: f32| UNIT.surface(Vec3::new(x, 0.0, z).normalize()).uv.x;
+        assert!(at(-0.1, -1.0) > at(0.0, -1.0) && at(0.0, -1.0) > at(0.1, -1.0));
+        assert!(at(1.0, -0.1) > at(1.0, 0.0) && at(1.0, 0.0) > at(1.0, 0.1));
     }
 }

@@ -1,6 +1,6 @@
 //! Triangles by Möller–Trumbore via Cramer's rule (SPEC.md §4), two-sided.
 
-use super::{Shape, Surface};
+use super::{Shape, Surface, Tangents};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,17 +67,22 @@ impl Shape for Triangle {
         let b1 = (d22 * dw1 - d12 * dw2) / denom;
         let b2 = (d11 * dw2 - d12 * dw1) / denom;
         let b0 = 1.0 - b1 - b2;
-        let normal = e1.cross(e2).normalize();
-        let uv = b0 * self.uv[0] + b1 * self.uv[1] + b2 * self.uv[2];
-        // p = v0 + Δu·dpdu + Δv·dpdv along both edges: a 2×2 system in the uv deltas.
+        Surface {
+            normal: e1.cross(e2).normalize(),
+            uv: b0 * self.uv[0] + b1 * self.uv[1] + b2 * self.uv[2],
+        }
+    }
+
+    /// `p = v0 + Δu·dpdu + Δv·dpdv` along both edges: a 2×2 system in the uv deltas.
+    fn tangents(&self, _p: Vec3) -> Tangents {
+        let e1 = self.v1 - self.v0;
+        let e2 = self.v2 - self.v0;
         let (duv1, duv2) = (self.uv[1] - self.uv[0], self.uv[2] - self.uv[0]);
         let det = duv1.x * duv2.y - duv1.y * duv2.x;
         if det.abs() < 1e-12 {
-            return Surface::with_any_tangents(normal, uv);
+            return Tangents::any(e1.cross(e2).normalize());
         }
-        Surface {
-            normal,
-            uv,
+        Tangents {
             dpdu: (duv2.y * e1 - duv1.y * e2) / det,
             dpdv: (duv1.x * e2 - duv2.x * e1) / det,
         }
@@ -101,7 +106,8 @@ mod tests {
         assert_eq!(s.normal, Vec3::Z);
         assert!((s.uv - Vec2::new(0.25, 0.5)).length() < 1e-6);
         // Default uv (0,0), (1,0), (0,1) at v0, v1, v2: dp/du = e1, dp/dv = e2.
-        assert_eq!((s.dpdu, s.dpdv), (Vec3::X, Vec3::Y));
+        let t = tri().tangents(Vec3::new(0.25, 0.5, 0.0));
+        assert_eq!((t.dpdu, t.dpdv), (Vec3::X, Vec3::Y));
     }
 
     #[test]

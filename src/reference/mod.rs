@@ -7,7 +7,7 @@ mod media;
 
 use media::Media;
 
-use crate::geometry::Shape;
+use crate::geometry::{Shape, Tangents};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::model::WorldSurface;
@@ -79,6 +79,17 @@ fn resolve(objects: &Objects, ray: &Ray, hit: Hit) -> (WorldSurface, MaterialId,
     }
 }
 
+/// The world-space ∂p/∂u, ∂p/∂v of a hit (for bump maps).
+fn tangents(objects: &Objects, ray: &Ray, hit: Hit) -> Tangents {
+    match hit.kind {
+        Kind::Sphere => objects.spheres[hit.index].tangents(ray, hit.t),
+        Kind::Plane => objects.planes[hit.index].tangents(ray, hit.t),
+        Kind::Box => objects.boxes[hit.index].tangents(ray, hit.t),
+        Kind::Cylinder => objects.cylinders[hit.index].tangents(ray, hit.t),
+        Kind::Triangle => objects.triangles[hit.index].tangents(ray, hit.t),
+    }
+}
+
 /// How far new rays start off the surface (SPEC.md §4, "shadow acne"): a relative
 /// offset, since f32 spacing grows with the magnitude of the hit point.
 fn origin_offset(p: Vec3) -> f32 {
@@ -133,6 +144,31 @@ struct ShadingPoint {
     offset: Vec3,
 }
 
+/// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, if the
+/// shadow feeler from the shading point reaches it.
+fn light_sample(
+    scene: &Scene,
+    at: &ShadingPoint,
+    x: Vec3,
+    light: Rgb,
+    diffuse: Rgb,
+    material: &Material,
+    counts: &mut RayCounts,
+) -> Rgb {
+    let to_light = x - at.p;
+    let distance = to_light.length();
+    let l = to_light / distance;
+    if at.ns.dot(l) <= 0.0 {
+        return Rgb::ZERO; // the light is behind the surface: no feeler needed
+    }
+    counts.shadow += 1;
+    if occluded(&scene.objects, &Ray::new(at.p + at.offset, l), distance) {
+        return Rgb::ZERO;
+    }
+    lambert(at.ns, l, diffuse, light)
+        + blinn(at.ns, l, at.v, material.shininess, material.specular, light)
+}
+
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2):
 /// point lights, and each area light as n × n jittered point samples.
 fn direct_light(
@@ -143,34 +179,33 @@ fn direct_light(
     rng: SampleRng,
     counts: &mut RayCounts,
 ) -> Rgb {
-    let ShadingPoint {
-        p, ns, v, offset, ..
-    } = *at;
     let mut color = scene.ambient * diffuse;
-    let mut from = |x: Vec3, light: Rgb, counts: &mut RayCounts| {
-        let to_light = x - p;
-        let distance = to_light.length();
-        let l = to_light / distance;
-        if ns.dot(l) <= 0.0 {
-            return; // the light is behind the surface: no feeler needed
-        }
-        counts.shadow += 1;
-        if occluded(&scene.objects, &Ray::new(p + offset, l), distance) {
-            return;
-        }
-        color += lambert(ns, l, diffuse, light);
-        color += blinn(ns, l, v, material.shininess, material.specular, light);
-    };
     for light in &scene.lights {
-        from(light.position, light.color, counts);
+        color += light_sample(
+            scene,
+            at,
+            light.position,
+            light.color,
+            diffuse,
+            material,
+            counts,
+        );
     }
     for (index, light) in scene.area_lights.iter().enumerate() {
         let mut jitter = rng.fork(stream::AREA_LIGHT + index as u64);
         for j in 0..light.samples {
             for i in 0..light.samples {
                 let x = light.sample_point(i, j, jitter.next_2d());
-                if light.shines_on(x, p) {
-                    from(x, light.sample_color(), counts);
+                if light.shines_on(x, at.p) {
+                    color += light_sample(
+                        scene,
+                        at,
+                        x,
+                        light.sample_color(),
+                        diffuse,
+                        material,
+                        counts,
+                    );
                 }
             }
         }
@@ -199,10 +234,10 @@ fn shade(
     let side = if front { 1.0 } else { -1.0 };
     let n = side * surface.normal;
     let ns = side
-        * material
-            .bump
-            .as_ref()
-            .map_or(surface.normal, |b| b.shading_normal(&surface));
+        * match &material.bump {
+            None => surface.normal,
+            Some(bump) => bump.shading_normal(&surface, || tangents(&scene.objects, ray, hit)),
+        };
     let v = -ray.dir;
     let offset = origin_offset(p) * n;
     let at = ShadingPoint {

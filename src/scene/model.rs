@@ -3,7 +3,7 @@
 
 use crate::background::Background;
 use crate::camera::Camera;
-use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Triangle};
+use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Tangents, Triangle};
 use crate::light::{AreaLight, PointLight};
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
@@ -30,14 +30,12 @@ pub struct WorldSurface {
     /// Unit outward (geometric) normal in world space.
     pub normal: Vec3,
     pub uv: Vec2,
-    /// ∂p/∂u, ∂p/∂v in world space (see [`Surface`]).
-    pub dpdu: Vec3,
-    pub dpdv: Vec3,
 }
 
 impl<S: Shape> Object<S> {
     /// The nearest hit `0 < t < t_max` of the world-space `ray`; intersected in object
     /// space, where `t` means the same as in world space.
+    #[inline(always)] // the innermost call of every traversal loop
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         match &self.transform {
             None => self.shape.intersect(ray, t_max),
@@ -50,32 +48,28 @@ impl<S: Shape> Object<S> {
         match &self.transform {
             None => {
                 let point = ray.at(t);
-                let Surface {
-                    normal,
-                    uv,
-                    dpdu,
-                    dpdv,
-                } = self.shape.surface(point);
-                WorldSurface {
-                    point,
-                    normal,
-                    uv,
-                    dpdu,
-                    dpdv,
-                }
+                let Surface { normal, uv } = self.shape.surface(point);
+                WorldSurface { point, normal, uv }
             }
             Some(xf) => {
                 let local = xf.ray_to_object(ray).at(t);
-                let Surface {
-                    normal,
-                    uv,
-                    dpdu,
-                    dpdv,
-                } = self.shape.surface(local);
+                let Surface { normal, uv } = self.shape.surface(local);
                 WorldSurface {
                     point: xf.point_to_world(local),
                     normal: xf.normal_to_world(normal),
                     uv,
+                }
+            }
+        }
+    }
+
+    /// ∂p/∂u and ∂p/∂v in world space where `ray` meets the object at `t`.
+    pub fn tangents(&self, ray: &Ray, t: f32) -> Tangents {
+        match &self.transform {
+            None => self.shape.tangents(ray.at(t)),
+            Some(xf) => {
+                let Tangents { dpdu, dpdv } = self.shape.tangents(xf.ray_to_object(ray).at(t));
+                Tangents {
                     dpdu: xf.to_world.transform_vector3(dpdu),
                     dpdv: xf.to_world.transform_vector3(dpdv),
                 }

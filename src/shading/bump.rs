@@ -5,6 +5,7 @@
 
 use std::f32::consts::PI;
 
+use crate::geometry::Tangents;
 use crate::math::{Vec2, Vec3, luminance};
 use crate::scene::model::WorldSurface;
 use crate::texture::ImageTexture;
@@ -69,15 +70,17 @@ impl Bump {
         }
     }
 
-    /// The bumped shading normal at `s`, on the same side as `s.normal`. Where the height
-    /// field is flat (or `strength` is 0) it is `s.normal` itself, bit for bit.
-    pub fn shading_normal(&self, s: &WorldSurface) -> Vec3 {
+    /// The bumped shading normal at `s`, on the same side as `s.normal`; `tangents`
+    /// gives the surface's ∂p/∂u and ∂p/∂v, asked for only where the field is not flat.
+    /// Where it is flat (or `strength` is 0) the normal is `s.normal` itself, bit for bit.
+    pub fn shading_normal(&self, s: &WorldSurface, tangents: impl FnOnce() -> Tangents) -> Vec3 {
         let g = self.strength * self.gradient(s.uv);
         if g == Vec2::ZERO {
             return s.normal;
         }
-        let dpdu = s.dpdu + g.x * s.normal;
-        let dpdv = s.dpdv + g.y * s.normal;
+        let Tangents { dpdu, dpdv } = tangents();
+        let dpdu = dpdu + g.x * s.normal;
+        let dpdv = dpdv + g.y * s.normal;
         let n = dpdu.cross(dpdv).normalize();
         if !n.is_finite() {
             return s.normal;
@@ -95,10 +98,13 @@ mod tests {
             point: Vec3::new(x, 0.0, z),
             normal: Vec3::Y,
             uv: Vec2::new(x, z),
-            dpdu: Vec3::X,
-            dpdv: Vec3::Z,
         }
     }
+
+    const FLOOR: fn() -> Tangents = || Tangents {
+        dpdu: Vec3::X,
+        dpdv: Vec3::Z,
+    };
 
     fn grout(strength: f32) -> Bump {
         Bump {
@@ -133,7 +139,7 @@ mod tests {
         let g = bump.gradient(Vec2::new(3.5, 2.0));
         assert!((g - Vec2::new(0.1, 0.0)).length() < 1e-5, "{g}");
         // n' ∝ (−s h_u, 1, −s h_v) on the floor.
-        let n = bump.shading_normal(&floor_at(3.5, 2.0));
+        let n = bump.shading_normal(&floor_at(3.5, 2.0), FLOOR);
         assert!(
             (n - Vec3::new(-0.2, 1.0, 0.0).normalize()).length() < 1e-5,
             "{n}"
@@ -142,20 +148,26 @@ mod tests {
 
     #[test]
     fn tile_centres_stay_flat() {
-        assert_eq!(grout(0.5).shading_normal(&floor_at(0.25, 0.25)), Vec3::Y);
-        assert_eq!(grout(0.0).shading_normal(&floor_at(0.505, 0.25)), Vec3::Y);
+        assert_eq!(
+            grout(0.5).shading_normal(&floor_at(0.25, 0.25), FLOOR),
+            Vec3::Y
+        );
+        assert_eq!(
+            grout(0.0).shading_normal(&floor_at(0.505, 0.25), FLOOR),
+            Vec3::Y
+        );
     }
 
     #[test]
     fn groove_walls_lean_towards_the_groove_centre() {
         // Just right of the border line x = 0.5 the floor falls towards it (−x), so the
         // wall's normal leans towards −x; left of it, towards +x.
-        let right = grout(0.5).shading_normal(&floor_at(0.51, 0.25));
-        let left = grout(0.5).shading_normal(&floor_at(0.49, 0.25));
+        let right = grout(0.5).shading_normal(&floor_at(0.51, 0.25), FLOOR);
+        let left = grout(0.5).shading_normal(&floor_at(0.49, 0.25), FLOOR);
         assert!(right.x < -0.1 && left.x > 0.1, "{right} {left}");
         assert!((right.length() - 1.0).abs() < 1e-6 && right.y > 0.0);
         // The steepest wall: slope strength · π/2 at the groove's edge.
-        let edge = grout(0.5).shading_normal(&floor_at(0.5 + 0.0149, 0.25));
+        let edge = grout(0.5).shading_normal(&floor_at(0.5 + 0.0149, 0.25), FLOOR);
         let slope = -edge.x / edge.y;
         assert!(
             (slope - 0.5 * 0.5 * PI * (PI * 0.0149 / 0.03).sin()).abs() < 1e-3,
