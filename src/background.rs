@@ -94,7 +94,9 @@ mod tests {
         // Poles: the top and bottom rows (clamped).
         assert_eq!(landed(&ll, Vec3::Y).y, 0.0);
         assert_eq!(landed(&ll, -Vec3::Y).y, 4.0);
-        // Angular map, 10 × 10: ±x and ±y land half-way to the rim, −z at the centre.
+        // +z is the lat-long seam (u = 0 ≡ 1): half-way between the last and first columns.
+        assert_eq!(landed(&ll, Vec3::Z), Vec2::new(4.5, 2.0));
+        // Angular map: −z at the centre (9 × 9), ±x and ±y half-way to the rim (10 × 10).
         let ang = Background::probe(coordinates(9, 9), Mapping::Angular, 0.0, 1.0);
         assert_eq!(landed(&ang, -Vec3::Z), Vec2::new(4.0, 4.0));
         let ang = Background::probe(coordinates(10, 10), Mapping::Angular, 0.0, 1.0);

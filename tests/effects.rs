@@ -137,7 +137,8 @@ fn scene5_grout_is_darker_than_the_tile_centres_under_the_point_light() {
     // against the centres of the two tiles beside it, each side weighted alike.
     let (mut groove, mut tiles) = (0.0, 0.0);
     for z in [0.6, 0.7, 0.8, 0.9] {
-        for d in [0.004, 0.008, 0.012] {
+        // Well inside the 0.015 m half-groove, allowing half a pixel (≈ 4 mm) of error.
+        for d in [0.003, 0.006, 0.009] {
             groove += at(1.5 - d, z) + at(1.5 + d, z);
         }
         tiles += 3.0 * (at(1.25, z) + at(1.75, z));
@@ -149,16 +150,18 @@ fn scene5_grout_is_darker_than_the_tile_centres_under_the_point_light() {
 // ---------------------------------------------------------------------------------------
 // Depth of field
 
-/// Albedo only (ambient 1, no lights): a checkered board in the plane z = 0 for x < 0,
-/// 5 m in front of the camera, and a checkered wall far behind at z = −10.
+/// Albedo only (ambient 1, no lights): a board in the plane z = 0 for x < 0, 5 m in
+/// front of the camera, checkered about one pixel fine, and a checkered wall far behind
+/// at z = −10.
 fn dof_scene(lens: &str) -> Scene {
     let src = format!(
         "ambient = 1\n[render]\nwidth = 160\nheight = 120\n\
          [camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n{lens}\n\
-         [texture.board]\nchecker = {{ size = 0.25, a = 0.9, b = 0.1 }}\n\
-         [material.board]\ntexture = \"board\"\n\
+         [texture.fine]\nchecker = {{ size = 0.029, a = 0.9, b = 0.1 }}\n\
+         [texture.coarse]\nchecker = {{ size = 0.25, a = 0.9, b = 0.1 }}\n\
+         [material.board]\ntexture = \"fine\"\n[material.wall]\ntexture = \"coarse\"\n\
          [[box]]\ncenter = [-1, 0, -0.05]\nsize = [2, 4, 0.1]\nmaterial = \"board\"\n\
-         [[plane]]\nnormal = [0, 0, 1]\npoint = [0, 0, -10]\nmaterial = \"board\"\n"
+         [[plane]]\nnormal = [0, 0, 1]\npoint = [0, 0, -10]\nmaterial = \"wall\"\n"
     );
     parse(&src)
 }
@@ -170,6 +173,11 @@ fn aperture_zero_is_the_pinhole_image_exactly() {
         "aperture = 0\nlens_samples = 8\nfocus_distance = 5",
     ));
     assert_eq!(pinhole, zero);
+    // The thin-lens path itself converges to it: a micro-aperture changes nothing visible.
+    let tiny = render_reference(&dof_scene(
+        "aperture = 1e-6\nlens_samples = 4\nfocus_distance = 5",
+    ));
+    assert!(max_difference(&pinhole, &tiny) <= 1.0 / 255.0);
 }
 
 #[test]
@@ -177,26 +185,21 @@ fn the_focal_plane_stays_sharp_while_far_points_blur() {
     let pinhole = render_reference(&dof_scene(""));
     let scene = dof_scene("aperture = 0.1\nfocus_distance = 5\nlens_samples = 32");
     let lens = render_reference(&scene);
-    // Pixels well inside the board (x from −1.6 to −0.2 m, y within ±1 m).
+    // Every pixel whose centre sees the board (−2 < x < 0; the image spans ±2.43 m at
+    // z = 0), a column clear of its edges: the board's checks are about a pixel wide, so
+    // a focal surface off the plane z = 0 by even a few millimetres would mix them.
     let mut sharp = 0;
-    for x in [-1.6f32, -1.2, -0.9, -0.6, -0.3, -0.2] {
-        for y in [-0.9f32, -0.5, -0.1, 0.3, 0.7] {
-            let f = scene
-                .camera
-                .project(raypack::math::Vec3::new(x, y, 0.0), 160, 120)
-                .unwrap();
-            let (a, b) = (
-                pinhole.pixel(f.x as u32, f.y as u32),
-                lens.pixel(f.x as u32, f.y as u32),
-            );
+    for py in 0..120 {
+        for px in 16..78 {
+            let (a, b) = (pinhole.pixel(px, py), lens.pixel(px, py));
             assert!(
                 (a - b).abs().max_element() <= 1.0 / 255.0,
-                "({x}, {y}): {a} vs {b}"
+                "({px}, {py}): {a} vs {b}"
             );
             sharp += 1;
         }
     }
-    assert_eq!(sharp, 30);
+    assert_eq!(sharp, 62 * 120);
     // The wall's checks (0.25 m) are smaller than the circle of confusion there
     // (2 · 0.1 · (15 − 5)/5 = 0.4 m): its pixels blend towards the mean, 0.5.
     let (mut blurred, mut total) = (0, 0);
@@ -240,11 +243,73 @@ fn glossy_with_roughness_zero_is_the_mirror_image_exactly() {
         mirror,
         scene4_with_chrome("roughness = 0\nglossy_samples = 16\n")
     );
-    let rough = scene4_with_chrome("roughness = 0.2\nglossy_samples = 16\n");
-    assert!(
-        max_difference(&mirror, &rough) > 0.05,
-        "roughness blurs the reflections"
+    // And the glossy path converges to it as the lobe narrows (0.04° wide here): all but
+    // the pixels on silhouettes seen in the mirror agree within 1/255.
+    let nearly = scene4_with_chrome("roughness = 0.001\nglossy_samples = 4\n");
+    let differ = mirror
+        .pixels
+        .iter()
+        .zip(&nearly.pixels)
+        .filter(|(a, b)| (**a - **b).abs().max_element() > 1.0 / 255.0)
+        .count();
+    assert!(differ * 100 < mirror.pixels.len(), "{differ} pixels differ");
+}
+
+/// A glossy floor seen from straight above (orthographic, just above it) reflecting a
+/// ceiling 1 m up that is white for x < 0 and black for x > 0: the reflected edge is
+/// blurred by the lobe. Returns the row of radiances, x from −1 to 1 m in 200 pixels.
+fn glossy_edge(roughness: f32) -> Vec<f32> {
+    let src = format!(
+        "ambient = 1\n[render]\nwidth = 200\nheight = 2\n\
+         [camera]\nprojection = \"orthographic\"\nposition = [0, 0.5, 0]\nlook_at = [0, 0, 0]\n\
+         up = [0, 0, -1]\nview_height = 0.02\n\
+         [material.gloss]\nreflect = 1\nroughness = {roughness}\nglossy_samples = 1024\n\
+         [material.white]\ndiffuse = 1\n[material.black]\ndiffuse = 0\n\
+         [[plane]]\nmaterial = \"gloss\"\n\
+         [[box]]\ncenter = [-5, 1.05, 0]\nsize = [10, 0.1, 10]\nmaterial = \"white\"\n\
+         [[box]]\ncenter = [5, 1.05, 0]\nsize = [10, 0.1, 10]\nmaterial = \"black\"\n"
     );
+    let fb = render_reference(&parse(&src));
+    (0..200).map(|x| fb.pixel(x, 0).x).collect()
+}
+
+/// The share of a Phong lobe cos^e θ about +y whose rays, from the floor point at `x`,
+/// meet the ceiling y = 1 at x' < 0 — by midpoint integration over θ and φ, independent
+/// of the tracer's sampling code.
+fn lobe_share_white(exponent: f32, x: f32) -> f32 {
+    let (nt, np) = (400, 400);
+    let (mut white, mut all) = (0.0f64, 0.0f64);
+    for i in 0..nt {
+        let theta = (i as f64 + 0.5) / nt as f64 * std::f64::consts::FRAC_PI_2;
+        let w = theta.cos().powf(exponent as f64) * theta.sin();
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) / np as f64 * std::f64::consts::TAU;
+            all += w;
+            if (x as f64) + theta.tan() * phi.cos() < 0.0 {
+                white += w;
+            }
+        }
+    }
+    (white / all) as f32
+}
+
+#[test]
+fn glossy_reflection_blurs_by_the_lobe_its_roughness_names() {
+    let roughness = 0.3f32;
+    let exponent = 2.0 / (roughness * roughness) - 2.0; // the documented mapping
+    let row = glossy_edge(roughness);
+    for px in [60usize, 80, 95, 105, 120, 140] {
+        let x = -1.0 + (px as f32 + 0.5) / 100.0;
+        let expected = lobe_share_white(exponent, x);
+        assert!(
+            (row[px] - expected).abs() < 0.03,
+            "x = {x}: {} vs {expected}",
+            row[px]
+        );
+    }
+    // A mirror keeps the edge sharp.
+    let mirror = glossy_edge(0.0);
+    assert!(mirror[..100].iter().all(|&v| v == 1.0) && mirror[100..].iter().all(|&v| v == 0.0));
 }
 
 // ---------------------------------------------------------------------------------------

@@ -128,8 +128,57 @@ fn scene3_shadowed_floor_is_darker_than_lit_floor() {
 }
 
 #[test]
+fn the_five_scenes_hold_what_scenes_md_lists() {
+    use raypack::background::Background;
+    let counts = |path: &str| {
+        let s = load_scene(Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+        let o = &s.objects;
+        let probe = matches!(s.background, Background::Probe { .. });
+        (
+            [
+                o.spheres.len(),
+                o.planes.len(),
+                o.boxes.len(),
+                o.cylinders.len(),
+                o.triangles.len(),
+            ],
+            [s.lights.len(), s.area_lights.len()],
+            probe,
+        )
+    };
+    // (spheres, planes, boxes, cylinders, triangles), (point lights, area lights), probe
+    assert_eq!(
+        counts("scenes/scene1.toml"),
+        ([13, 0, 0, 0, 0], [1, 0], true)
+    );
+    assert_eq!(
+        counts("scenes/scene2.toml"),
+        ([2, 1, 0, 0, 0], [1, 0], true)
+    );
+    assert_eq!(
+        counts("scenes/scene3.toml"),
+        ([3, 1, 0, 0, 0], [2, 0], false)
+    );
+    assert_eq!(
+        counts("scenes/scene4.toml"),
+        ([7, 1, 0, 0, 0], [2, 0], false)
+    );
+    // Table top + 2 chairs × (seat, 4 legs, back); 4 table legs; the icosahedron.
+    assert_eq!(
+        counts("scenes/scene5.toml"),
+        ([0, 1, 13, 4, 20], [1, 1], false)
+    );
+}
+
+#[test]
 fn no_nan_or_negative_value_anywhere() {
-    for path in ["scenes/scene3.toml", "scenes/scene4.toml"] {
+    for path in [
+        "scenes/scene1.toml",
+        "scenes/scene2.toml",
+        "scenes/scene3.toml",
+        "scenes/scene4.toml",
+        "scenes/scene5.toml",
+    ] {
         let scene = small(path, 160, 120);
         let fb = render_reference(&scene);
         for (i, c) in fb.pixels.iter().enumerate() {

@@ -303,10 +303,17 @@ fn shade(
     color
 }
 
+/// `dir` if it leaves the surface on the side of `n`, else mirrored about the surface
+/// plane: a bumped normal or a glossy lobe may point a reflection into the surface.
+fn above(dir: Vec3, n: Vec3) -> Vec3 {
+    let d = dir.dot(n);
+    if d <= 0.0 { dir - 2.0 * d * n } else { dir }
+}
+
 /// The radiance reflected towards the viewer, per unit reflect weight: the mirror ray, or
 /// for a rough material the mean of `glossy_samples` rays from the Phong lobe about the
-/// mirror direction (SPEC.md §2, blurry reflections). Lobe directions below the surface
-/// are mirrored back above it.
+/// mirror direction (SPEC.md §2, blurry reflections). Directions below the geometric
+/// surface are mirrored back above it.
 #[allow(clippy::too_many_arguments)]
 fn reflection(
     scene: &Scene,
@@ -321,7 +328,7 @@ fn reflection(
     let (origin, n) = (at.p + at.offset, at.n);
     if material.roughness == 0.0 {
         counts.reflection += 1;
-        let r = Ray::new(origin, mirror);
+        let r = Ray::new(origin, above(mirror, n));
         return trace(
             scene,
             &r,
@@ -335,10 +342,7 @@ fn reflection(
     let mut sum = Rgb::ZERO;
     for k in 0..material.glossy_samples {
         let mut sample_rng = rng.fork(stream::GLOSSY + k as u64);
-        let mut dir = phong_lobe(mirror, exponent, sample_rng.next_2d());
-        if dir.dot(n) <= 0.0 {
-            dir -= 2.0 * dir.dot(n) * n;
-        }
+        let dir = above(phong_lobe(mirror, exponent, sample_rng.next_2d()), n);
         counts.reflection += 1;
         sum += trace(
             scene,

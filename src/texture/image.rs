@@ -19,7 +19,7 @@ pub enum Wrap {
 /// How stored values become texel values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Encoding {
-    /// Colour: 8- and 16-bit files are sRGB-encoded and are decoded to linear;
+    /// Colour: integer (8- and 16-bit) files are sRGB-encoded and are decoded to linear;
     /// float files (HDR, EXR) are linear already.
     Color,
     /// Data (height maps): values as stored, scaled to [0, 1] for integer files.
@@ -46,7 +46,7 @@ impl ImageMap {
         }
     }
 
-    /// Reads `path` (format by content and extension) into linear texels.
+    /// Reads `path` (format by its extension) into linear texels.
     pub fn load(path: &Path, encoding: Encoding) -> Result<ImageMap, String> {
         let img = image::open(path).map_err(|e| e.to_string())?;
         let float_file = matches!(
