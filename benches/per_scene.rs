@@ -12,7 +12,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 use raypack::render::{Threads, Tracer, render};
-use raypack::sampler::Sampler;
+use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{Scene, load_scene};
 
 fn scene(name: &str) -> Scene {
@@ -69,7 +69,7 @@ fn per_sampler(c: &mut Criterion) {
     scene.settings.height = 480;
     group.throughput(Throughput::Elements(640 * 480));
     for name in Sampler::NAMES {
-        scene.settings.sampler = Sampler::from_name(name, None).unwrap();
+        scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
         group.bench_with_input(BenchmarkId::new("reference", name), &scene, |b, s| {
             b.iter(|| render_once(s))
         });

@@ -15,7 +15,7 @@ use raypack::background::Mapping;
 use raypack::output::{FileFormat, write_image};
 use raypack::probe::Sky;
 use raypack::render::{Threads, Tracer, render};
-use raypack::sampler::Sampler;
+use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
 use raypack::stats::{Seconds, Stats};
 
@@ -78,12 +78,20 @@ struct RenderArgs {
     /// Image height in pixels (overrides the scene's [render] height).
     #[arg(long)]
     height: Option<u32>,
-    /// Pixel sampler: single, rgss, rooks8, grid4, checker4, jitter4 or random.
+    /// Pixel sampler: single, quincunx, rgss, rooks8, grid4, checker4, jitter4, random,
+    /// adaptive or statistical (SCENES.md).
     #[arg(long)]
     sampler: Option<String>,
-    /// Samples per pixel of the random sampler (the others have fixed counts).
+    /// Samples per pixel of `random`; the maximum count of `statistical`.
     #[arg(long)]
     spp: Option<u32>,
+    /// Decision threshold of `adaptive` (colour difference, default 0.1) and
+    /// `statistical` (standard error of the mean luminance, default 0.01).
+    #[arg(long)]
+    threshold: Option<f32>,
+    /// Deepest refinement level of `adaptive` (1 to 6, default 3).
+    #[arg(long)]
+    refine_depth: Option<u32>,
     /// Worker threads; 0 uses one per core.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -159,19 +167,31 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
     if let Some(n) = args.spp {
         RenderSettings::check_samples(n).map_err(|m| anyhow!("--spp: {m}"))?;
     }
-    if args.sampler.is_some() || args.spp.is_some() {
+    if args.sampler.is_some()
+        || args.spp.is_some()
+        || args.threshold.is_some()
+        || args.refine_depth.is_some()
+    {
         let name = args.sampler.as_deref().unwrap_or(s.sampler.name());
-        // `--sampler random` alone keeps the scene's count if it was random already.
-        let spp = args.spp.or(match s.sampler {
-            Sampler::Random { samples } => Some(samples),
-            _ => None,
-        });
-        let flag = if args.sampler.is_some() {
-            "--sampler"
+        // Flags given refine the scene's sampler if they name the same one (so
+        // `--sampler random` alone keeps the scene's count), else start from defaults.
+        let base = if name == s.sampler.name() {
+            s.sampler.params()
         } else {
-            "--spp"
+            SamplerParams::default()
         };
-        s.sampler = Sampler::from_name(name, spp).map_err(|m| anyhow!("{flag}: {m}"))?;
+        let params = SamplerParams {
+            spp: args.spp.or(base.spp),
+            threshold: args.threshold.or(base.threshold),
+            depth: args.refine_depth.or(base.depth),
+        };
+        let flag = match (&args.sampler, args.spp, args.threshold) {
+            (Some(_), ..) => "--sampler",
+            (None, Some(_), _) => "--spp",
+            (None, None, Some(_)) => "--threshold",
+            (None, None, None) => "--refine-depth",
+        };
+        s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
     let rays_per_pixel = scene.camera_rays_per_pixel();

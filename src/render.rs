@@ -3,8 +3,9 @@
 
 use rayon::prelude::*;
 
-use crate::math::{Rgb, Vec2};
+use crate::math::Rgb;
 use crate::reference;
+use crate::sampler::{Block, BlockSampler, Sample};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
 
@@ -72,8 +73,19 @@ impl Threads {
     }
 }
 
+/// Shades one round of camera samples with the reference tracer.
+fn shade_round(scene: &Scene, samples: &[Sample], counts: &mut RayCounts) -> Vec<Rgb> {
+    samples
+        .iter()
+        .map(|s| reference::render_sample(scene, s.film, s.rng, counts))
+        .collect()
+}
+
 /// Renders `scene` at its settings' size on a pool of `threads`, calling `on_row` after
 /// each finished row (for a progress bar).
+///
+/// Samplers that share samples between pixels run over the whole image as one block,
+/// each round shaded in parallel; the others run row by row, rows in parallel.
 pub fn render(
     scene: &Scene,
     tracer: Tracer,
@@ -81,35 +93,61 @@ pub fn render(
     on_row: &(dyn Fn() + Sync),
 ) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
-    let mut fb = Framebuffer::new(scene.settings.width, scene.settings.height);
+    let settings = &scene.settings;
+    let mut fb = Framebuffer::new(settings.width, settings.height);
     let width = fb.width as usize;
+    let Tracer::Reference = tracer;
+    let add = |mut a: RayCounts, b: RayCounts| {
+        a += b;
+        a
+    };
     let counts = pool.install(|| {
-        fb.pixels
-            .par_chunks_mut(width)
-            .enumerate()
-            .map(|(y, row)| {
-                let mut counts = RayCounts::default();
-                match tracer {
-                    Tracer::Reference => {
-                        let mut scratch: Vec<Vec2> = Vec::new();
-                        for (x, px) in row.iter_mut().enumerate() {
-                            *px = reference::render_pixel(
-                                scene,
-                                x as u32,
-                                y as u32,
-                                &mut scratch,
-                                &mut counts,
-                            );
-                        }
+        if settings.sampler.shares_samples() {
+            let block = Block {
+                y0: 0,
+                y1: settings.height,
+            };
+            let mut sampler =
+                BlockSampler::new(&settings.sampler, settings.width, block, settings.seed);
+            let mut counts = RayCounts::default();
+            while !sampler.is_done() {
+                const CHUNK: usize = 4096;
+                let (radiance, c): (Vec<Vec<Rgb>>, Vec<RayCounts>) = sampler
+                    .round()
+                    .par_chunks(CHUNK)
+                    .map(|chunk| {
+                        let mut c = RayCounts::default();
+                        (shade_round(scene, chunk, &mut c), c)
+                    })
+                    .unzip();
+                counts = c.into_iter().fold(counts, add);
+                sampler.submit(&radiance.concat());
+            }
+            fb.pixels = sampler.pixels();
+            (0..settings.height).for_each(|_| on_row());
+            counts
+        } else {
+            fb.pixels
+                .par_chunks_mut(width)
+                .enumerate()
+                .map(|(y, row)| {
+                    let mut counts = RayCounts::default();
+                    let block = Block {
+                        y0: y as u32,
+                        y1: y as u32 + 1,
+                    };
+                    let mut sampler =
+                        BlockSampler::new(&settings.sampler, settings.width, block, settings.seed);
+                    while !sampler.is_done() {
+                        let radiance = shade_round(scene, sampler.round(), &mut counts);
+                        sampler.submit(&radiance);
                     }
-                }
-                on_row();
-                counts
-            })
-            .reduce(RayCounts::default, |mut a, b| {
-                a += b;
-                a
-            })
+                    row.copy_from_slice(&sampler.pixels());
+                    on_row();
+                    counts
+                })
+                .reduce(RayCounts::default, add)
+        }
     });
     Ok((fb, counts))
 }

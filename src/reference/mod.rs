@@ -376,27 +376,3 @@ pub fn render_sample(scene: &Scene, film: Vec2, rng: SampleRng, counts: &mut Ray
     }
     sum / lens.samples as f32
 }
-
-/// The colour of pixel (x, y): the box-filtered mean of its sampler's samples.
-/// `positions` is scratch space, reused across pixels.
-pub fn render_pixel(
-    scene: &Scene,
-    x: u32,
-    y: u32,
-    positions: &mut Vec<Vec2>,
-    counts: &mut RayCounts,
-) -> Rgb {
-    let s = &scene.settings;
-    let pixel = y as u64 * s.width as u64 + x as u64;
-    s.sampler.positions(pixel, s.seed, positions);
-    let corner = Vec2::new(x as f32, y as f32);
-    let sum: Rgb = positions
-        .iter()
-        .enumerate()
-        .map(|(k, &q)| {
-            let rng = SampleRng::new(pixel, k as u64, s.seed);
-            render_sample(scene, corner + q, rng, counts)
-        })
-        .sum();
-    sum / positions.len() as f32
-}

@@ -1,26 +1,30 @@
-//! Pixel samplers (SCENES.md, "Samplers"): where in a pixel's unit square (y down) the
-//! camera samples go. Every sampler here weights its samples equally (a box filter); the
-//! random ones draw from the counter-based generator keyed by (pixel, sample index, seed).
+//! Pixel samplers (SCENES.md, "Samplers"): where camera samples go and how their
+//! radiance is weighted back into pixels. Positions are in pixel units on the film
+//! (pixel (x, y) spans [x, x+1) × [y, y+1), y down).
 //!
-//! The samplers that share corners between pixels or adapt to the image (`quincunx`,
-//! `adaptive`, `statistical`) need the tracer's help and come with the sampler issue.
+//! Both tracers drive a sampler the same way, through [`BlockSampler`]: for a block of
+//! image rows it hands out a *round* of samples to shade, takes their radiance back, and
+//! decides on the next round — one round for the fixed patterns, as many as refinement
+//! needs for `adaptive` and `statistical` — then reconstructs the block's pixels.
+//! `quincunx` and `adaptive` share corner samples between neighbouring pixels (and
+//! `adaptive` between refinement levels), so their blocks are whole images.
+//!
+//! Random positions and the random streams of each sample's path come from the
+//! counter-based generator keyed by (pixel, sample index, seed).
 
-use crate::math::{SampleRng, Vec2};
+mod block;
+mod pattern;
 
-/// SCENES.md's 8-rooks permutation: sample i sits in row p[i] of the 8×8 grid.
-const ROOKS8: [u32; 8] = [0, 4, 7, 5, 2, 6, 1, 3];
-/// Rotated-grid supersampling, 4 samples.
-const RGSS: [(f32, f32); 4] = [
-    (0.375, 0.125),
-    (0.875, 0.375),
-    (0.625, 0.875),
-    (0.125, 0.625),
-];
+pub use block::{Block, BlockSampler, Sample};
+pub use pattern::fixed_positions;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A sampler with its settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Sampler {
     /// One ray through the pixel centre.
     Single,
+    /// The 4 corners (weight 1/8 each, shared with the neighbours) and the centre (1/2).
+    Quincunx,
     /// Rotated grid, 4 samples.
     Rgss,
     /// 8 rooks (one sample in each row and column of an 8×8 grid).
@@ -33,100 +37,191 @@ pub enum Sampler {
     Jitter4,
     /// `samples` uniform random points.
     Random { samples: u32 },
+    /// Quincunx, then recursion into each quarter (between the centre and a corner) whose
+    /// corner differs from the centre by more than `threshold` in any channel, `depth`
+    /// levels deep at most.
+    Adaptive { threshold: f32, depth: u32 },
+    /// Batches of 4 random samples until the standard error of the mean luminance is
+    /// below `threshold`, at most `max` samples.
+    Statistical { threshold: f32, max: u32 },
+}
+
+/// Optional settings named in a scene file or on the command line.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SamplerParams {
+    /// `random`: the sample count; `statistical`: the maximum count.
+    pub spp: Option<u32>,
+    /// `adaptive` and `statistical`: the decision threshold.
+    pub threshold: Option<f32>,
+    /// `adaptive`: the deepest refinement level.
+    pub depth: Option<u32>,
 }
 
 impl Sampler {
     /// The names the CLI and scene files use, in the order of SCENES.md's table.
-    pub const NAMES: [&'static str; 7] = [
-        "single", "rgss", "rooks8", "grid4", "checker4", "jitter4", "random",
+    pub const NAMES: [&'static str; 10] = [
+        "single",
+        "quincunx",
+        "rgss",
+        "rooks8",
+        "grid4",
+        "checker4",
+        "jitter4",
+        "random",
+        "adaptive",
+        "statistical",
     ];
+    pub const ADAPTIVE_THRESHOLD: f32 = 0.1;
+    pub const ADAPTIVE_DEPTH: u32 = 3;
+    pub const MAX_ADAPTIVE_DEPTH: u32 = 6;
+    pub const STATISTICAL_THRESHOLD: f32 = 0.01;
+    pub const STATISTICAL_MAX: u32 = 64;
+    /// Statistical sampling draws in batches of this many.
+    pub const STATISTICAL_BATCH: u32 = 4;
 
-    /// The sampler called `name`; `spp` is the sample count of `random` (default 16)
-    /// and must be absent for the fixed patterns.
-    pub fn from_name(name: &str, spp: Option<u32>) -> Result<Sampler, String> {
-        let fixed = |s: Sampler| match spp {
-            Some(n) if n != s.samples_per_pixel() => Err(format!(
-                "the {name} sampler always takes {} samples per pixel; a sample count \
-                 applies only to `random`",
-                s.samples_per_pixel()
-            )),
-            _ => Ok(s),
-        };
-        match name {
-            "single" => fixed(Sampler::Single),
-            "rgss" => fixed(Sampler::Rgss),
-            "rooks8" => fixed(Sampler::Rooks8),
-            "grid4" => fixed(Sampler::Grid4),
-            "checker4" => fixed(Sampler::Checker4),
-            "jitter4" => fixed(Sampler::Jitter4),
-            "random" => Ok(Sampler::Random {
-                samples: spp.unwrap_or(16),
-            }),
-            "quincunx" | "adaptive" | "statistical" => Err(format!(
-                "the {name} sampler is not implemented yet (it comes with the sampler issue); \
-                 available: {}",
-                Self::NAMES.join(", ")
-            )),
-            _ => Err(format!(
-                "unknown sampler `{name}`; available: {}",
-                Self::NAMES.join(", ")
-            )),
+    /// The sampler called `name` with `params`; a parameter the sampler does not take,
+    /// or one out of range, is an error.
+    pub fn from_name(name: &str, params: SamplerParams) -> Result<Sampler, String> {
+        let SamplerParams {
+            spp,
+            threshold,
+            depth,
+        } = params;
+        let refuse = |what: &str| Err(format!("the {name} sampler takes no {what}"));
+        if let Some(t) = threshold
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(format!("threshold must be greater than 0, got {t}"));
         }
+        let sampler = match name {
+            "single" => Sampler::Single,
+            "quincunx" => Sampler::Quincunx,
+            "rgss" => Sampler::Rgss,
+            "rooks8" => Sampler::Rooks8,
+            "grid4" => Sampler::Grid4,
+            "checker4" => Sampler::Checker4,
+            "jitter4" => Sampler::Jitter4,
+            "random" => Sampler::Random {
+                samples: spp.unwrap_or(16),
+            },
+            "adaptive" => {
+                let depth = depth.unwrap_or(Self::ADAPTIVE_DEPTH);
+                if !(1..=Self::MAX_ADAPTIVE_DEPTH).contains(&depth) {
+                    return Err(format!(
+                        "adaptive refinement depth must be 1 to {}, got {depth}",
+                        Self::MAX_ADAPTIVE_DEPTH
+                    ));
+                }
+                Sampler::Adaptive {
+                    threshold: threshold.unwrap_or(Self::ADAPTIVE_THRESHOLD),
+                    depth,
+                }
+            }
+            "statistical" => {
+                let max = spp.unwrap_or(Self::STATISTICAL_MAX);
+                if max < Self::STATISTICAL_BATCH {
+                    return Err(format!(
+                        "the statistical sampler's maximum count must be at least {}, got {max}",
+                        Self::STATISTICAL_BATCH
+                    ));
+                }
+                Sampler::Statistical {
+                    threshold: threshold.unwrap_or(Self::STATISTICAL_THRESHOLD),
+                    max,
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "unknown sampler `{name}`; available: {}",
+                    Self::NAMES.join(", ")
+                ));
+            }
+        };
+        let takes_spp = matches!(
+            sampler,
+            Sampler::Random { .. } | Sampler::Statistical { .. }
+        );
+        let takes_threshold = matches!(
+            sampler,
+            Sampler::Adaptive { .. } | Sampler::Statistical { .. }
+        );
+        if let Some(n) = spp
+            && !takes_spp
+            && n != sampler.max_samples_per_pixel()
+        {
+            return Err(format!(
+                "the {name} sampler always takes {} samples per pixel; a sample count \
+                 applies only to `random` and `statistical`",
+                sampler.max_samples_per_pixel()
+            ));
+        }
+        if threshold.is_some() && !takes_threshold {
+            return refuse("threshold");
+        }
+        if depth.is_some() && !matches!(sampler, Sampler::Adaptive { .. }) {
+            return refuse("refinement depth");
+        }
+        Ok(sampler)
     }
 
     pub fn name(&self) -> &'static str {
         match self {
             Sampler::Single => "single",
+            Sampler::Quincunx => "quincunx",
             Sampler::Rgss => "rgss",
             Sampler::Rooks8 => "rooks8",
             Sampler::Grid4 => "grid4",
             Sampler::Checker4 => "checker4",
             Sampler::Jitter4 => "jitter4",
             Sampler::Random { .. } => "random",
+            Sampler::Adaptive { .. } => "adaptive",
+            Sampler::Statistical { .. } => "statistical",
         }
     }
 
-    pub fn samples_per_pixel(&self) -> u32 {
+    /// The parameters that reproduce this sampler through [`Sampler::from_name`].
+    pub fn params(&self) -> SamplerParams {
+        match *self {
+            Sampler::Random { samples } => SamplerParams {
+                spp: Some(samples),
+                ..SamplerParams::default()
+            },
+            Sampler::Adaptive { threshold, depth } => SamplerParams {
+                threshold: Some(threshold),
+                depth: Some(depth),
+                ..SamplerParams::default()
+            },
+            Sampler::Statistical { threshold, max } => SamplerParams {
+                spp: Some(max),
+                threshold: Some(threshold),
+                ..SamplerParams::default()
+            },
+            _ => SamplerParams::default(),
+        }
+    }
+
+    /// The most camera samples one pixel can cost (quincunx and adaptive: counting shared
+    /// corners once per pixel), for the loader's budget check.
+    pub fn max_samples_per_pixel(&self) -> u32 {
         match *self {
             Sampler::Single => 1,
+            Sampler::Quincunx => 2,
             Sampler::Rgss => 4,
             Sampler::Rooks8 | Sampler::Checker4 => 8,
             Sampler::Grid4 | Sampler::Jitter4 => 16,
             Sampler::Random { samples } => samples,
+            // Level d adds at most 4^d quarter centres and twice as many edge points.
+            Sampler::Adaptive { depth, .. } => {
+                2 + (1..=depth).map(|d| 3 * 4u32.pow(d)).sum::<u32>()
+            }
+            Sampler::Statistical { max, .. } => max,
         }
     }
 
-    /// Writes the sample positions of pixel `pixel` (row-major index) into `out`,
-    /// replacing what it held.
-    pub fn positions(&self, pixel: u64, seed: u64, out: &mut Vec<Vec2>) {
-        out.clear();
-        let cell4 = |k: u32| ((k % 4) as f32, (k / 4) as f32);
-        match *self {
-            Sampler::Single => out.push(Vec2::splat(0.5)),
-            Sampler::Rgss => out.extend(RGSS.iter().map(|&(x, y)| Vec2::new(x, y))),
-            Sampler::Rooks8 => out.extend(
-                (0..8).map(|i| Vec2::new((i as f32 + 0.5) / 8.0, (ROOKS8[i] as f32 + 0.5) / 8.0)),
-            ),
-            Sampler::Grid4 => out.extend((0..16).map(|k| {
-                let (c, r) = cell4(k);
-                Vec2::new((c + 0.5) / 4.0, (r + 0.5) / 4.0)
-            })),
-            Sampler::Checker4 => {
-                out.extend((0..16).filter(|k| (k % 4 + k / 4) % 2 == 0).map(|k| {
-                    let (c, r) = cell4(k);
-                    Vec2::new((c + 0.5) / 4.0, (r + 0.5) / 4.0)
-                }))
-            }
-            Sampler::Jitter4 => out.extend((0..16).map(|k| {
-                let (c, r) = cell4(k);
-                let mut rng = SampleRng::new(pixel, k as u64, seed);
-                Vec2::new((c + rng.next_f32()) / 4.0, (r + rng.next_f32()) / 4.0)
-            })),
-            Sampler::Random { samples } => out.extend((0..samples).map(|s| {
-                let mut rng = SampleRng::new(pixel, s as u64, seed);
-                Vec2::new(rng.next_f32(), rng.next_f32())
-            })),
-        }
+    /// Whether neighbouring pixels share samples, so that a block must span the image
+    /// for every shared sample to be shot once.
+    pub fn shares_samples(&self) -> bool {
+        matches!(self, Sampler::Quincunx | Sampler::Adaptive { .. })
     }
 }
 
@@ -134,67 +229,53 @@ impl Sampler {
 mod tests {
     use super::*;
 
-    fn positions(s: Sampler) -> Vec<Vec2> {
-        let mut out = Vec::new();
-        s.positions(17, 3, &mut out);
-        out
-    }
-
     #[test]
-    fn counts_match_the_table_and_all_points_lie_in_the_pixel() {
+    fn every_name_parses_and_round_trips() {
         for name in Sampler::NAMES {
-            let s = Sampler::from_name(name, None).unwrap();
-            let p = positions(s);
-            assert_eq!(p.len() as u32, s.samples_per_pixel(), "{name}");
-            assert!(
-                p.iter()
-                    .all(|q| (0.0..1.0).contains(&q.x) && (0.0..1.0).contains(&q.y))
-            );
+            let s = Sampler::from_name(name, SamplerParams::default()).unwrap();
+            assert_eq!(s.name(), name);
+            assert_eq!(Sampler::from_name(name, s.params()).unwrap(), s);
         }
     }
 
     #[test]
-    fn rooks8_has_one_sample_per_row_and_column() {
-        let p = positions(Sampler::Rooks8);
-        let mut rows = [false; 8];
-        let mut cols = [false; 8];
-        for q in p {
-            cols[(q.x * 8.0) as usize] = true;
-            rows[(q.y * 8.0) as usize] = true;
-        }
-        assert!(rows.iter().all(|&r| r) && cols.iter().all(|&c| c));
-    }
-
-    #[test]
-    fn checker4_takes_the_even_cells() {
-        let p = positions(Sampler::Checker4);
-        assert_eq!(p[0], Vec2::new(0.125, 0.125));
-        assert_eq!(p[1], Vec2::new(0.625, 0.125));
-        assert_eq!(p[2], Vec2::new(0.375, 0.375));
-    }
-
-    #[test]
-    fn jitter4_puts_one_point_in_each_cell_and_is_repeatable() {
-        let p = positions(Sampler::Jitter4);
-        for (k, q) in p.iter().enumerate() {
-            assert_eq!(((q.x * 4.0) as usize, (q.y * 4.0) as usize), (k % 4, k / 4));
-        }
-        assert_eq!(p, positions(Sampler::Jitter4));
-    }
-
-    #[test]
-    fn a_sample_count_is_refused_for_fixed_patterns() {
-        assert!(Sampler::from_name("rgss", Some(8)).is_err());
+    fn parameters_go_only_where_they_apply() {
+        let spp = |n| SamplerParams {
+            spp: Some(n),
+            ..SamplerParams::default()
+        };
+        assert!(Sampler::from_name("rgss", spp(8)).is_err());
         assert_eq!(
-            Sampler::from_name("random", Some(32))
+            Sampler::from_name("random", spp(32))
                 .unwrap()
-                .samples_per_pixel(),
+                .max_samples_per_pixel(),
             32
         );
+        assert_eq!(
+            Sampler::from_name("statistical", spp(16)).unwrap(),
+            Sampler::Statistical {
+                threshold: 0.01,
+                max: 16
+            }
+        );
+        let threshold = SamplerParams {
+            threshold: Some(0.2),
+            ..SamplerParams::default()
+        };
+        assert!(Sampler::from_name("grid4", threshold).is_err());
+        let deep = SamplerParams {
+            depth: Some(9),
+            ..SamplerParams::default()
+        };
         assert!(
-            Sampler::from_name("adaptive", None)
+            Sampler::from_name("adaptive", deep)
                 .unwrap_err()
-                .contains("not implemented")
+                .contains("1 to 6")
+        );
+        assert!(
+            Sampler::from_name("bogus", SamplerParams::default())
+                .unwrap_err()
+                .contains("unknown sampler")
         );
     }
 }

@@ -93,6 +93,8 @@ pub struct RenderDesc {
     pub max_depth: Option<Spanned<u32>>,
     pub sampler: Option<Spanned<String>>,
     pub spp: Option<Spanned<u32>>,
+    pub threshold: Option<Spanned<f32>>,
+    pub refine_depth: Option<Spanned<u32>>,
     pub seed: Option<u64>,
     pub tonemap: Option<ToneMapName>,
     pub exposure: Option<Spanned<f32>>,

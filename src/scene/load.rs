@@ -22,7 +22,7 @@ use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
 use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3};
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
 use crate::shading::{Material, MaterialId};
 use crate::texture::{Encoding, ImageMap, ImageTexture, Texture, Wrap};
@@ -176,7 +176,7 @@ impl Loader<'_> {
         let settings = self.render_settings(render)?;
         let camera = self.camera(&desc.camera)?;
         let rays_per_pixel =
-            settings.sampler.samples_per_pixel() as u64 * camera.lens.samples as u64;
+            settings.sampler.max_samples_per_pixel() as u64 * camera.lens.samples as u64;
         RenderSettings::check_budget(settings.width, settings.height, rays_per_pixel).map_err(
             |msg| {
                 let at = desc
@@ -367,17 +367,26 @@ impl Loader<'_> {
             RenderSettings::check_samples(*spp.get_ref())
                 .map_err(|msg| self.err(spp.span(), msg))?;
         }
-        let spp = r.spp.as_ref().map(|s| *s.get_ref());
+        let params = SamplerParams {
+            spp: r.spp.as_ref().map(|s| *s.get_ref()),
+            threshold: r.threshold.as_ref().map(|s| *s.get_ref()),
+            depth: r.refine_depth.as_ref().map(|s| *s.get_ref()),
+        };
         let name = r
             .sampler
             .as_ref()
             .map_or("single", |s| s.get_ref().as_str());
-        let sampler = Sampler::from_name(name, spp).map_err(|msg| {
-            let at = r.sampler.as_ref().map(Spanned::span);
-            self.err(
-                at.or(r.spp.as_ref().map(Spanned::span)).unwrap_or(0..0),
-                msg,
-            )
+        let sampler = Sampler::from_name(name, params).map_err(|msg| {
+            // Point at the sampler's name, else at the parameter that is wrong.
+            let at = r.sampler.as_ref().map(Spanned::span).or_else(|| {
+                let spans = [
+                    r.spp.as_ref().map(Spanned::span),
+                    r.threshold.as_ref().map(Spanned::span),
+                    r.refine_depth.as_ref().map(Spanned::span),
+                ];
+                spans.into_iter().flatten().next()
+            });
+            self.err(at.unwrap_or(0..0), msg)
         })?;
         let exposure = self.positive_or(&r.exposure, 1.0, "exposure")?;
         let tone_map = match r.tonemap.unwrap_or(ToneMapName::Clamp) {

@@ -207,7 +207,7 @@ pub struct Scene {
 impl Scene {
     /// Camera rays per pixel: pixel samples × lens samples.
     pub fn camera_rays_per_pixel(&self) -> u64 {
-        self.settings.sampler.samples_per_pixel() as u64 * self.camera.lens.samples as u64
+        self.settings.sampler.max_samples_per_pixel() as u64 * self.camera.lens.samples as u64
     }
 
     /// The diffuse colour of `material` at texture coordinates `uv`.

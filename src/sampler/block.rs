@@ -1,0 +1,562 @@
+//! Driving a sampler over a block of image rows in rounds: generate samples, let the
+//! tracer shade them (one batch per round), decide whether more are needed, and finally
+//! reconstruct the block's pixels from the radiance with the sampler's weights.
+//!
+//! Three families share this driver:
+//! - fixed patterns (`single` … `random`): one round, each pixel's samples weighted alike;
+//! - the corner lattice (`quincunx`, `adaptive`): samples on a lattice of 2^(D+1) points
+//!   per pixel side, each shot once however many pixels and levels use it; quincunx is
+//!   the lattice with no refinement (D = 0);
+//! - `statistical`: rounds of 4 random samples for the pixels not yet converged.
+
+use std::collections::HashMap;
+
+use super::Sampler;
+use super::pattern::{fixed_positions, random_position};
+use crate::math::{Rgb, SampleRng, Vec2, luminance};
+
+/// Rows `y0 .. y1` of an image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Block {
+    pub y0: u32,
+    pub y1: u32,
+}
+
+/// A camera sample to shade: a film position (pixel units) and the random stream of
+/// its path.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub film: Vec2,
+    pub rng: SampleRng,
+}
+
+/// Sample-index tags that keep lattice samples' random streams apart from pixel
+/// samples' (which use indices from 0).
+const CORNER_TAG: u64 = 1 << 40;
+const REFINE_TAG: u64 = 2 << 40;
+
+/// Whether lattice point (x, y) is a pixel corner (shot in the first round).
+fn is_pixel_corner(x: u32, y: u32, scale: u32) -> bool {
+    x.is_multiple_of(scale) && y.is_multiple_of(scale)
+}
+
+/// Whether lattice point (x, y) is a pixel centre (shot in the first round).
+fn is_pixel_centre(x: u32, y: u32, scale: u32) -> bool {
+    x % scale == scale / 2 && y % scale == scale / 2
+}
+
+/// A square of the lattice: its top-left point and side in lattice units, and its level.
+#[derive(Clone, Copy, Debug)]
+struct Square {
+    x: u32,
+    y: u32,
+    size: u32,
+    depth: u32,
+}
+
+impl Square {
+    fn corners(&self) -> [(u32, u32); 4] {
+        let (x, y, s) = (self.x, self.y, self.size);
+        [(x, y), (x + s, y), (x, y + s), (x + s, y + s)]
+    }
+
+    fn centre(&self) -> (u32, u32) {
+        (self.x + self.size / 2, self.y + self.size / 2)
+    }
+
+    /// The quarter between the centre and corner `i`.
+    fn quarter(&self, i: usize) -> Square {
+        let h = self.size / 2;
+        let (dx, dy) = [(0, 0), (h, 0), (0, h), (h, h)][i];
+        Square {
+            x: self.x + dx,
+            y: self.y + dy,
+            size: h,
+            depth: self.depth + 1,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct PixelStats {
+    n: u32,
+    sum: Rgb,
+    sum_l: f64,
+    sum_l2: f64,
+}
+
+enum State {
+    /// Every pixel has `per_pixel` consecutive samples.
+    Fixed { per_pixel: usize },
+    /// Level-0 corners ((width+1) × (rows+1)) then centres (width × rows) first in
+    /// `samples`; refinement points after them, found through `refined`.
+    Lattice {
+        threshold: f32,
+        depth: u32,
+        /// Lattice points per pixel side.
+        scale: u32,
+        refined: HashMap<(u32, u32), u32>,
+        pending: Vec<Square>,
+    },
+    Statistical {
+        threshold: f32,
+        max: u32,
+        stats: Vec<PixelStats>,
+        /// The block pixel of each sample of the current round.
+        owners: Vec<u32>,
+    },
+}
+
+/// One block's sampling, round by round.
+pub struct BlockSampler {
+    width: u32,
+    block: Block,
+    seed: u64,
+    /// Samples of earlier rounds (kept where reconstruction needs them) and the current
+    /// round, `samples[round_start..]`.
+    samples: Vec<Sample>,
+    radiance: Vec<Rgb>,
+    round_start: usize,
+    shot: u64,
+    state: State,
+}
+
+impl BlockSampler {
+    /// Sampling of `block` of a `width`-pixel-wide image, its first round ready.
+    pub fn new(sampler: &Sampler, width: u32, block: Block, seed: u64) -> BlockSampler {
+        let mut s = BlockSampler {
+            width,
+            block,
+            seed,
+            samples: Vec::new(),
+            radiance: Vec::new(),
+            round_start: 0,
+            shot: 0,
+            state: State::Fixed { per_pixel: 0 },
+        };
+        match *sampler {
+            Sampler::Quincunx => s.start_lattice(1.0, 0),
+            Sampler::Adaptive { threshold, depth } => s.start_lattice(threshold, depth),
+            Sampler::Statistical { threshold, max } => s.start_statistical(threshold, max),
+            _ => s.start_fixed(sampler),
+        }
+        s
+    }
+
+    /// The samples to shade now; empty once sampling is done.
+    pub fn round(&self) -> &[Sample] {
+        &self.samples[self.round_start..]
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.round().is_empty()
+    }
+
+    /// Camera samples handed out so far.
+    pub fn samples_shot(&self) -> u64 {
+        self.shot
+    }
+
+    fn rows(&self) -> u32 {
+        self.block.y1 - self.block.y0
+    }
+
+    fn pixel_index(&self, x: u32, y: u32) -> u64 {
+        y as u64 * self.width as u64 + x as u64
+    }
+
+    fn push(&mut self, film: Vec2, pixel: u64, index: u64) {
+        self.samples.push(Sample {
+            film,
+            rng: SampleRng::new(pixel, index, self.seed),
+        });
+        self.shot += 1;
+    }
+
+    fn start_fixed(&mut self, sampler: &Sampler) {
+        let mut positions = Vec::new();
+        let mut per_pixel = 0;
+        for y in self.block.y0..self.block.y1 {
+            for x in 0..self.width {
+                let pixel = self.pixel_index(x, y);
+                fixed_positions(sampler, pixel, self.seed, &mut positions)
+                    .expect("a fixed pattern");
+                per_pixel = positions.len();
+                for (k, q) in positions.iter().enumerate() {
+                    self.push(Vec2::new(x as f32, y as f32) + *q, pixel, k as u64);
+                }
+            }
+        }
+        self.state = State::Fixed { per_pixel };
+    }
+
+    fn start_lattice(&mut self, threshold: f32, depth: u32) {
+        let scale = 2u32 << depth;
+        let (w, y0, y1) = (self.width, self.block.y0, self.block.y1);
+        // Level 0: every pixel corner, then every pixel centre.
+        for y in y0..=y1 {
+            for x in 0..=w {
+                let id = y as u64 * (w as u64 + 1) + x as u64;
+                self.push(Vec2::new(x as f32, y as f32), id, CORNER_TAG);
+            }
+        }
+        let mut pending = Vec::new();
+        for y in y0..y1 {
+            for x in 0..w {
+                self.push(
+                    Vec2::new(x as f32 + 0.5, y as f32 + 0.5),
+                    self.pixel_index(x, y),
+                    0,
+                );
+                pending.push(Square {
+                    x: x * scale,
+                    y: y * scale,
+                    size: scale,
+                    depth: 0,
+                });
+            }
+        }
+        self.state = State::Lattice {
+            threshold,
+            depth,
+            scale,
+            refined: HashMap::new(),
+            pending,
+        };
+    }
+
+    fn start_statistical(&mut self, threshold: f32, max: u32) {
+        let pixels = (self.width * self.rows()) as usize;
+        self.state = State::Statistical {
+            threshold,
+            max,
+            stats: vec![PixelStats::default(); pixels],
+            owners: Vec::new(),
+        };
+        let all: Vec<u32> = (0..pixels as u32).collect();
+        self.statistical_round(&all);
+    }
+
+    /// The next batch of random samples for the block pixels `active`.
+    fn statistical_round(&mut self, active: &[u32]) {
+        let State::Statistical { max, ref stats, .. } = self.state else {
+            unreachable!()
+        };
+        let mut owners = Vec::new();
+        let mut new = Vec::new();
+        for &p in active {
+            let (x, y) = (p % self.width, self.block.y0 + p / self.width);
+            let pixel = self.pixel_index(x, y);
+            let n = stats[p as usize].n;
+            for k in n..(n + Sampler::STATISTICAL_BATCH).min(max) {
+                let film =
+                    Vec2::new(x as f32, y as f32) + random_position(pixel, k as u64, self.seed);
+                new.push((film, pixel, k as u64));
+                owners.push(p);
+            }
+        }
+        self.samples.clear();
+        self.round_start = 0;
+        for (film, pixel, k) in new {
+            self.push(film, pixel, k);
+        }
+        if let State::Statistical { owners: o, .. } = &mut self.state {
+            *o = owners;
+        }
+    }
+
+    /// Takes the radiance of the current round, in its order, and prepares the next.
+    pub fn submit(&mut self, radiance: &[Rgb]) {
+        assert_eq!(
+            radiance.len(),
+            self.round().len(),
+            "one radiance per sample of the round"
+        );
+        match &mut self.state {
+            State::Fixed { .. } => {
+                self.radiance.extend_from_slice(radiance);
+                self.round_start = self.samples.len();
+            }
+            State::Lattice { .. } => {
+                self.radiance.extend_from_slice(radiance);
+                self.round_start = self.samples.len();
+                self.refine();
+            }
+            State::Statistical {
+                threshold,
+                max,
+                stats,
+                owners,
+            } => {
+                for (&p, &c) in owners.iter().zip(radiance) {
+                    let s = &mut stats[p as usize];
+                    let l = luminance(c) as f64;
+                    s.n += 1;
+                    s.sum += c;
+                    s.sum_l += l;
+                    s.sum_l2 += l * l;
+                }
+                let (threshold, max) = (*threshold as f64, *max);
+                let mut active: Vec<u32> = owners.clone();
+                active.dedup();
+                active.retain(|&p| {
+                    let s = &stats[p as usize];
+                    let n = s.n as f64;
+                    let variance = ((s.sum_l2 - s.sum_l * s.sum_l / n) / (n - 1.0)).max(0.0);
+                    s.n < max && (variance / n).sqrt() >= threshold
+                });
+                self.statistical_round(&active);
+            }
+        }
+    }
+
+    /// The radiance at lattice point (x, y) (lattice units), which must have been shot.
+    fn lattice_value(&self, x: u32, y: u32) -> Rgb {
+        let State::Lattice {
+            scale, ref refined, ..
+        } = self.state
+        else {
+            unreachable!()
+        };
+        let w = self.width as usize;
+        let y_rel = |y: u32| (y - self.block.y0 * scale) as usize;
+        if is_pixel_corner(x, y, scale) {
+            let (cx, cy) = ((x / scale) as usize, y_rel(y) / scale as usize);
+            return self.radiance[cy * (w + 1) + cx];
+        }
+        if is_pixel_centre(x, y, scale) {
+            let corners = (w + 1) * (self.rows() as usize + 1);
+            let (px, py) = ((x / scale) as usize, y_rel(y) / scale as usize);
+            return self.radiance[corners + py * w + px];
+        }
+        self.radiance[refined[&(x, y)] as usize]
+    }
+
+    fn differs(a: Rgb, b: Rgb, threshold: f32) -> bool {
+        (a - b).abs().max_element() > threshold
+    }
+
+    /// After a lattice round: the quarters of the pending squares whose corner differs
+    /// from their centre become the next round (shooting only points not shot before).
+    fn refine(&mut self) {
+        let State::Lattice {
+            threshold,
+            depth,
+            scale,
+            ref mut pending,
+            ..
+        } = self.state
+        else {
+            unreachable!()
+        };
+        let squares = std::mem::take(pending);
+        let mut next = Vec::new();
+        let mut wanted = Vec::new();
+        for sq in squares.into_iter().filter(|sq| sq.depth < depth) {
+            let m = self.lattice_value(sq.centre().0, sq.centre().1);
+            for (i, (cx, cy)) in sq.corners().into_iter().enumerate() {
+                if Self::differs(self.lattice_value(cx, cy), m, threshold) {
+                    let q = sq.quarter(i);
+                    wanted.extend(q.corners());
+                    wanted.push(q.centre());
+                    next.push(q);
+                }
+            }
+        }
+        let stride = self.width as u64 * scale as u64 + 1;
+        for (x, y) in wanted {
+            let on_level0 = (x % scale == 0 && y % scale == 0)
+                || (x % scale == scale / 2 && y % scale == scale / 2);
+            let State::Lattice { ref refined, .. } = self.state else {
+                unreachable!()
+            };
+            if on_level0 || refined.contains_key(&(x, y)) {
+                continue;
+            }
+            let index = self.samples.len() as u32;
+            if let State::Lattice {
+                ref mut refined, ..
+            } = self.state
+            {
+                refined.insert((x, y), index);
+            }
+            let film = Vec2::new(x as f32, y as f32) / scale as f32;
+            self.push(film, y as u64 * stride + x as u64, REFINE_TAG);
+        }
+        if let State::Lattice {
+            ref mut pending, ..
+        } = self.state
+        {
+            *pending = next;
+        }
+    }
+
+    /// The estimate of a lattice square: the mean of its quarters, each either refined
+    /// (recursively) or the mean of its corner and the centre. Unrefined, this is
+    /// quincunx: ½ centre + ⅛ Σ corners.
+    fn square_value(&self, sq: Square, threshold: f32, depth: u32) -> Rgb {
+        let m = self.lattice_value(sq.centre().0, sq.centre().1);
+        let mut sum = Rgb::ZERO;
+        for (i, (cx, cy)) in sq.corners().into_iter().enumerate() {
+            let c = self.lattice_value(cx, cy);
+            sum += if sq.depth < depth && Self::differs(c, m, threshold) {
+                self.square_value(sq.quarter(i), threshold, depth)
+            } else {
+                0.5 * (c + m)
+            };
+        }
+        0.25 * sum
+    }
+
+    /// The block's pixels, row-major, once sampling is done.
+    pub fn pixels(&self) -> Vec<Rgb> {
+        assert!(self.is_done(), "all rounds shaded");
+        let n = (self.width * self.rows()) as usize;
+        match self.state {
+            State::Fixed { per_pixel } => self
+                .radiance
+                .chunks(per_pixel)
+                .map(|c| c.iter().sum::<Rgb>() / per_pixel as f32)
+                .collect(),
+            State::Lattice {
+                threshold,
+                depth,
+                scale,
+                ..
+            } => (0..n as u32)
+                .map(|p| {
+                    let (x, y) = (p % self.width, self.block.y0 + p / self.width);
+                    let sq = Square {
+                        x: x * scale,
+                        y: y * scale,
+                        size: scale,
+                        depth: 0,
+                    };
+                    self.square_value(sq, threshold, depth)
+                })
+                .collect(),
+            State::Statistical { ref stats, .. } => {
+                stats.iter().map(|s| s.sum / s.n as f32).collect()
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::SamplerParams;
+
+    /// Runs `sampler` over a whole `w × h` image whose radiance is `f(film)`; returns the
+    /// pixels and the samples shot.
+    fn run(sampler: &Sampler, w: u32, h: u32, f: impl Fn(Vec2) -> Rgb) -> (Vec<Rgb>, u64) {
+        let mut s = BlockSampler::new(sampler, w, Block { y0: 0, y1: h }, 7);
+        while !s.is_done() {
+            let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+            s.submit(&r);
+        }
+        (s.pixels(), s.samples_shot())
+    }
+
+    fn sampler(name: &str) -> Sampler {
+        Sampler::from_name(name, SamplerParams::default()).unwrap()
+    }
+
+    #[test]
+    fn weights_sum_to_one_for_every_sampler() {
+        for name in Sampler::NAMES {
+            // A constant image with an edge elsewhere, so the feedback samplers refine.
+            let (pixels, _) = run(&sampler(name), 6, 4, |_| Rgb::splat(0.7));
+            assert!(
+                pixels
+                    .iter()
+                    .all(|p| (*p - Rgb::splat(0.7)).abs().max_element() < 1e-6),
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_sample_lies_in_its_block() {
+        for name in Sampler::NAMES {
+            let mut s = BlockSampler::new(&sampler(name), 5, Block { y0: 2, y1: 4 }, 1);
+            while !s.is_done() {
+                for q in s.round() {
+                    assert!(
+                        q.film.x >= 0.0 && q.film.x <= 5.0 && q.film.y >= 2.0 && q.film.y <= 4.0
+                    );
+                }
+                let black = vec![Rgb::ZERO; s.round().len()];
+                s.submit(&black);
+            }
+        }
+    }
+
+    #[test]
+    fn quincunx_shoots_each_corner_once() {
+        let (pixels, shot) = run(&sampler("quincunx"), 7, 5, |f| Rgb::splat(f.x));
+        assert_eq!(shot, 8 * 6 + 7 * 5);
+        // A linear ramp is reconstructed exactly: ½ (x+½) + ⅛ (2x + 2(x+1)) = x + ½.
+        for (p, v) in pixels.iter().enumerate() {
+            assert!((v.x - ((p % 7) as f32 + 0.5)).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn adaptive_refines_only_on_edges_and_converges() {
+        let flat = run(&sampler("adaptive"), 8, 8, |_| Rgb::ONE).1;
+        assert_eq!(flat, 9 * 9 + 8 * 8, "no refinement on a flat image");
+        // A vertical edge at x = 3.3: only pixel column 3 contains it.
+        let edge = |f: Vec2| if f.x < 3.3 { Rgb::ONE } else { Rgb::ZERO };
+        let (pixels, shot) = run(&sampler("adaptive"), 8, 1, edge);
+        assert!(shot > 9 * 2 + 8);
+        for (x, p) in pixels.iter().enumerate() {
+            match x {
+                0..=2 => assert_eq!(*p, Rgb::ONE),
+                4.. => assert_eq!(*p, Rgb::ZERO),
+                _ => {}
+            }
+        }
+        // Deeper refinement gets closer to the true coverage, 0.3.
+        let error = |depth| {
+            let s = Sampler::Adaptive {
+                threshold: 0.1,
+                depth,
+            };
+            (run(&s, 8, 1, edge).0[3].x - 0.3).abs()
+        };
+        assert!(error(3) < error(1), "{} vs {}", error(3), error(1));
+        assert!(error(4) < 0.05, "{}", error(4));
+    }
+
+    #[test]
+    fn statistical_stops_early_on_flat_regions_and_keeps_going_on_edges() {
+        let s = sampler("statistical");
+        let (_, flat) = run(&s, 4, 4, |_| Rgb::splat(0.5));
+        assert_eq!(flat, 16 * 4, "the minimum batch per pixel");
+        // Every pixel split by an edge: a first batch of 4 agrees by chance only 1 time in 8,
+        // so most pixels draw more, up to the maximum of 64.
+        let split = |f: Vec2| if f.x.fract() < 0.5 { Rgb::ONE } else { Rgb::ZERO };
+        let (_, edge) = run(&s, 8, 8, split);
+        assert!(edge > 64 * 16, "{edge} samples for 64 pixels");
+        assert!(edge <= 64 * 64);
+    }
+
+    #[test]
+    fn blocks_give_the_same_pixels_as_the_whole_image_for_unshared_samplers() {
+        let f = |f: Vec2| Rgb::new((f.x * 0.37).sin().abs(), (f.y * 0.61).cos().abs(), 0.2);
+        for name in ["jitter4", "random", "statistical", "rooks8"] {
+            let whole = run(&sampler(name), 6, 4, f).0;
+            let mut parts = Vec::new();
+            for y in 0..4 {
+                let mut s = BlockSampler::new(&sampler(name), 6, Block { y0: y, y1: y + 1 }, 7);
+                while !s.is_done() {
+                    let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+                    s.submit(&r);
+                }
+                parts.extend(s.pixels());
+            }
+            assert_eq!(whole, parts, "{name}");
+        }
+    }
+}
