@@ -35,14 +35,39 @@ pub struct Sample {
 const CORNER_TAG: u64 = 1 << 40;
 const REFINE_TAG: u64 = 2 << 40;
 
-/// Whether lattice point (x, y) is a pixel corner (shot in the first round).
+/// Whether lattice point (x, y) is a pixel corner (shot in the first round); `scale`
+/// is a power of two.
 fn is_pixel_corner(x: u32, y: u32, scale: u32) -> bool {
-    x.is_multiple_of(scale) && y.is_multiple_of(scale)
+    (x | y) & (scale - 1) == 0
 }
 
 /// Whether lattice point (x, y) is a pixel centre (shot in the first round).
 fn is_pixel_centre(x: u32, y: u32, scale: u32) -> bool {
-    x % scale == scale / 2 && y % scale == scale / 2
+    let mask = scale - 1;
+    x & mask == scale / 2 && y & mask == scale / 2
+}
+
+/// A hasher for lattice points packed into a `u64` (Fibonacci hashing: one multiply);
+/// SipHash's protection against chosen keys is not needed for our own coordinates.
+#[derive(Default)]
+struct LatticeHasher(u64);
+
+impl std::hash::Hasher for LatticeHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, _: &[u8]) {
+        unreachable!("lattice keys are u64")
+    }
+    fn write_u64(&mut self, key: u64) {
+        self.0 = key.wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(26);
+    }
+}
+
+type LatticeMap = HashMap<u64, u32, std::hash::BuildHasherDefault<LatticeHasher>>;
+
+fn lattice_key(x: u32, y: u32) -> u64 {
+    (y as u64) << 32 | x as u64
 }
 
 /// A square of the lattice: its top-left point and side in lattice units, and its level.
@@ -95,7 +120,7 @@ enum State {
         depth: u32,
         /// Lattice points per pixel side.
         scale: u32,
-        refined: HashMap<(u32, u32), u32>,
+        refined: LatticeMap,
         pending: Vec<Square>,
     },
     Statistical {
@@ -220,7 +245,7 @@ impl BlockSampler {
             threshold,
             depth,
             scale,
-            refined: HashMap::new(),
+            refined: LatticeMap::default(),
             pending,
         };
     }
@@ -319,17 +344,18 @@ impl BlockSampler {
             unreachable!()
         };
         let w = self.width as usize;
+        let shift = scale.trailing_zeros();
         let y_rel = |y: u32| (y - self.block.y0 * scale) as usize;
         if is_pixel_corner(x, y, scale) {
-            let (cx, cy) = ((x / scale) as usize, y_rel(y) / scale as usize);
+            let (cx, cy) = ((x >> shift) as usize, y_rel(y) >> shift);
             return self.radiance[cy * (w + 1) + cx];
         }
         if is_pixel_centre(x, y, scale) {
             let corners = (w + 1) * (self.rows() as usize + 1);
-            let (px, py) = ((x / scale) as usize, y_rel(y) / scale as usize);
+            let (px, py) = ((x >> shift) as usize, y_rel(y) >> shift);
             return self.radiance[corners + py * w + px];
         }
-        self.radiance[refined[&(x, y)] as usize]
+        self.radiance[refined[&lattice_key(x, y)] as usize]
     }
 
     fn differs(a: Rgb, b: Rgb, threshold: f32) -> bool {
@@ -365,12 +391,11 @@ impl BlockSampler {
         }
         let stride = self.width as u64 * scale as u64 + 1;
         for (x, y) in wanted {
-            let on_level0 = (x % scale == 0 && y % scale == 0)
-                || (x % scale == scale / 2 && y % scale == scale / 2);
+            let on_level0 = is_pixel_corner(x, y, scale) || is_pixel_centre(x, y, scale);
             let State::Lattice { ref refined, .. } = self.state else {
                 unreachable!()
             };
-            if on_level0 || refined.contains_key(&(x, y)) {
+            if on_level0 || refined.contains_key(&lattice_key(x, y)) {
                 continue;
             }
             let index = self.samples.len() as u32;
@@ -378,7 +403,7 @@ impl BlockSampler {
                 ref mut refined, ..
             } = self.state
             {
-                refined.insert((x, y), index);
+                refined.insert(lattice_key(x, y), index);
             }
             let film = Vec2::new(x as f32, y as f32) / scale as f32;
             self.push(film, y as u64 * stride + x as u64, REFINE_TAG);
@@ -536,7 +561,13 @@ mod tests {
         assert_eq!(flat, 16 * 4, "the minimum batch per pixel");
         // Every pixel split by an edge: a first batch of 4 agrees by chance only 1 time in 8,
         // so most pixels draw more, up to the maximum of 64.
-        let split = |f: Vec2| if f.x.fract() < 0.5 { Rgb::ONE } else { Rgb::ZERO };
+        let split = |f: Vec2| {
+            if f.x.fract() < 0.5 {
+                Rgb::ONE
+            } else {
+                Rgb::ZERO
+            }
+        };
         let (_, edge) = run(&s, 8, 8, split);
         assert!(edge > 64 * 16, "{edge} samples for 64 pixels");
         assert!(edge <= 64 * 64);
