@@ -12,10 +12,11 @@
 //! | frame | [`render`] | rows in parallel into a linear float framebuffer |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
-//! | tools | [`probe`] | the analytic sky behind `raypack probe` |
+//! | tools | [`probe`], [`figures`] | the analytic sky of `raypack probe`; report figures |
 
 pub mod background;
 pub mod camera;
+pub mod figures;
 pub mod geometry;
 pub mod light;
 pub mod math;

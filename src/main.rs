@@ -12,7 +12,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::background::Mapping;
-use raypack::output::{FileFormat, write_image};
+use raypack::figures;
+use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::probe::Sky;
 use raypack::render::{Threads, Tracer, render};
 use raypack::sampler::{Sampler, SamplerParams};
@@ -40,6 +41,39 @@ enum Command {
     Render(RenderArgs),
     /// Write an HDR environment map of an analytic sky (sun, sky gradient, ground).
     Probe(ProbeArgs),
+    /// Draw every sampler's pattern in a pixel square (dot area = weight).
+    Samplers(SamplersArgs),
+    /// Render a scene under every sampler and write zoomed crops side by side.
+    Aa(AaArgs),
+}
+
+#[derive(clap::Args)]
+struct SamplersArgs {
+    /// The PNG to write.
+    #[arg(short, long, default_value = "samplers.png")]
+    output: PathBuf,
+    /// Seed of the random patterns.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+#[derive(clap::Args)]
+struct AaArgs {
+    /// The scene file.
+    scene: PathBuf,
+    /// The region to crop, in pixels of the scene's image: X,Y,WIDTH,HEIGHT.
+    #[arg(long, value_name = "X,Y,W,H", value_delimiter = ',', default_values_t = [440, 205, 72, 54])]
+    crop: Vec<u32>,
+    /// Each cropped pixel becomes ZOOM × ZOOM.
+    #[arg(long, default_value_t = 4)]
+    zoom: u32,
+    /// The folder to write aa-<sampler>.png and aa-<scene>.png (all of them, five to a
+    /// row in the order of SCENES.md's table) into.
+    #[arg(short, long, default_value = ".")]
+    output: PathBuf,
+    /// Worker threads; 0 uses one per core.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 #[derive(clap::Args)]
@@ -140,6 +174,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Probe(args) => run_probe(args),
+        Command::Samplers(args) => run_samplers(args),
+        Command::Aa(args) => run_aa(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -326,6 +362,68 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
     }
     let fb = Sky::default().render(mapping, args.width, height);
     write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
+}
+
+/// Writes an 8-bit image atomically as PNG.
+fn write_png(path: &Path, img: &image::RgbImage) -> Result<()> {
+    if FileFormat::from_path(path)? != FileFormat::Png {
+        return Err(anyhow!("{}: figures are written as .png", path.display()));
+    }
+    write_atomically(path, |w| Ok(img.write_to(w, image::ImageFormat::Png)?))
+}
+
+fn run_samplers(args: SamplersArgs) -> Result<()> {
+    write_png(&args.output, &figures::sampler_patterns(args.seed))
+}
+
+fn run_aa(args: AaArgs) -> Result<()> {
+    let mut scene = load_scene(&args.scene)?;
+    let &[x, y, w, h] = args.crop.as_slice() else {
+        return Err(anyhow!("--crop takes four numbers, X,Y,WIDTH,HEIGHT"));
+    };
+    let s = &scene.settings;
+    if w == 0 || h == 0 || x.saturating_add(w) > s.width || y.saturating_add(h) > s.height {
+        return Err(anyhow!(
+            "--crop {x},{y},{w},{h} does not lie inside the {}×{} image",
+            s.width,
+            s.height
+        ));
+    }
+    if !(1..=64).contains(&args.zoom) {
+        return Err(anyhow!("--zoom must be 1 to 64, got {}", args.zoom));
+    }
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let mut crops = Vec::new();
+    for name in Sampler::NAMES {
+        scene.settings.sampler =
+            Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
+        let (fb, _) = render(
+            &scene,
+            Tracer::Reference,
+            Threads::new(args.threads),
+            &|| {},
+        )
+        .context("cannot start the render threads")?;
+        let crop = figures::crop_zoom(
+            &to_srgb8(&fb, scene.settings.tone_map),
+            x,
+            y,
+            w,
+            h,
+            args.zoom,
+        );
+        write_png(&args.output.join(format!("aa-{name}.png")), &crop)?;
+        crops.push(crop);
+    }
+    let stem = args
+        .scene
+        .file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy());
+    write_png(
+        &args.output.join(format!("aa-{stem}.png")),
+        &figures::tile(&crops, 5, 6),
+    )
 }
 
 fn default_output(scene: &Path) -> PathBuf {

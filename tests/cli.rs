@@ -196,3 +196,42 @@ fn probe_writes_a_lat_long_sky() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("a probe holds HDR radiance"));
 }
+
+#[test]
+fn samplers_and_aa_write_their_figures() {
+    let dir = scratch("figures");
+    let out = raypack(&dir, &["samplers", "-o", "patterns.png"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let img = image::open(dir.join("patterns.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (1000, 400));
+    // A small scene so the ten renders stay quick.
+    std::fs::write(
+        dir.join("tiny.toml"),
+        "[render]\nwidth = 24\nheight = 16\n[camera]\nposition = [0, 1, 5]\nlook_at = [0, 1, 0]\n\
+         [[sphere]]\ncenter = [0, 1, 0]\nradius = 1\n",
+    )
+    .unwrap();
+    let out = raypack(
+        &dir,
+        &[
+            "aa",
+            "tiny.toml",
+            "--crop",
+            "4,4,8,6",
+            "--zoom",
+            "2",
+            "-o",
+            "aa",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    for name in ["single", "quincunx", "adaptive", "statistical"] {
+        let crop = image::open(dir.join(format!("aa/aa-{name}.png"))).unwrap();
+        assert_eq!((crop.width(), crop.height()), (16, 12));
+    }
+    let grid = image::open(dir.join("aa/aa-tiny.png")).unwrap();
+    assert_eq!((grid.width(), grid.height()), (5 * 16 + 4 * 6, 2 * 12 + 6));
+    let out = raypack(&dir, &["aa", "tiny.toml", "--crop", "20,4,8,6"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("does not lie inside the 24×16 image"));
+}

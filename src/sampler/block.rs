@@ -433,6 +433,74 @@ impl BlockSampler {
         0.25 * sum
     }
 
+    /// The samples of pixel (x, y) (a pixel of the block) with their reconstruction
+    /// weights, once sampling is done: the pixel is Σ weight · radiance, and the weights
+    /// sum to 1. (For figures and tests; statistical samples are regenerated from their
+    /// keys, since rounds do not keep them.)
+    pub fn weights(&self, x: u32, y: u32) -> Vec<(Vec2, f32)> {
+        assert!(self.is_done(), "all rounds shaded");
+        let p = ((y - self.block.y0) * self.width + x) as usize;
+        match self.state {
+            State::Fixed { per_pixel } => self.samples[p * per_pixel..(p + 1) * per_pixel]
+                .iter()
+                .map(|s| (s.film, 1.0 / per_pixel as f32))
+                .collect(),
+            State::Lattice {
+                threshold,
+                depth,
+                scale,
+                ..
+            } => {
+                let mut out = Vec::new();
+                let sq = Square {
+                    x: x * scale,
+                    y: y * scale,
+                    size: scale,
+                    depth: 0,
+                };
+                self.square_weights(sq, 1.0, threshold, depth, &mut out);
+                out.iter()
+                    .map(|&((lx, ly), w)| (Vec2::new(lx as f32, ly as f32) / scale as f32, w))
+                    .collect()
+            }
+            State::Statistical { ref stats, .. } => {
+                let n = stats[p].n;
+                (0..n as u64)
+                    .map(|k| {
+                        let q = random_position(self.pixel_index(x, y), k, self.seed);
+                        (Vec2::new(x as f32, y as f32) + q, 1.0 / n as f32)
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The lattice points `square_value` reads, each with its weight in the pixel.
+    fn square_weights(
+        &self,
+        sq: Square,
+        weight: f32,
+        threshold: f32,
+        depth: u32,
+        out: &mut Vec<((u32, u32), f32)>,
+    ) {
+        let centre = sq.centre();
+        let m = self.lattice_value(centre.0, centre.1);
+        for (i, corner) in sq.corners().into_iter().enumerate() {
+            let c = self.lattice_value(corner.0, corner.1);
+            if sq.depth < depth && Self::differs(c, m, threshold) {
+                self.square_weights(sq.quarter(i), 0.25 * weight, threshold, depth, out);
+            } else {
+                for point in [corner, centre] {
+                    match out.iter_mut().find(|(q, _)| *q == point) {
+                        Some((_, w)) => *w += 0.125 * weight,
+                        None => out.push((point, 0.125 * weight)),
+                    }
+                }
+            }
+        }
+    }
+
     /// The block's pixels, row-major, once sampling is done.
     pub fn pixels(&self) -> Vec<Rgb> {
         assert!(self.is_done(), "all rounds shaded");
@@ -498,6 +566,42 @@ mod tests {
                     .all(|p| (*p - Rgb::splat(0.7)).abs().max_element() < 1e-6),
                 "{name}"
             );
+        }
+    }
+
+    #[test]
+    fn reconstruction_weights_sum_to_one_and_reproduce_the_pixels() {
+        let f = |f: Vec2| {
+            if f.x + 0.3 * f.y < 2.6 {
+                Rgb::new(1.0, 0.5, 0.2)
+            } else {
+                Rgb::splat(0.1)
+            }
+        };
+        for name in Sampler::NAMES {
+            let mut s = BlockSampler::new(&sampler(name), 4, Block { y0: 0, y1: 3 }, 2);
+            while !s.is_done() {
+                let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+                s.submit(&r);
+            }
+            let pixels = s.pixels();
+            for y in 0..3 {
+                for x in 0..4 {
+                    let w = s.weights(x, y);
+                    let total: f32 = w.iter().map(|(_, w)| w).sum();
+                    assert!((total - 1.0).abs() < 1e-5, "{name}: weights sum to {total}");
+                    let value: Rgb = w.iter().map(|&(q, w)| w * f(q)).sum();
+                    let pixel = pixels[(y * 4 + x) as usize];
+                    assert!(
+                        (value - pixel).abs().max_element() < 1e-5,
+                        "{name} ({x}, {y})"
+                    );
+                    assert!(
+                        w.iter()
+                            .all(|(q, _)| q.x >= x as f32 && q.x <= x as f32 + 1.0)
+                    );
+                }
+            }
         }
     }
 
