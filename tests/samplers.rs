@@ -184,3 +184,25 @@ fn the_same_seed_gives_the_same_image_whatever_the_thread_count() {
         }
     }
 }
+
+#[test]
+fn every_sampler_renders_every_scene() {
+    use raypack::render::{Threads, Tracer, render};
+    for k in 1..=5 {
+        let path = format!("scenes/scene{k}.toml");
+        let mut scene = raypack::scene::load_scene(Path::new(&path)).unwrap();
+        scene.settings.width = 16;
+        scene.settings.height = 12;
+        for name in Sampler::NAMES {
+            scene.settings.sampler = named(name);
+            let (fb, counts) = render(&scene, Tracer::Reference, Threads::new(0), &|| {}).unwrap();
+            assert!(counts.primary >= 16 * 12, "{path} {name}");
+            for c in &fb.pixels {
+                assert!(
+                    c.is_finite() && c.min_element() >= 0.0,
+                    "{path} {name}: {c}"
+                );
+            }
+        }
+    }
+}
