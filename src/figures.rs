@@ -139,7 +139,10 @@ mod tests {
     fn the_pattern_figure_has_a_panel_per_sampler() {
         let img = sampler_patterns(0);
         assert_eq!((img.width(), img.height()), (5 * PANEL, 2 * PANEL));
-        // The single sampler's one dot covers its panel's centre.
-        assert_ne!(*img.get_pixel(PANEL / 2, PANEL / 2), Rgb8([255, 255, 255]));
+        // The single sampler's one dot (radius 40 px) covers a point off every grid line
+        // near its panel's centre; the same point of the rgss panel is empty.
+        let (x, y) = (PANEL / 2 + 15, PANEL / 2 + 15);
+        assert_eq!(*img.get_pixel(x, y), Rgb8([30, 60, 150]));
+        assert_eq!(*img.get_pixel(2 * PANEL + x, y), Rgb8([255, 255, 255]));
     }
 }

@@ -135,7 +135,8 @@ struct RenderArgs {
     /// Maximum recursion depth of reflection and refraction (overrides the scene's).
     #[arg(long)]
     max_depth: Option<u32>,
-    /// Seed of the random numbers (jittered and random samplers).
+    /// Seed of the random numbers: sample positions of the jittered and random samplers,
+    /// and every path's lens, light and glossy samples.
     #[arg(long)]
     seed: Option<u64>,
     /// Which tracer renders.
@@ -221,18 +222,24 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
             threshold: args.threshold.or(base.threshold),
             depth: args.refine_depth.or(base.depth),
         };
-        let flag = match (&args.sampler, args.spp, args.threshold) {
-            (Some(_), ..) => "--sampler",
-            (None, Some(_), _) => "--spp",
-            (None, None, Some(_)) => "--threshold",
-            (None, None, None) => "--refine-depth",
-        };
+        // Name the flags the message is about.
+        let given: Vec<&str> = [
+            ("--sampler", args.sampler.is_some()),
+            ("--spp", args.spp.is_some()),
+            ("--threshold", args.threshold.is_some()),
+            ("--refine-depth", args.refine_depth.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(flag, given)| given.then_some(flag))
+        .collect();
+        let flag = given.join(", ");
         s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
-    let rays_per_pixel = scene.camera_rays_per_pixel();
-    let s = &scene.settings;
-    RenderSettings::check_budget(s.width, s.height, rays_per_pixel).map_err(|m| anyhow!("{m}"))?;
+    scene
+        .settings
+        .check_cost(scene.camera.lens.samples)
+        .map_err(|m| anyhow!("{m}"))?;
     Ok(())
 }
 
@@ -391,6 +398,13 @@ fn run_aa(args: AaArgs) -> Result<()> {
     }
     if !(1..=64).contains(&args.zoom) {
         return Err(anyhow!("--zoom must be 1 to 64, got {}", args.zoom));
+    }
+    // Ten crops and their tiling are held at once: keep each to 4 Mpx.
+    if w as u64 * h as u64 * (args.zoom as u64).pow(2) > 1 << 22 {
+        return Err(anyhow!(
+            "--crop {w}×{h} at --zoom {} makes crops over 4 Mpx; crop less or zoom less",
+            args.zoom
+        ));
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;

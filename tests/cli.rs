@@ -235,3 +235,43 @@ fn samplers_and_aa_write_their_figures() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("does not lie inside the 24×16 image"));
 }
+
+#[test]
+fn sampler_flags_are_checked_where_they_apply() {
+    let dir = scratch("sampler-flags");
+    let s3 = scene("scene3.toml");
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["--sampler", "adaptive", "--spp", "16"],
+            "--sampler, --spp: the adaptive sampler takes no sample count",
+        ),
+        (
+            &["--sampler", "grid4", "--threshold", "0.2"],
+            "the grid4 sampler takes no threshold",
+        ),
+        (
+            &["--sampler", "adaptive", "--refine-depth", "9"],
+            "adaptive refinement depth must be 1 to 6",
+        ),
+        (
+            &[
+                "--sampler",
+                "adaptive",
+                "--refine-depth",
+                "6",
+                "--width",
+                "4096",
+                "--height",
+                "4096",
+            ],
+            "could need up to",
+        ),
+    ];
+    for (flags, what) in cases {
+        let mut args = vec!["render", s3.as_str()];
+        args.extend_from_slice(flags);
+        let out = raypack(&dir, &args);
+        assert_eq!(out.status.code(), Some(1), "{flags:?}");
+        assert!(stderr(&out).contains(what), "{flags:?}: {}", stderr(&out));
+    }
+}

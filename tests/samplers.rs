@@ -34,7 +34,16 @@ fn coverage(slope: f32, x: u32, y: u32) -> f32 {
         / steps as f32
 }
 
-/// RMS error of `sampler` against the exact coverage, over the whole image.
+/// RMS error of `pixels` against the exact coverage, over the whole image.
+fn rms(pixels: &[Rgb], slope: f32) -> f32 {
+    let sum: f32 = (0..H)
+        .flat_map(|y| (0..W).map(move |x| (x, y)))
+        .map(|(x, y)| (pixels[(y * W + x) as usize].x - coverage(slope, x, y)).powi(2))
+        .sum();
+    (sum / (W * H) as f32).sqrt()
+}
+
+/// RMS error of `sampler` against the exact coverage.
 fn rms_error(sampler: &Sampler, slope: f32) -> f32 {
     let f = edge(slope);
     let mut s = BlockSampler::new(sampler, W, Block { y0: 0, y1: H }, 11);
@@ -42,12 +51,24 @@ fn rms_error(sampler: &Sampler, slope: f32) -> f32 {
         let radiance: Vec<Rgb> = s.round().iter().map(|q| f(q.film)).collect();
         s.submit(&radiance);
     }
-    let pixels = s.pixels();
-    let sum: f32 = (0..H)
-        .flat_map(|y| (0..W).map(move |x| (x, y)))
-        .map(|(x, y)| (pixels[(y * W + x) as usize].x - coverage(slope, x, y)).powi(2))
-        .sum();
-    (sum / (W * H) as f32).sqrt()
+    rms(&s.pixels(), slope)
+}
+
+/// RMS error of the ordered 2 × 2 grid (the cell centres, equal weights) — the grid of
+/// RGSS's count, which raypack does not offer as a sampler.
+fn grid2_error(slope: f32) -> f32 {
+    let f = edge(slope);
+    let pixels: Vec<Rgb> = (0..W * H)
+        .map(|p| {
+            let corner = Vec2::new((p % W) as f32, (p / W) as f32);
+            [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)]
+                .iter()
+                .map(|&(x, y)| f(corner + Vec2::new(x, y)))
+                .sum::<Rgb>()
+                / 4.0
+        })
+        .collect();
+    rms(&pixels, slope)
 }
 
 fn named(name: &str) -> Sampler {
@@ -73,17 +94,22 @@ fn single_is_the_worst_sampler() {
 #[test]
 fn rotated_and_rook_patterns_beat_grids_on_near_horizontal_edges() {
     // A near-horizontal edge crosses a pixel at one height; a pattern resolves it in as
-    // many steps as it has distinct sample rows. 8 rooks has 8 rows, the checker of the
-    // 4×4 grid (equal count) and the full 4×4 grid (twice the count) only 4; RGSS has 4
-    // rows from 4 samples where quincunx's shared grid has 3 (corners, centre) from 2.
-    // Measured RMS errors at slope 1:50 — rooks8 0.0095, grid4 0.0164, checker4 0.0159,
-    // rgss 0.0182, quincunx 0.0376; at 1:20 the same order. (At steeper slopes the grids
-    // catch up: at 1:5, grid4 0.0070 beats rooks8 0.0160.)
+    // many steps as it has distinct sample rows. 8 rooks has 8 rows where the checker of
+    // the 4×4 grid (equal count) and the full 4×4 grid (twice the count) have 4; RGSS has
+    // 4 rows where the ordered 2×2 grid of equal count has 2. Measured RMS errors at slope
+    // 1:50 — rooks8 0.0095, grid4 0.0164, checker4 0.0159, rgss 0.0182; at 1:20 the same
+    // order. (At steeper slopes the grids catch up: at 1:5, grid4 0.0070 beats rooks8
+    // 0.0160; RGSS does not beat the 16-sample grid at any slope.)
     for slope in NEAR_HORIZONTAL {
         let e = |name| rms_error(&named(name), slope);
         assert!(e("rooks8") < e("checker4"), "slope {slope}");
         assert!(e("rooks8") < e("grid4"), "slope {slope}");
-        assert!(e("rgss") < e("quincunx"), "slope {slope}");
+        assert!(
+            e("rgss") < grid2_error(slope),
+            "slope {slope}: {} vs {}",
+            e("rgss"),
+            grid2_error(slope)
+        );
     }
 }
 

@@ -64,7 +64,7 @@ impl std::hash::Hasher for LatticeHasher {
     }
 }
 
-type LatticeMap = HashMap<u64, u32, std::hash::BuildHasherDefault<LatticeHasher>>;
+type LatticeMap = HashMap<u64, usize, std::hash::BuildHasherDefault<LatticeHasher>>;
 
 fn lattice_key(x: u32, y: u32) -> u64 {
     (y as u64) << 32 | x as u64
@@ -355,7 +355,7 @@ impl BlockSampler {
             let (px, py) = ((x >> shift) as usize, y_rel(y) >> shift);
             return self.radiance[corners + py * w + px];
         }
-        self.radiance[refined[&lattice_key(x, y)] as usize]
+        self.radiance[refined[&lattice_key(x, y)]]
     }
 
     fn differs(a: Rgb, b: Rgb, threshold: f32) -> bool {
@@ -389,7 +389,10 @@ impl BlockSampler {
                 }
             }
         }
-        let stride = self.width as u64 * scale as u64 + 1;
+        // Random streams keyed by the point on the finest lattice any depth can have, so
+        // a film point keeps its stream whatever the depth.
+        let fine = (2u32 << Sampler::MAX_ADAPTIVE_DEPTH) / scale;
+        let stride = self.width as u64 * (2u64 << Sampler::MAX_ADAPTIVE_DEPTH) + 1;
         for (x, y) in wanted {
             let on_level0 = is_pixel_corner(x, y, scale) || is_pixel_centre(x, y, scale);
             let State::Lattice { ref refined, .. } = self.state else {
@@ -398,7 +401,7 @@ impl BlockSampler {
             if on_level0 || refined.contains_key(&lattice_key(x, y)) {
                 continue;
             }
-            let index = self.samples.len() as u32;
+            let index = self.samples.len();
             if let State::Lattice {
                 ref mut refined, ..
             } = self.state
@@ -406,7 +409,11 @@ impl BlockSampler {
                 refined.insert(lattice_key(x, y), index);
             }
             let film = Vec2::new(x as f32, y as f32) / scale as f32;
-            self.push(film, y as u64 * stride + x as u64, REFINE_TAG);
+            self.push(
+                film,
+                (y * fine) as u64 * stride + (x * fine) as u64,
+                REFINE_TAG,
+            );
         }
         if let State::Lattice {
             ref mut pending, ..
@@ -558,7 +565,7 @@ mod tests {
     #[test]
     fn weights_sum_to_one_for_every_sampler() {
         for name in Sampler::NAMES {
-            // A constant image with an edge elsewhere, so the feedback samplers refine.
+            // A constant image: whatever the sampler does, the weights must add up.
             let (pixels, _) = run(&sampler(name), 6, 4, |_| Rgb::splat(0.7));
             assert!(
                 pixels
@@ -611,9 +618,8 @@ mod tests {
             let mut s = BlockSampler::new(&sampler(name), 5, Block { y0: 2, y1: 4 }, 1);
             while !s.is_done() {
                 for q in s.round() {
-                    assert!(
-                        q.film.x >= 0.0 && q.film.x <= 5.0 && q.film.y >= 2.0 && q.film.y <= 4.0
-                    );
+                    let inside = (0.0..=5.0).contains(&q.film.x) && (2.0..=4.0).contains(&q.film.y);
+                    assert!(inside, "{name}: {}", q.film);
                 }
                 let black = vec![Rgb::ZERO; s.round().len()];
                 s.submit(&black);
@@ -637,8 +643,17 @@ mod tests {
         assert_eq!(flat, 9 * 9 + 8 * 8, "no refinement on a flat image");
         // A vertical edge at x = 3.3: only pixel column 3 contains it.
         let edge = |f: Vec2| if f.x < 3.3 { Rgb::ONE } else { Rgb::ZERO };
-        let (pixels, shot) = run(&sampler("adaptive"), 8, 1, edge);
+        let mut s = BlockSampler::new(&sampler("adaptive"), 8, Block { y0: 0, y1: 1 }, 7);
+        while !s.is_done() {
+            let r: Vec<Rgb> = s.round().iter().map(|x| edge(x.film)).collect();
+            s.submit(&r);
+        }
+        let (pixels, shot) = (s.pixels(), s.samples_shot());
         assert!(shot > 9 * 2 + 8);
+        // Only the edge pixel reads more than its 4 corners and centre.
+        for x in 0..8 {
+            assert_eq!(s.weights(x, 0).len() > 5, x == 3, "pixel {x}");
+        }
         for (x, p) in pixels.iter().enumerate() {
             match x {
                 0..=2 => assert_eq!(*p, Rgb::ONE),

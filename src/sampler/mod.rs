@@ -145,15 +145,21 @@ impl Sampler {
             sampler,
             Sampler::Adaptive { .. } | Sampler::Statistical { .. }
         );
-        if let Some(n) = spp
-            && !takes_spp
-            && n != sampler.max_samples_per_pixel()
-        {
-            return Err(format!(
-                "the {name} sampler always takes {} samples per pixel; a sample count \
-                 applies only to `random` and `statistical`",
-                sampler.max_samples_per_pixel()
-            ));
+        if spp.is_some() && !takes_spp {
+            return Err(match sampler {
+                Sampler::Quincunx | Sampler::Adaptive { .. } => format!(
+                    "the {name} sampler takes no sample count (a sample count applies only \
+                     to `random` and `statistical`)"
+                ),
+                _ => format!(
+                    "the {name} sampler always takes {} samples per pixel; a sample count \
+                     applies only to `random` and `statistical`",
+                    sampler.max_samples_per_pixel()
+                ),
+            });
+        }
+        if spp == Some(0) {
+            return Err("a sample count must be at least 1".to_string());
         }
         if threshold.is_some() && !takes_threshold {
             return refuse("threshold");
@@ -210,7 +216,8 @@ impl Sampler {
             Sampler::Rooks8 | Sampler::Checker4 => 8,
             Sampler::Grid4 | Sampler::Jitter4 => 16,
             Sampler::Random { samples } => samples,
-            // Level d adds at most 4^d quarter centres and twice as many edge points.
+            // Level d refines at most 4^d quarters, each adding its centre and two edge
+            // midpoints (its other corners are its parent's corner and centre).
             Sampler::Adaptive { depth, .. } => {
                 2 + (1..=depth).map(|d| 3 * 4u32.pow(d)).sum::<u32>()
             }
@@ -220,8 +227,23 @@ impl Sampler {
 
     /// Whether neighbouring pixels share samples, so that a block must span the image
     /// for every shared sample to be shot once.
+    ///
+    /// Such a block keeps every sample of the image until it reconstructs; see
+    /// [`Sampler::block_bytes`].
     pub fn shares_samples(&self) -> bool {
         matches!(self, Sampler::Quincunx | Sampler::Adaptive { .. })
+    }
+
+    /// The most memory a whole-image block of `pixels` can hold for this sampler (a
+    /// sample and its radiance are 36 bytes), or 0 where blocks are rows.
+    pub fn block_bytes(&self, pixels: u64) -> u64 {
+        if self.shares_samples() {
+            pixels
+                .saturating_mul(self.max_samples_per_pixel() as u64)
+                .saturating_mul(36)
+        } else {
+            0
+        }
     }
 }
 

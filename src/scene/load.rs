@@ -175,17 +175,13 @@ impl Loader<'_> {
             .map_or(&default_render, |r| r.get_ref());
         let settings = self.render_settings(render)?;
         let camera = self.camera(&desc.camera)?;
-        let rays_per_pixel =
-            settings.sampler.max_samples_per_pixel() as u64 * camera.lens.samples as u64;
-        RenderSettings::check_budget(settings.width, settings.height, rays_per_pixel).map_err(
-            |msg| {
-                let at = desc
-                    .render
-                    .as_ref()
-                    .map_or(desc.camera.span(), |r| r.span());
-                self.err(at, msg)
-            },
-        )?;
+        settings.check_cost(camera.lens.samples).map_err(|msg| {
+            let at = desc
+                .render
+                .as_ref()
+                .map_or(desc.camera.span(), |r| r.span());
+            self.err(at, msg)
+        })?;
         let ambient = self.color(&desc.ambient, Rgb::ZERO, "ambient", None)?;
         let background = self.background(&desc.background)?;
         let lights = desc

@@ -136,6 +136,37 @@ impl RenderSettings {
     /// Renders of more camera rays than this (≈ 6.9 · 10¹⁰) are refused as a likely typo.
     pub const MAX_CAMERA_RAYS: u64 = 1 << 36;
 
+    /// A whole-image sampling block (quincunx, adaptive) may hold at most this much.
+    pub const MAX_BLOCK_BYTES: u64 = 8 << 30;
+
+    /// Checks what the settings would cost: the image size, the camera rays
+    /// (`width × height ≤ MAX_PIXELS`, `× rays per pixel ≤ MAX_CAMERA_RAYS`) and the
+    /// memory of a whole-image sampling block.
+    pub fn check_cost(&self, lens_samples: u32) -> Result<(), String> {
+        let rays_per_pixel = self.sampler.max_samples_per_pixel() as u64 * lens_samples as u64;
+        Self::check_budget(self.width, self.height, rays_per_pixel)?;
+        let bytes = self
+            .sampler
+            .block_bytes(self.width as u64 * self.height as u64);
+        if bytes > Self::MAX_BLOCK_BYTES {
+            return Err(format!(
+                "the {} sampler shares samples across the whole {}×{} image and could need \
+                 up to {:.1} GiB for them (at most {} GiB); lower the resolution{}",
+                self.sampler.name(),
+                self.width,
+                self.height,
+                bytes as f64 / (1u64 << 30) as f64,
+                Self::MAX_BLOCK_BYTES >> 30,
+                if matches!(self.sampler, Sampler::Adaptive { .. }) {
+                    " or the refinement depth"
+                } else {
+                    ""
+                },
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks the image size and the camera rays it costs together:
     /// `width × height ≤ MAX_PIXELS` and `× samples per pixel ≤ MAX_CAMERA_RAYS`.
     pub fn check_budget(width: u32, height: u32, rays_per_pixel: u64) -> Result<(), String> {
@@ -205,11 +236,6 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Camera rays per pixel: pixel samples × lens samples.
-    pub fn camera_rays_per_pixel(&self) -> u64 {
-        self.settings.sampler.max_samples_per_pixel() as u64 * self.camera.lens.samples as u64
-    }
-
     /// The diffuse colour of `material` at texture coordinates `uv`.
     pub fn diffuse(&self, material: &Material, uv: Vec2) -> Rgb {
         match material.texture {
