@@ -15,7 +15,7 @@ use raypack::background::Mapping;
 use raypack::figures;
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::probe::Sky;
-use raypack::render::{Threads, Tracer, render};
+use raypack::render::{Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
 use raypack::stats::{Seconds, Stats};
@@ -159,6 +159,24 @@ enum StatsFormat {
     Json,
 }
 
+/// Set by the Ctrl-C (SIGINT) handler; the render stops at the next row or chunk.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// A render stopped by Ctrl-C: nothing is written.
+#[derive(Debug)]
+struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("interrupted: the render was stopped and nothing was written")
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
 fn main() -> ExitCode {
     // Bad flags exit with 1 like every other error; --help and --version with 0.
     let cli = match Cli::try_parse() {
@@ -172,6 +190,10 @@ fn main() -> ExitCode {
             };
         }
     };
+    // A second Ctrl-C while the workers wind down is the same request.
+    if let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly");
+    }
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Probe(args) => run_probe(args),
@@ -180,6 +202,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Interrupted>() => {
+            eprintln!("{e}");
+            ExitCode::from(EXIT_INTERRUPTED)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -307,9 +333,18 @@ fn run_render(args: RenderArgs) -> Result<()> {
         count: args.threads,
         pin: args.pin,
     };
-    let (fb, rays) = render(&scene, tracer, threads, &|| progress.row_done())
-        .context("cannot start the render threads")?;
+    let rendered = render_cancellable(
+        &scene,
+        tracer,
+        threads,
+        &|| progress.row_done(),
+        &INTERRUPTED,
+    )
+    .context("cannot start the render threads")?;
     progress.bar.finish_and_clear();
+    let Some((fb, rays)) = rendered else {
+        return Err(Interrupted.into());
+    };
     let render_seconds = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();

@@ -1,6 +1,8 @@
 //! Rendering a scene into a framebuffer: rows in parallel on a rayon pool of the asked
 //! size (optionally pinned to cores with core_affinity), ray counts summed over rows.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use crate::math::Rgb;
@@ -83,20 +85,35 @@ fn shade_round(scene: &Scene, samples: &[Sample], counts: &mut RayCounts) -> Vec
 
 /// Renders `scene` at its settings' size on a pool of `threads`, calling `on_row` after
 /// each finished row (for a progress bar).
-///
-/// Samplers that share samples between pixels run over the whole image as one block,
-/// each round shaded in parallel; the others run row by row, rows in parallel.
 pub fn render(
     scene: &Scene,
     tracer: Tracer,
     threads: Threads,
     on_row: &(dyn Fn() + Sync),
 ) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
+    let never = AtomicBool::new(false);
+    let done = render_cancellable(scene, tracer, threads, on_row, &never)?;
+    Ok(done.expect("a render nobody cancels finishes"))
+}
+
+/// [`render`], stopping early — `None` — once `cancel` is set (by a Ctrl-C handler, say):
+/// workers finish the row or chunk they are on and start no more.
+///
+/// Samplers that share samples between pixels run over the whole image as one block,
+/// each round shaded in parallel chunks; the others run row by row, rows in parallel.
+pub fn render_cancellable(
+    scene: &Scene,
+    tracer: Tracer,
+    threads: Threads,
+    on_row: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Result<Option<(Framebuffer, RayCounts)>, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
     let mut fb = Framebuffer::new(settings.width, settings.height);
     let width = fb.width as usize;
     let Tracer::Reference = tracer;
+    let cancelled = || cancel.load(Ordering::Relaxed);
     let add = |mut a: RayCounts, b: RayCounts| {
         a += b;
         a
@@ -117,21 +134,31 @@ pub fn render(
                     .par_chunks(CHUNK)
                     .map(|chunk| {
                         let mut c = RayCounts::default();
+                        if cancelled() {
+                            return (Vec::new(), c);
+                        }
                         (shade_round(scene, chunk, &mut c), c)
                     })
                     .unzip();
+                if cancelled() {
+                    return None;
+                }
                 counts = c.into_iter().fold(counts, add);
                 sampler.submit(&radiance.concat());
             }
             fb.pixels = sampler.pixels();
             (0..settings.height).for_each(|_| on_row());
-            counts
+            Some(counts)
         } else {
-            fb.pixels
+            let counts = fb
+                .pixels
                 .par_chunks_mut(width)
                 .enumerate()
                 .map(|(y, row)| {
                     let mut counts = RayCounts::default();
+                    if cancelled() {
+                        return counts;
+                    }
                     let block = Block {
                         y0: y as u32,
                         y1: y as u32 + 1,
@@ -146,8 +173,9 @@ pub fn render(
                     on_row();
                     counts
                 })
-                .reduce(RayCounts::default, add)
+                .reduce(RayCounts::default, add);
+            (!cancelled()).then_some(counts)
         }
     });
-    Ok((fb, counts))
+    Ok(counts.map(|c| (fb, c)))
 }

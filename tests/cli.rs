@@ -275,3 +275,40 @@ fn sampler_flags_are_checked_where_they_apply() {
         assert!(stderr(&out).contains(what), "{flags:?}: {}", stderr(&out));
     }
 }
+
+#[test]
+fn ctrl_c_stops_the_render_and_writes_nothing() {
+    let dir = scratch("sigint");
+    std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
+    let s5 = scene("scene5.toml");
+    // Scene 5 under grid4 runs for tens of seconds in a test build.
+    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(&dir)
+        .args(["render", &s5, "-o", "out.png", "--sampler", "grid4"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let started = std::time::Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        started.elapsed().as_secs() < 20,
+        "the workers stop at the next row"
+    );
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(stderr(&out).contains("interrupted: the render was stopped and nothing was written"));
+    assert_eq!(
+        std::fs::read(dir.join("out.png")).unwrap(),
+        b"the previous render"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "no temporary file left"
+    );
+}
