@@ -1,4 +1,5 @@
 //! Mirror reflection, refraction by Bec's formula, the Fresnel term of Haines and Möller
+//! (SPEC.md's default; Schlick's approximation is not offered)
 //! and Beer's law (SPEC.md §2). `i` is the incoming direction (towards the surface),
 //! `n` the unit normal on the side the ray comes from (`i·n < 0`).
 
@@ -33,17 +34,6 @@ pub fn fresnel(c: f32, eta: f32) -> f32 {
     let a = (g - c) / (g + c);
     let b = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
     (0.5 * a * a * (1.0 + b * b)).min(1.0)
-}
-
-/// Schlick's approximation `F0 + (1 − F0)(1 − c)^5`, `F0 = ((η−1)/(η+1))²` — the faster,
-/// documented alternative to [`fresnel`] (not the default). Handles total internal
-/// reflection by Snell's law like [`fresnel`] does.
-pub fn schlick(c: f32, eta: f32) -> f32 {
-    if eta * eta + c * c - 1.0 < 0.0 {
-        return 1.0;
-    }
-    let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
-    f0 + (1.0 - f0) * (1.0 - c).powi(5)
 }
 
 /// Beer's law: the share of light left after `distance` metres in a medium that passes
@@ -86,11 +76,6 @@ mod tests {
         let just_above = (critical + 1e-3).cos();
         assert!(fresnel(just_below, 1.0 / 1.5) < 1.0);
         assert_eq!(fresnel(just_above, 1.0 / 1.5), 1.0);
-    }
-
-    #[test]
-    fn schlick_agrees_at_normal_incidence() {
-        assert!(close(schlick(1.0, 1.5), fresnel(1.0, 1.5), 1e-6));
     }
 
     #[test]
