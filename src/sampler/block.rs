@@ -709,4 +709,50 @@ mod tests {
             assert_eq!(whole, parts, "{name}");
         }
     }
+
+    /// Every sample any block shoots: film position (as bits) → its first random number.
+    fn streams(name: &str, blocks: &[Block]) -> Vec<((u32, u32), u64)> {
+        let edge = |f: Vec2| {
+            if f.x + 0.4 * f.y < 3.1 {
+                Rgb::ONE
+            } else {
+                Rgb::ZERO
+            }
+        };
+        let mut out = Vec::new();
+        for &block in blocks {
+            let mut s = BlockSampler::new(&sampler(name), 6, block, 7);
+            while !s.is_done() {
+                for q in s.round() {
+                    let mut rng = q.rng;
+                    out.push(((q.film.x.to_bits(), q.film.y.to_bits()), rng.next_u64()));
+                }
+                let r: Vec<Rgb> = s.round().iter().map(|x| edge(x.film)).collect();
+                s.submit(&r);
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    #[test]
+    fn a_lattice_point_draws_the_same_numbers_whichever_block_shoots_it() {
+        // Row blocks shoot their shared border corners twice; keyed by the global lattice,
+        // both shots carry the same stream, so a film point has exactly one.
+        let whole = [Block { y0: 0, y1: 4 }];
+        let rows: Vec<Block> = (0..4).map(|y| Block { y0: y, y1: y + 1 }).collect();
+        for name in ["quincunx", "adaptive"] {
+            let (a, b) = (streams(name, &whole), streams(name, &rows));
+            let points = |v: &[((u32, u32), u64)]| {
+                let mut p: Vec<_> = v.iter().map(|x| x.0).collect();
+                p.dedup();
+                p.len()
+            };
+            assert_eq!(points(&b), b.len(), "{name}: one stream per film point");
+            for entry in &a {
+                assert!(b.binary_search(entry).is_ok(), "{name}: {entry:?}");
+            }
+        }
+    }
 }
