@@ -8,6 +8,7 @@
 //! | primitives | [`geometry`] | sphere, plane, box, cylinder, triangle: intersect, surface |
 //! | camera, sampling | [`camera`], [`sampler`] | primary rays, pixel sample patterns |
 //! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2: lights, materials, bump maps, image maps, probes |
+//! | shading step | [`whitted`] | what a hit contributes and spawns, shared by both tracers |
 //! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
 //! | frame | [`render`] | rows in parallel into a linear float framebuffer |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
@@ -29,3 +30,4 @@ pub mod scene;
 pub mod shading;
 pub mod stats;
 pub mod texture;
+pub mod whitted;

@@ -1,7 +1,8 @@
 //! Axis-aligned boxes by slabs (Kay–Kajiya as Haines presents it, SPEC.md §4). Rotated
 //! boxes are these under a transform. (`Box` is Rust's heap pointer, hence `Cuboid`.)
 
-use super::{Shape, Surface, Tangents};
+use super::{MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,33 +20,41 @@ impl Cuboid {
     }
 }
 
+/// Lanes of rays against the box `[min, max]` by slabs: the entry `near` is the largest
+/// of the slabs' entry distances, the exit `far` the smallest of their exits, and the hit
+/// the smaller positive one in `(0, t_max)`, else [`MISS`]. A ray parallel to a slab (a
+/// zero direction component) is inside it for every t or for none, decided by its origin,
+/// so no `0 · ∞` NaN decides anything. The box is closed: a ray lying in a face plane
+/// grazes it.
+#[inline(always)]
+pub fn hit<L: Lanes>(min: V3<L>, max: V3<L>, rays: &Rays<L>, t_max: L) -> L {
+    let (inf, zero) = (L::splat(f32::INFINITY), L::splat(0.0));
+    let slab = |o: L, d: L, lo: L, hi: L| {
+        let inv = L::splat(1.0) / d;
+        let (t0, t1) = ((lo - o) * inv, (hi - o) * inv);
+        let parallel = d.eq(zero);
+        let inside = o.ge(lo) & o.le(hi);
+        let (enter, exit) = (L::select(inside, -inf, inf), L::select(inside, inf, -inf));
+        (
+            L::select(parallel, enter, t0.min(t1)),
+            L::select(parallel, exit, t0.max(t1)),
+        )
+    };
+    let (o, d) = (rays.origin, rays.dir);
+    let (nx, fx) = slab(o.x, d.x, min.x, max.x);
+    let (ny, fy) = slab(o.y, d.y, min.y, max.y);
+    let (nz, fz) = slab(o.z, d.z, min.z, max.z);
+    let near = (-inf).max(nx).max(ny).max(nz);
+    let far = inf.min(fx).min(fy).min(fz);
+    let t = L::select(near.gt(zero), near, far);
+    let found = !near.gt(far) & t.gt(zero) & t.lt(t_max);
+    L::select(found, t, L::splat(MISS))
+}
+
 impl Shape for Cuboid {
-    /// `t_min` = max of the slabs' entry distances, `t_max` = min of their exits; the
-    /// hit is the smaller positive one. A ray parallel to a slab (a zero direction
-    /// component) is inside it for every t or for none, decided by its origin — so no
-    /// `0 · ∞` NaN arises. The box is closed: a ray lying in a face plane grazes it.
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let mut near = f32::NEG_INFINITY;
-        let mut far = f32::INFINITY;
-        for axis in 0..3 {
-            let (o, d) = (ray.origin[axis], ray.dir[axis]);
-            let (lo, hi) = (self.min[axis], self.max[axis]);
-            if d == 0.0 {
-                if o < lo || o > hi {
-                    return None;
-                }
-                continue;
-            }
-            let inv = 1.0 / d;
-            let (t0, t1) = ((lo - o) * inv, (hi - o) * inv);
-            near = near.max(t0.min(t1));
-            far = far.min(t0.max(t1));
-        }
-        if near > far {
-            return None;
-        }
-        let t = if near > 0.0 { near } else { far };
-        (t > 0.0 && t < t_max).then_some(t)
+        let t = hit(self.min.into(), self.max.into(), &ray.into(), t_max);
+        (t < MISS).then_some(t)
     }
 
     /// The normal of the face whose slab `p` is deepest in (largest |offset| / half size);

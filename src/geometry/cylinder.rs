@@ -3,7 +3,8 @@
 
 use std::f32::consts::PI;
 
-use super::{Shape, Surface, Tangents};
+use super::{MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,48 +17,65 @@ pub struct Cylinder {
     pub open: bool,
 }
 
+/// Lanes of rays against the cylinder about the y axis through `center`, of squared
+/// radius `r2` and half height `half_height`: the side is the quadratic
+/// `(o_x + t d_x)² + (o_z + t d_z)² = r²` inside the height range, solved by the
+/// numerically stable pair of roots (no cancellation in `−b ± √disc`); the caps (unless
+/// `open`) are the planes `y = ±h` inside the disc. The nearest `t` in `(0, t_max)`, else
+/// [`MISS`].
+#[inline(always)]
+pub fn hit<L: Lanes>(
+    center: V3<L>,
+    r2: L,
+    half_height: L,
+    open: bool,
+    rays: &Rays<L>,
+    t_max: L,
+) -> L {
+    let zero = L::splat(0.0);
+    let o = rays.origin - center;
+    let d = rays.dir;
+    let mut best = t_max;
+
+    // Side: a t² + b t + c = 0 in the xz plane.
+    let a = d.x * d.x + d.z * d.z;
+    let b = L::splat(2.0) * (o.x * d.x + o.z * d.z);
+    let c = o.x * o.x + o.z * o.z - r2;
+    let disc = b * b - L::splat(4.0) * a * c;
+    let side = a.gt(zero) & disc.ge(zero);
+    let q = L::splat(-0.5) * (b + b.signum() * disc.sqrt());
+    let (t0, t1) = (q / a, L::select(q.ne(zero), c / q, -q / a));
+    let swap = t0.gt(t1);
+    let (near, far) = (L::select(swap, t1, t0), L::select(swap, t0, t1));
+    let within = |t: L| (o.y + t * d.y).abs().le(half_height);
+    let near_ok = side & near.gt(zero) & near.lt(best) & within(near);
+    let far_ok = side & !near_ok & far.gt(zero) & far.lt(best) & within(far);
+    best = L::select(near_ok, near, L::select(far_ok, far, best));
+
+    // Caps: the planes y = ±h, inside the disc x² + z² ≤ r².
+    if !open {
+        let sloped = d.y.ne(zero);
+        for cap in [-half_height, half_height] {
+            let t = (cap - o.y) / d.y;
+            let (x, z) = (o.x + t * d.x, o.z + t * d.z);
+            let ok = sloped & t.gt(zero) & t.lt(best) & (x * x + z * z).le(r2);
+            best = L::select(ok, t, best);
+        }
+    }
+    L::select(best.lt(t_max), best, L::splat(MISS))
+}
+
 impl Shape for Cylinder {
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let o = ray.origin - self.center;
-        let d = ray.dir;
-        let r2 = self.radius * self.radius;
-        let mut best = t_max;
-
-        // Side: a t² + b t + c = 0 in the xz plane.
-        let a = d.x * d.x + d.z * d.z;
-        if a > 0.0 {
-            let b = 2.0 * (o.x * d.x + o.z * d.z);
-            let c = o.x * o.x + o.z * o.z - r2;
-            let disc = b * b - 4.0 * a * c;
-            if disc >= 0.0 {
-                // The numerically stable pair of roots (no cancellation in −b ± √disc).
-                let q = -0.5 * (b + b.signum() * disc.sqrt());
-                let (mut t0, mut t1) = (q / a, if q != 0.0 { c / q } else { -q / a });
-                if t0 > t1 {
-                    std::mem::swap(&mut t0, &mut t1);
-                }
-                for t in [t0, t1] {
-                    if t > 0.0 && t < best && (o.y + t * d.y).abs() <= self.half_height {
-                        best = t;
-                        break;
-                    }
-                }
-            }
-        }
-
-        // Caps: the planes y = ±h, inside the disc x² + z² ≤ r².
-        if !self.open && d.y != 0.0 {
-            for cap in [-self.half_height, self.half_height] {
-                let t = (cap - o.y) / d.y;
-                if t > 0.0 && t < best {
-                    let (x, z) = (o.x + t * d.x, o.z + t * d.z);
-                    if x * x + z * z <= r2 {
-                        best = t;
-                    }
-                }
-            }
-        }
-        (best < t_max).then_some(best)
+        let t = hit(
+            self.center.into(),
+            self.radius * self.radius,
+            self.half_height,
+            self.open,
+            &ray.into(),
+            t_max,
+        );
+        (t < MISS).then_some(t)
     }
 
     /// Side or cap, whichever surface `p` lies closer to (relative to its size); uv:

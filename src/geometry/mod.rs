@@ -1,12 +1,16 @@
 //! The primitives of SPEC.md §4, one file each, in their own (object) space: the
 //! intersection test that yields the ray parameter `t`, and the surface frame (normal,
 //! uv) at a hit point. World placement (transforms, materials) is the scene model's.
+//!
+//! Each intersection test is written once, as a `hit` function generic over
+//! [`Lanes`](crate::math::lanes::Lanes): the reference tracer calls it on one `f32` lane
+//! through [`Shape::intersect`], the packet tracer on 4, 8 or 16 rays at a time.
 
-mod boxes;
-mod cylinder;
-mod plane;
-mod sphere;
-mod triangle;
+pub mod boxes;
+pub mod cylinder;
+pub mod plane;
+pub mod sphere;
+pub mod triangle;
 
 pub use boxes::Cuboid;
 pub use cylinder::Cylinder;
@@ -15,6 +19,9 @@ pub use sphere::Sphere;
 pub use triangle::Triangle;
 
 use crate::math::{Ray, Vec2, Vec3};
+
+/// What a `hit` kernel returns in a lane whose ray misses.
+pub const MISS: f32 = f32::INFINITY;
 
 /// The surface at a hit point, in object space.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,7 @@
 //! Infinite planes `n·x + d = 0` (SPEC.md §4), uv in metres along two in-plane axes.
 
-use super::{Shape, Surface, Tangents};
+use super::{MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,15 +36,20 @@ impl Plane {
     }
 }
 
+/// Lanes of rays against the plane `n·x + d = 0`: `t = −(n·o + d)/(n·d)` where it lies in
+/// `(0, t_max)`, else [`MISS`]; a ray parallel to the plane (`n·d = 0`) misses.
+#[inline(always)]
+pub fn hit<L: Lanes>(normal: V3<L>, d: L, rays: &Rays<L>, t_max: L) -> L {
+    let denom = normal.dot(rays.dir);
+    let t = -(normal.dot(rays.origin) + d) / denom;
+    let found = denom.ne(L::splat(0.0)) & t.gt(L::splat(0.0)) & t.lt(t_max);
+    L::select(found, t, L::splat(MISS))
+}
+
 impl Shape for Plane {
-    /// `t = −(n·o + d)/(n·d)`; a ray parallel to the plane (`n·d = 0`) misses.
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let denom = self.normal.dot(ray.dir);
-        if denom == 0.0 {
-            return None;
-        }
-        let t = -(self.normal.dot(ray.origin) + self.d) / denom;
-        (t > 0.0 && t < t_max).then_some(t)
+        let t = hit(self.normal.into(), self.d, &ray.into(), t_max);
+        (t < MISS).then_some(t)
     }
 
     fn surface(&self, p: Vec3) -> Surface {

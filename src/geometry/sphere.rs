@@ -2,7 +2,8 @@
 
 use std::f32::consts::PI;
 
-use super::{Shape, Surface, Tangents};
+use super::{MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
 use crate::math::spherical::latlong_from_direction;
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -12,27 +13,42 @@ pub struct Sphere {
     pub radius: f32,
 }
 
+/// Haines' test on lanes of rays against the sphere of centre `center` and squared radius
+/// `r2`: each lane's nearest `t` in `(0, t_max)`, or [`MISS`]. Written for a direction of
+/// any length `|d|² = a`: with `a = 1` the lines are exactly SPEC.md's (`s = l·d`,
+/// `m² = l² − s²`, `q = √(r² − m²)`); in general `a·m² = a l² − s²` and
+/// `t = (s ∓ √(a r² − a m²)) / a`. A sphere behind the origin (`s < 0`, origin outside) or
+/// beside the ray (`a m² > a r²`) misses; when every lane does, the kernel stops there.
+#[inline(always)]
+pub fn hit<L: Lanes>(center: V3<L>, r2: L, rays: &Rays<L>, t_max: L) -> L {
+    let d = rays.dir;
+    let a = d.length_squared();
+    let l = center - rays.origin;
+    let s = l.dot(d);
+    let l2 = l.length_squared();
+    let outside = l2.gt(r2);
+    let behind = s.lt(L::splat(0.0)) & outside;
+    let m2a = a * l2 - s * s;
+    let ar2 = a * r2;
+    let live = !(behind | m2a.gt(ar2));
+    if !live.any() {
+        return L::splat(MISS); // skip the square root and division
+    }
+    let q = (ar2 - m2a).sqrt();
+    let t = L::select(outside, s - q, s + q) / a;
+    let found = live & t.gt(L::splat(0.0)) & t.lt(t_max);
+    L::select(found, t, L::splat(MISS))
+}
+
 impl Shape for Sphere {
-    /// Haines' test, written for a direction of any length `|d|² = a`: with `a = 1` the
-    /// lines are exactly SPEC.md's (`s = l·d`, `m² = l² − s²`, `q = √(r² − m²)`); in
-    /// general `a·m² = a l² − s²` and `t = (s ∓ √(a r² − a m²)) / a`.
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let a = ray.dir.length_squared();
-        let l = self.center - ray.origin;
-        let s = l.dot(ray.dir);
-        let l2 = l.length_squared();
-        let r2 = self.radius * self.radius;
-        let outside = l2 > r2;
-        if s < 0.0 && outside {
-            return None; // the sphere lies behind the origin
-        }
-        let m2a = a * l2 - s * s;
-        if m2a > a * r2 {
-            return None; // the ray passes beside the sphere
-        }
-        let q = (a * r2 - m2a).sqrt();
-        let t = if outside { (s - q) / a } else { (s + q) / a };
-        (t > 0.0 && t < t_max).then_some(t)
+        let t = hit(
+            self.center.into(),
+            self.radius * self.radius,
+            &ray.into(),
+            t_max,
+        );
+        (t < MISS).then_some(t)
     }
 
     /// Normal `(p − c)/r`; uv by longitude and latitude of the normal, as a globe is

@@ -1,6 +1,7 @@
 //! Triangles by Möller–Trumbore via Cramer's rule (SPEC.md §4), two-sided.
 
-use super::{Shape, Surface, Tangents};
+use super::{MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,31 +29,39 @@ impl Triangle {
     }
 }
 
+/// Möller–Trumbore on lanes of rays against the triangle `v0`, `v0 + e1`, `v0 + e2`:
+/// `s = o−v0`, `p = d×e2`, `q = s×e1`, `det = p·e1`, `(t, u, v) = (q·e2, p·s, q·d)/det`; a
+/// hit needs `u, v ≥ 0`, `u+v ≤ 1` and `t` in `(0, t_max)`, else [`MISS`]. Both faces hit
+/// (no culling); `det = 0` is a ray in the triangle's plane, and a NaN anywhere misses.
+#[inline(always)]
+pub fn hit<L: Lanes>(v0: V3<L>, e1: V3<L>, e2: V3<L>, rays: &Rays<L>, t_max: L) -> L {
+    let zero = L::splat(0.0);
+    let one = L::splat(1.0);
+    let p = rays.dir.cross(e2);
+    let det = p.dot(e1);
+    let inv_det = one / det;
+    let s = rays.origin - v0;
+    let u = p.dot(s) * inv_det;
+    let inside_u = det.ne(zero) & u.ge(zero) & u.le(one);
+    if !inside_u.any() {
+        return L::splat(MISS); // every lane outside the edge v0–v2 (or parallel)
+    }
+    let q = s.cross(e1);
+    let v = q.dot(rays.dir) * inv_det;
+    let t = q.dot(e2) * inv_det;
+    let found = inside_u
+        & v.ge(zero)
+        & (u + v).le(one)
+        & t.gt(zero)
+        & t.lt(t_max);
+    L::select(found, t, L::splat(MISS))
+}
+
 impl Shape for Triangle {
-    /// `e1 = v1−v0`, `e2 = v2−v0`, `s = o−v0`, `p = d×e2`, `q = s×e1`, `det = p·e1`,
-    /// `(t, u, v) = (q·e2, p·s, q·d)/det`; a hit needs `u, v ≥ 0`, `u+v ≤ 1`, `t > 0`.
-    /// Both faces hit (no culling); `det = 0` is a ray in the triangle's plane.
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let e1 = self.v1 - self.v0;
-        let e2 = self.v2 - self.v0;
-        let p = ray.dir.cross(e2);
-        let det = p.dot(e1);
-        if det == 0.0 {
-            return None;
-        }
-        let inv_det = 1.0 / det;
-        let s = ray.origin - self.v0;
-        let u = p.dot(s) * inv_det;
-        if !(0.0..=1.0).contains(&u) {
-            return None;
-        }
-        let q = s.cross(e1);
-        let v = q.dot(ray.dir) * inv_det;
-        if v < 0.0 || u + v > 1.0 {
-            return None;
-        }
-        let t = q.dot(e2) * inv_det;
-        (t > 0.0 && t < t_max).then_some(t)
+        let (e1, e2) = (self.v1 - self.v0, self.v2 - self.v0);
+        let t = hit(self.v0.into(), e1.into(), e2.into(), &ray.into(), t_max);
+        (t < MISS).then_some(t)
     }
 
     /// Normal `e1 × e2` (counter-clockwise vertices face the viewer); uv interpolated

@@ -2,9 +2,11 @@
 //! numbers (SPEC.md §4).
 //!
 //! glam supplies the scalar vector and matrix types used by the scene model, the camera
-//! and the reference tracer; SIMD packets (later) use `wide` instead.
+//! and the reference tracer; [`lanes`] puts `wide` packets (and scalar f32) behind one
+//! trait, for the intersection kernels both tracers share.
 
 pub mod color;
+pub mod lanes;
 mod ray;
 mod rng;
 pub mod sampling;

@@ -9,4 +9,4 @@ pub mod model;
 
 pub use error::SceneError;
 pub use load::{load_scene, parse_scene};
-pub use model::{Object, ObjectId, Objects, RenderSettings, Scene, ToneMap};
+pub use model::{Hit, Kind, Object, ObjectId, Objects, RenderSettings, Scene, ToneMap};

@@ -88,7 +88,53 @@ pub struct Objects {
     pub triangles: Vec<Object<Triangle>>,
 }
 
+/// The five primitive kinds, one list each in [`Objects`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Sphere,
+    Plane,
+    Box,
+    Cylinder,
+    Triangle,
+}
+
+/// The nearest hit of a ray: which object (by kind and index in its list), and where
+/// along the ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub kind: Kind,
+    pub index: u32,
+}
+
 impl Objects {
+    /// The world surface, material and object id where `ray` meets the object of `hit`.
+    pub fn surface(&self, ray: &Ray, hit: Hit) -> (WorldSurface, MaterialId, ObjectId) {
+        fn get<S: Shape>(o: &Object<S>, ray: &Ray, t: f32) -> (WorldSurface, MaterialId, ObjectId) {
+            (o.surface(ray, t), o.material, o.id)
+        }
+        let i = hit.index as usize;
+        match hit.kind {
+            Kind::Sphere => get(&self.spheres[i], ray, hit.t),
+            Kind::Plane => get(&self.planes[i], ray, hit.t),
+            Kind::Box => get(&self.boxes[i], ray, hit.t),
+            Kind::Cylinder => get(&self.cylinders[i], ray, hit.t),
+            Kind::Triangle => get(&self.triangles[i], ray, hit.t),
+        }
+    }
+
+    /// The world-space ∂p/∂u, ∂p/∂v where `ray` meets the object of `hit` (for bump maps).
+    pub fn tangents(&self, ray: &Ray, hit: Hit) -> Tangents {
+        let i = hit.index as usize;
+        match hit.kind {
+            Kind::Sphere => self.spheres[i].tangents(ray, hit.t),
+            Kind::Plane => self.planes[i].tangents(ray, hit.t),
+            Kind::Box => self.boxes[i].tangents(ray, hit.t),
+            Kind::Cylinder => self.cylinders[i].tangents(ray, hit.t),
+            Kind::Triangle => self.triangles[i].tangents(ray, hit.t),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.spheres.len()
             + self.planes.len()

@@ -1,0 +1,406 @@
+//! Lanes: the number types the intersection kernels are written over, once. `f32` is one
+//! lane (the scalar reference tracer and the packet tracer at W = 1); `wide`'s f32x4,
+//! f32x8 and f32x16 are packets of 4, 8 and 16 rays. Every operation is lane-wise IEEE
+//! arithmetic (no approximate reciprocals, no fused multiply-adds), so a ray gets the
+//! same bits in every lane of every width.
+//!
+//! A comparison gives a [`LaneMask`]; kernels combine masks with `& | !` and pick with
+//! [`Lanes::select`] where scalar code would branch.
+
+use std::fmt::Debug;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+use wide::{f32x4, f32x8, f32x16};
+
+use super::{Ray, Vec3};
+
+/// Per-lane booleans of a comparison.
+pub trait LaneMask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// Lane i set ⇔ bit i set.
+    fn bits(self) -> u32;
+    fn any(self) -> bool {
+        self.bits() != 0
+    }
+}
+
+/// A packet of `WIDTH` f32 lanes.
+pub trait Lanes:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    type Mask: LaneMask;
+    const WIDTH: usize;
+
+    fn splat(x: f32) -> Self;
+    /// The first `WIDTH` values of `s`.
+    fn load(s: &[f32]) -> Self;
+    /// Writes the lanes to the first `WIDTH` values of `s`.
+    fn store(self, s: &mut [f32]);
+
+    fn lt(self, rhs: Self) -> Self::Mask;
+    fn le(self, rhs: Self) -> Self::Mask;
+    fn gt(self, rhs: Self) -> Self::Mask;
+    fn ge(self, rhs: Self) -> Self::Mask;
+    fn eq(self, rhs: Self) -> Self::Mask;
+    fn ne(self, rhs: Self) -> Self::Mask;
+    /// `if_true` where `mask` is set, else `if_false`.
+    fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
+
+    /// `f32::min` lane-wise: a NaN operand yields the other.
+    fn min(self, rhs: Self) -> Self;
+    /// `f32::max` lane-wise: a NaN operand yields the other.
+    fn max(self, rhs: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    /// ±1 with the sign bit of each lane (so −0 gives −1); NaN lanes give ±1 or NaN.
+    fn signum(self) -> Self;
+}
+
+impl LaneMask for bool {
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        self as u32
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+}
+
+impl Lanes for f32 {
+    type Mask = bool;
+    const WIDTH: usize = 1;
+
+    #[inline(always)]
+    fn splat(x: f32) -> f32 {
+        x
+    }
+    #[inline(always)]
+    fn load(s: &[f32]) -> f32 {
+        s[0]
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f32]) {
+        s[0] = self;
+    }
+    #[inline(always)]
+    fn lt(self, rhs: f32) -> bool {
+        self < rhs
+    }
+    #[inline(always)]
+    fn le(self, rhs: f32) -> bool {
+        self <= rhs
+    }
+    #[inline(always)]
+    fn gt(self, rhs: f32) -> bool {
+        self > rhs
+    }
+    #[inline(always)]
+    fn ge(self, rhs: f32) -> bool {
+        self >= rhs
+    }
+    #[inline(always)]
+    fn eq(self, rhs: f32) -> bool {
+        self == rhs
+    }
+    #[inline(always)]
+    fn ne(self, rhs: f32) -> bool {
+        self != rhs
+    }
+    #[inline(always)]
+    fn select(mask: bool, if_true: f32, if_false: f32) -> f32 {
+        if mask { if_true } else { if_false }
+    }
+    #[inline(always)]
+    fn min(self, rhs: f32) -> f32 {
+        f32::min(self, rhs)
+    }
+    #[inline(always)]
+    fn max(self, rhs: f32) -> f32 {
+        f32::max(self, rhs)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn signum(self) -> f32 {
+        f32::signum(self)
+    }
+}
+
+macro_rules! wide_lanes {
+    ($t:ident, $n:literal) => {
+        impl LaneMask for $t {
+            #[inline(always)]
+            fn bits(self) -> u32 {
+                self.to_bitmask()
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                $t::any(self)
+            }
+        }
+
+        impl Lanes for $t {
+            type Mask = $t;
+            const WIDTH: usize = $n;
+
+            #[inline(always)]
+            fn splat(x: f32) -> $t {
+                $t::splat(x)
+            }
+            #[inline(always)]
+            fn load(s: &[f32]) -> $t {
+                let a: [f32; $n] = s[..$n].try_into().expect("a full packet");
+                $t::new(a)
+            }
+            #[inline(always)]
+            fn store(self, s: &mut [f32]) {
+                s[..$n].copy_from_slice(self.as_array());
+            }
+            #[inline(always)]
+            fn lt(self, rhs: $t) -> $t {
+                self.simd_lt(rhs)
+            }
+            #[inline(always)]
+            fn le(self, rhs: $t) -> $t {
+                self.simd_le(rhs)
+            }
+            #[inline(always)]
+            fn gt(self, rhs: $t) -> $t {
+                self.simd_gt(rhs)
+            }
+            #[inline(always)]
+            fn ge(self, rhs: $t) -> $t {
+                self.simd_ge(rhs)
+            }
+            #[inline(always)]
+            fn eq(self, rhs: $t) -> $t {
+                self.simd_eq(rhs)
+            }
+            #[inline(always)]
+            fn ne(self, rhs: $t) -> $t {
+                self.simd_ne(rhs)
+            }
+            #[inline(always)]
+            fn select(mask: $t, if_true: $t, if_false: $t) -> $t {
+                mask.select(if_true, if_false)
+            }
+            #[inline(always)]
+            fn min(self, rhs: $t) -> $t {
+                $t::min(self, rhs)
+            }
+            #[inline(always)]
+            fn max(self, rhs: $t) -> $t {
+                $t::max(self, rhs)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> $t {
+                $t::sqrt(self)
+            }
+            #[inline(always)]
+            fn abs(self) -> $t {
+                $t::abs(self)
+            }
+            #[inline(always)]
+            fn signum(self) -> $t {
+                (self & $t::splat(-0.0)) | $t::splat(1.0)
+            }
+        }
+    };
+}
+
+wide_lanes!(f32x4, 4);
+wide_lanes!(f32x8, 8);
+wide_lanes!(f32x16, 16);
+
+/// A 3-vector of lanes: x, y and z each hold one coordinate of every lane's vector.
+#[derive(Clone, Copy, Debug)]
+pub struct V3<L> {
+    pub x: L,
+    pub y: L,
+    pub z: L,
+}
+
+impl<L: Lanes> V3<L> {
+    #[inline(always)]
+    pub fn new(x: L, y: L, z: L) -> V3<L> {
+        V3 { x, y, z }
+    }
+
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: Vec3) -> V3<L> {
+        V3::new(L::splat(v.x), L::splat(v.y), L::splat(v.z))
+    }
+
+    /// Lane-wise `x·x' + y·y' + z·z'`, summed left to right (as glam's scalar Vec3).
+    #[inline(always)]
+    pub fn dot(self, o: V3<L>) -> L {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// Lane-wise cross product, in glam's order of operations.
+    #[inline(always)]
+    pub fn cross(self, o: V3<L>) -> V3<L> {
+        V3::new(
+            self.y * o.z - o.y * self.z,
+            self.z * o.x - o.z * self.x,
+            self.x * o.y - o.x * self.y,
+        )
+    }
+
+    #[inline(always)]
+    pub fn length_squared(self) -> L {
+        self.dot(self)
+    }
+}
+
+impl<L: Lanes> Add for V3<L> {
+    type Output = V3<L>;
+    #[inline(always)]
+    fn add(self, o: V3<L>) -> V3<L> {
+        V3::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl<L: Lanes> Sub for V3<L> {
+    type Output = V3<L>;
+    #[inline(always)]
+    fn sub(self, o: V3<L>) -> V3<L> {
+        V3::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl From<Vec3> for V3<f32> {
+    #[inline(always)]
+    fn from(v: Vec3) -> V3<f32> {
+        V3::new(v.x, v.y, v.z)
+    }
+}
+
+/// Rays in lanes: origin and direction (not necessarily unit length).
+#[derive(Clone, Copy, Debug)]
+pub struct Rays<L> {
+    pub origin: V3<L>,
+    pub dir: V3<L>,
+}
+
+impl From<&Ray> for Rays<f32> {
+    #[inline(always)]
+    fn from(r: &Ray) -> Rays<f32> {
+        Rays {
+            origin: r.origin.into(),
+            dir: r.dir.into(),
+        }
+    }
+}
+
+impl<L: Lanes> Rays<L> {
+    /// The same ray in every lane.
+    pub fn from_ray(r: &Ray) -> Rays<L> {
+        Rays {
+            origin: V3::splat(r.origin),
+            dir: V3::splat(r.dir),
+        }
+    }
+}
+
+/// An affine map (the top three rows of a 4×4 matrix, by columns) applied lane-wise in
+/// glam's order of operations, so a ray maps to the same bits as [`crate::math::Transform`]
+/// maps it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Affine {
+    /// `cols[c][r]`: row r of column c; column 3 is the translation.
+    pub cols: [[f32; 3]; 4],
+}
+
+impl Affine {
+    pub fn from_mat4(m: &crate::math::Mat4) -> Affine {
+        let c = |v: crate::math::Vec4| [v.x, v.y, v.z];
+        Affine {
+            cols: [c(m.x_axis), c(m.y_axis), c(m.z_axis), c(m.w_axis)],
+        }
+    }
+
+    /// `((c0·x + c1·y) + c2·z) + c3`, per row.
+    #[inline(always)]
+    pub fn point<L: Lanes>(&self, p: V3<L>) -> V3<L> {
+        let row = |r: usize| {
+            L::splat(self.cols[0][r]) * p.x
+                + L::splat(self.cols[1][r]) * p.y
+                + L::splat(self.cols[2][r]) * p.z
+                + L::splat(self.cols[3][r])
+        };
+        V3::new(row(0), row(1), row(2))
+    }
+
+    /// `(c0·x + c1·y) + c2·z`, per row.
+    #[inline(always)]
+    pub fn vector<L: Lanes>(&self, v: V3<L>) -> V3<L> {
+        let row = |r: usize| {
+            L::splat(self.cols[0][r]) * v.x
+                + L::splat(self.cols[1][r]) * v.y
+                + L::splat(self.cols[2][r]) * v.z
+        };
+        V3::new(row(0), row(1), row(2))
+    }
+
+    #[inline(always)]
+    pub fn rays<L: Lanes>(&self, r: &Rays<L>) -> Rays<L> {
+        Rays {
+            origin: self.point(r.origin),
+            dir: self.vector(r.dir),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Mat4, Transform};
+
+    #[test]
+    fn affine_maps_rays_to_the_bits_glam_gives() {
+        let m = Mat4::from_translation(Vec3::new(0.3, -2.0, 7.5))
+            * Mat4::from_rotation_y(0.7)
+            * Mat4::from_scale(Vec3::new(1.3, 0.4, 2.1));
+        let t = Transform::from_matrix(m).unwrap();
+        let ray = Ray::new(Vec3::new(0.1, 0.2, -3.3), Vec3::new(0.3, -0.5, 0.8).normalize());
+        let glam = t.ray_to_object(&ray);
+        let lanes = Affine::from_mat4(&t.to_object).rays(&Rays::<f32x8>::from_ray(&ray));
+        for lane in 0..8 {
+            assert_eq!(lanes.origin.x.as_array()[lane], glam.origin.x);
+            assert_eq!(lanes.origin.z.as_array()[lane], glam.origin.z);
+            assert_eq!(lanes.dir.y.as_array()[lane], glam.dir.y);
+        }
+    }
+
+    #[test]
+    fn masks_and_signum_agree_with_scalar_f32() {
+        let xs = [-1.5, -0.0, 0.0, 2.0];
+        let v = f32x4::new(xs);
+        assert_eq!(v.lt(f32x4::splat(0.0)).bits(), 0b0001);
+        assert_eq!(v.le(f32x4::splat(0.0)).bits(), 0b0111);
+        let s = Lanes::signum(v).to_array();
+        for (x, s) in xs.iter().zip(s) {
+            assert_eq!(x.signum(), s);
+        }
+        let nan = f32x4::new([f32::NAN, 1.0, 3.0, f32::NAN]);
+        let m = Lanes::min(nan, f32x4::splat(2.0)).to_array();
+        assert_eq!(m, [2.0, 1.0, 2.0, 2.0]);
+    }
+}

@@ -1,0 +1,282 @@
+//! The Whitted step both tracers share (SPEC.md §1–§2): what a camera sample shoots, and
+//! what a hit contributes — ambient light, a shadow feeler per light sample, and the
+//! reflection, glossy and refraction rays it spawns with their weights. It hands each of
+//! these to a [`Sink`]: the reference tracer's sink traces feelers and secondary rays at
+//! once, by recursion; the packet tracer's writes them to queues and traces them later,
+//! in batches. The decisions and formulas therefore exist once, and both tracers see the
+//! same random numbers for the same path.
+
+pub mod media;
+
+pub use media::Media;
+
+use crate::math::sampling::phong_lobe;
+use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
+use crate::scene::{Hit, Scene};
+use crate::shading::optics::{beer, fresnel, reflect, refract};
+use crate::shading::{Material, blinn, lambert};
+
+/// A ray of a path: where it goes, how deep in the tree of rays it is, which media it is
+/// travelling through and the random stream it draws from.
+#[derive(Clone, Copy, Debug)]
+pub struct PathRay {
+    pub ray: Ray,
+    pub depth: u32,
+    pub media: Media,
+    pub rng: SampleRng,
+}
+
+/// Why a secondary ray was spawned (for the ray counts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bounce {
+    Reflection,
+    Refraction,
+}
+
+/// Where a shading step puts what it finds. Every radiance handed over is already
+/// weighted for the pixel sample's estimate by the step's own factors (Beer absorption,
+/// reflectance, Fresnel, glossy and lens averaging); the sink multiplies by the weight of
+/// the path that led there.
+pub trait Sink {
+    /// Radiance that arrives as it is (ambient light).
+    fn radiance(&mut self, radiance: Rgb);
+    /// Radiance that arrives unless something lies on `ray` before `distance`; the sink
+    /// evaluates `radiance` when it needs it (a tracer that tests the feeler first may
+    /// skip it for a blocked one).
+    fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb);
+    /// The radiance along `path`, times `weight`, arrives.
+    fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce);
+}
+
+/// Labels of the random streams a sample and a shading point fork (see
+/// [`SampleRng::fork`]).
+mod stream {
+    pub const REFLECT: u64 = 1;
+    pub const REFRACT: u64 = 2;
+    /// + the lens sample's index.
+    pub const LENS: u64 = 1 << 32;
+    /// + the area light's index.
+    pub const AREA_LIGHT: u64 = 2 << 32;
+    /// + the glossy sample's index.
+    pub const GLOSSY: u64 = 3 << 32;
+}
+
+/// The camera rays of one camera sample at `film` (pixel units, y down), each with its
+/// weight in the sample's estimate: one ray for a pinhole, else one per lens sample, the
+/// mean of them.
+pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnMut(PathRay, f32)) {
+    let s = &scene.settings;
+    let lens = &scene.camera.lens;
+    let weight = 1.0 / lens.samples as f32;
+    for j in 0..lens.samples {
+        let mut lens_rng = rng.fork(stream::LENS + j as u64);
+        let ray = if lens.is_pinhole() {
+            scene.camera.generate_ray(film, s.width, s.height)
+        } else {
+            scene
+                .camera
+                .generate_lens_ray(film, lens_rng.next_2d(), s.width, s.height)
+        };
+        let path = PathRay {
+            ray,
+            depth: 0,
+            media: Media::default(),
+            rng: lens_rng,
+        };
+        emit(path, weight);
+    }
+}
+
+/// The radiance of a ray that hits nothing: the background.
+pub fn miss(scene: &Scene, ray: &Ray) -> Rgb {
+    scene.background.radiance(ray.dir)
+}
+
+/// How far new rays start off the surface (SPEC.md §4, "shadow acne"): a relative
+/// offset, since f32 spacing grows with the magnitude of the hit point.
+fn origin_offset(p: Vec3) -> f32 {
+    1e-4 * (1.0 + p.abs().max_element())
+}
+
+/// A point being shaded: where it is, which way it faces, where it is seen from.
+#[derive(Clone, Copy, Debug)]
+struct ShadingPoint {
+    p: Vec3,
+    /// Geometric normal on the side the ray came from; new rays start off it.
+    n: Vec3,
+    /// Shading normal (bumped), same side.
+    ns: Vec3,
+    /// Towards the viewer.
+    v: Vec3,
+    /// `p + offset` starts rays leaving on the ray's side, `p − offset` on the other.
+    offset: Vec3,
+}
+
+/// The surface's response at a point: its diffuse colour there, its material, and the
+/// Beer absorption of the segment that reached it (which scales everything it sends).
+struct Response<'a> {
+    diffuse: Rgb,
+    material: &'a Material,
+    absorbed: Rgb,
+}
+
+/// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
+/// shadow feeler from the shading point; nothing when the light is behind the surface.
+fn light_sample(at: &ShadingPoint, x: Vec3, light: Rgb, r: &Response, sink: &mut impl Sink) {
+    let to_light = x - at.p;
+    let distance = to_light.length();
+    let l = to_light / distance;
+    if at.ns.dot(l) <= 0.0 {
+        return; // the light is behind the surface: no feeler needed
+    }
+    let m = r.material;
+    sink.feeler(Ray::new(at.p + at.offset, l), distance, || {
+        let radiance = lambert(at.ns, l, r.diffuse, light)
+            + blinn(at.ns, l, at.v, m.shininess, m.specular, light);
+        r.absorbed * radiance
+    });
+}
+
+/// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
+/// lights, and each area light as n × n jittered point samples.
+fn direct_light(scene: &Scene, at: &ShadingPoint, r: &Response, rng: SampleRng, sink: &mut impl Sink) {
+    sink.radiance(r.absorbed * scene.ambient * r.diffuse);
+    for light in &scene.lights {
+        light_sample(at, light.position, light.color, r, sink);
+    }
+    for (index, light) in scene.area_lights.iter().enumerate() {
+        let mut jitter = rng.fork(stream::AREA_LIGHT + index as u64);
+        for j in 0..light.samples {
+            for i in 0..light.samples {
+                let x = light.sample_point(i, j, jitter.next_2d());
+                if light.shines_on(x, at.p) {
+                    light_sample(at, x, light.sample_color(), r, sink);
+                }
+            }
+        }
+    }
+}
+
+/// The shading function (SPEC.md §2) at `hit`, the nearest hit of `path`: Beer's law over
+/// the segment just travelled, direct light, then mirror or glossy reflection and
+/// refraction (Bec, Fresnel, total internal reflection).
+pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
+    let ray = &path.ray;
+    let (surface, material_id, object_id) = scene.objects.surface(ray, hit);
+    let material = &scene.materials[material_id as usize];
+    // Beer's law over the segment just travelled, in the medium it travelled through.
+    let absorbed = match path.media.current() {
+        Some(m) => beer(scene.materials[m as usize].filter, hit.t * ray.dir.length()),
+        None => Rgb::ONE,
+    };
+    let p = surface.point;
+    // Normals face the side the ray comes from; `front` says whether that is outside.
+    // `n` is geometric (it places new ray origins), `ns` the shading normal (bumped).
+    let front = surface.normal.dot(ray.dir) < 0.0;
+    let side = if front { 1.0 } else { -1.0 };
+    let n = side * surface.normal;
+    let ns = side
+        * match &material.bump {
+            None => surface.normal,
+            Some(bump) => bump.shading_normal(&surface, || scene.objects.tangents(ray, hit)),
+        };
+    let v = -ray.dir;
+    let offset = origin_offset(p) * n;
+    let at = ShadingPoint {
+        p,
+        n,
+        ns,
+        v,
+        offset,
+    };
+    let response = Response {
+        diffuse: scene.diffuse(material, surface.uv),
+        material,
+        absorbed,
+    };
+    direct_light(scene, &at, &response, path.rng, sink);
+    if path.depth >= scene.settings.max_depth {
+        return;
+    }
+
+    // Split the transmitted weight between reflection and refraction.
+    let mut reflect_weight = material.reflect;
+    let mut refraction = None;
+    if material.is_transmissive() {
+        // η = n2/n1 across this surface; the material's ior is relative to outside.
+        let eta = if front {
+            material.ior
+        } else {
+            1.0 / material.ior
+        };
+        match refract(ray.dir, ns, 1.0 / eta) {
+            None => reflect_weight += Rgb::splat(material.transmit), // total internal reflection
+            Some(t) if material.fresnel => {
+                let f = fresnel(v.dot(ns), eta);
+                reflect_weight += Rgb::splat(f * material.transmit);
+                refraction = Some((t, (1.0 - f) * material.transmit));
+            }
+            Some(t) => refraction = Some((t, material.transmit)),
+        }
+    }
+
+    if reflect_weight.max_element() > 0.0 {
+        let mirror = reflect(ray.dir, ns);
+        reflection(&at, mirror, absorbed * reflect_weight, path, material, sink);
+    }
+    if let Some((t, weight)) = refraction
+        && weight > 0.0
+    {
+        let media = if front {
+            path.media.entered(object_id, material_id)
+        } else {
+            path.media.left(object_id)
+        };
+        let refracted = PathRay {
+            ray: Ray::new(p - offset, t.normalize()),
+            depth: path.depth + 1,
+            media,
+            rng: path.rng.fork(stream::REFRACT),
+        };
+        sink.secondary(refracted, absorbed * weight, Bounce::Refraction);
+    }
+}
+
+/// `dir` if it leaves the surface on the side of `n`, else mirrored about the surface
+/// plane: a bumped normal or a glossy lobe may point a reflection into the surface.
+fn above(dir: Vec3, n: Vec3) -> Vec3 {
+    let d = dir.dot(n);
+    if d <= 0.0 { dir - 2.0 * d * n } else { dir }
+}
+
+/// The reflected rays, of total weight `weight`: the mirror ray, or for a rough material
+/// `glossy_samples` rays from the Phong lobe about the mirror direction, their mean
+/// (SPEC.md §2, blurry reflections). Directions below the geometric surface are mirrored
+/// back above it.
+fn reflection(
+    at: &ShadingPoint,
+    mirror: Vec3,
+    weight: Rgb,
+    path: &PathRay,
+    material: &Material,
+    sink: &mut impl Sink,
+) {
+    let (origin, n) = (at.p + at.offset, at.n);
+    let reflected = |dir, rng: SampleRng| PathRay {
+        ray: Ray::new(origin, above(dir, n)),
+        depth: path.depth + 1,
+        media: path.media,
+        rng: rng.fork(stream::REFLECT),
+    };
+    if material.roughness == 0.0 {
+        sink.secondary(reflected(mirror, path.rng), weight, Bounce::Reflection);
+        return;
+    }
+    let exponent = material.glossy_exponent();
+    let share = weight / material.glossy_samples as f32;
+    for k in 0..material.glossy_samples {
+        let mut sample_rng = path.rng.fork(stream::GLOSSY + k as u64);
+        let dir = phong_lobe(mirror, exponent, sample_rng.next_2d());
+        sink.secondary(reflected(dir, sample_rng), share, Bounce::Reflection);
+    }
+}
