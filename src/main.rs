@@ -14,11 +14,12 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use raypack::background::Mapping;
 use raypack::figures;
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
+use raypack::packet::Width;
 use raypack::probe::Sky;
-use raypack::render::{Threads, Tracer, render, render_cancellable};
+use raypack::render::{Rendered, Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
-use raypack::stats::{Seconds, Stats};
+use raypack::stats::{Isa, Seconds, Stats};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
 const DEFAULT_SCENE: &str = include_str!("../scenes/scene3.toml");
@@ -139,9 +140,18 @@ struct RenderArgs {
     /// and every path's lens, light and glossy samples.
     #[arg(long)]
     seed: Option<u64>,
-    /// Which tracer renders.
-    #[arg(long, value_enum, default_value_t = TracerArg::Reference)]
+    /// Which tracer renders: the SIMD packet tracer, or the scalar reference tracer (the
+    /// oracle the packet tracer's images are tested against).
+    #[arg(long, value_enum, default_value_t = TracerArg::Packet)]
     tracer: TracerArg,
+    /// Rays per packet of the packet tracer: 1, 4, 8 or 16. Default: the widest this
+    /// build runs in one register (16 with AVX-512, 8 with AVX, else 4).
+    #[arg(long, value_name = "LANES")]
+    simd: Option<usize>,
+    /// Image rows per tile, the unit of work a thread takes (the image does not depend on
+    /// it).
+    #[arg(long, default_value_t = Threads::TILE_ROWS, value_name = "ROWS")]
+    tile_rows: u32,
     /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
     stats: Option<StatsFormat>,
@@ -149,6 +159,8 @@ struct RenderArgs {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum TracerArg {
+    /// The data-oriented SIMD packet tracer: batched passes over ray queues.
+    Packet,
     /// The scalar reference tracer: recursive, one ray at a time.
     Reference,
 }
@@ -322,9 +334,22 @@ fn run_render(args: RenderArgs) -> Result<()> {
         None => default_output(&scene_path),
     };
     FileFormat::from_path(&output)?; // refuse a bad name before rendering, not after
-    let tracer = match args.tracer {
-        TracerArg::Reference => Tracer::Reference,
+    let tracer = match (args.tracer, args.simd) {
+        (TracerArg::Reference, None) => Tracer::Reference,
+        (TracerArg::Reference, Some(_)) => {
+            return Err(anyhow!(
+                "--simd: the reference tracer has no packets; use --tracer packet"
+            ));
+        }
+        (TracerArg::Packet, None) => Tracer::packet(),
+        (TracerArg::Packet, Some(lanes)) => Tracer::Packet(
+            Width::from_lanes(lanes)
+                .ok_or_else(|| anyhow!("--simd {lanes}: a packet has 1, 4, 8 or 16 lanes"))?,
+        ),
     };
+    if args.tile_rows == 0 {
+        return Err(anyhow!("--tile-rows must be at least 1"));
+    }
     let load = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
@@ -332,6 +357,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
     let threads = Threads {
         count: args.threads,
         pin: args.pin,
+        tile_rows: args.tile_rows,
     };
     let rendered = render_cancellable(
         &scene,
@@ -342,7 +368,12 @@ fn run_render(args: RenderArgs) -> Result<()> {
     )
     .context("cannot start the render threads")?;
     progress.bar.finish_and_clear();
-    let Some((fb, rays)) = rendered else {
+    let Some(Rendered {
+        image: fb,
+        counts: rays,
+        passes,
+    }) = rendered
+    else {
         return Err(Interrupted.into());
     };
     let render_seconds = t1.elapsed().as_secs_f64();
@@ -373,6 +404,9 @@ fn run_render(args: RenderArgs) -> Result<()> {
                 write,
             },
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
+            simd_width: tracer.simd_width(),
+            isa: Isa::detect(),
+            passes: matches!(tracer, Tracer::Packet(_)).then_some(passes),
         };
         match format {
             StatsFormat::Json => writeln!(std::io::stdout(), "{}", serde_json::to_string(&stats)?),
@@ -509,5 +543,39 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
         out,
         "time: {:.3} s render, {:.3} s load, {:.3} s write, {:.3} s total; {:.2} Mrays/s",
         t.render, t.load, t.write, t.total, s.mrays_per_s
-    )
+    )?;
+    writeln!(
+        out,
+        "simd: {} lanes; build uses {}; CPU offers {}",
+        s.simd_width,
+        s.isa.build.join(" "),
+        s.isa.cpu.join(" ")
+    )?;
+    if let Some(p) = &s.passes {
+        let passes = [
+            ("sample", &p.sample),
+            ("camera", &p.camera),
+            ("intersect", &p.intersect),
+            ("shade", &p.shade),
+            ("occlude", &p.occlude),
+            ("reconstruct", &p.reconstruct),
+        ];
+        for (name, pass) in passes {
+            writeln!(
+                out,
+                "  {name:<12} {:>8.3} thread-s {:>12} rays",
+                pass.seconds, pass.rays
+            )?;
+        }
+        let (i, o) = (&p.intersect_occupancy, &p.occlude_occupancy);
+        writeln!(
+            out,
+            "lane occupancy: intersect {:.3} primary, {:.3} secondary; occlude {:.3} primary, {:.3} secondary",
+            i.primary.ratio(),
+            i.secondary.ratio(),
+            o.primary.ratio(),
+            o.secondary.ratio()
+        )?;
+    }
+    Ok(())
 }

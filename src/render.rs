@@ -1,15 +1,21 @@
-//! Rendering a scene into a framebuffer: rows in parallel on a rayon pool of the asked
-//! size (optionally pinned to cores with core_affinity), ray counts summed over rows.
+//! Rendering a scene into a framebuffer: tiles of rows in parallel on a rayon pool of the
+//! asked size (optionally pinned to cores with core_affinity), each tile's sampler run
+//! round by round through the chosen tracer, ray counts and pass statistics summed over
+//! tiles. Every sample carries its own random stream, so the image does not depend on the
+//! thread count, the pinning or the tile size.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 use rayon::prelude::*;
 
 use crate::math::Rgb;
+use crate::packet::{self, Width};
 use crate::reference;
 use crate::sampler::{Block, BlockSampler, Sample};
 use crate::scene::Scene;
-use crate::stats::RayCounts;
+use crate::soa::Soa;
+use crate::stats::{Pass, PassStats, RayCounts};
 
 /// Linear float RGB, row-major, top row first.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,28 +44,60 @@ impl Framebuffer {
 pub enum Tracer {
     /// The scalar reference tracer, one ray at a time.
     Reference,
+    /// The packet tracer, packets of this many rays.
+    Packet(Width),
 }
 
 impl Tracer {
+    /// The packet tracer at the width this build runs natively.
+    pub fn packet() -> Tracer {
+        Tracer::Packet(Width::native())
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Tracer::Reference => "reference",
+            Tracer::Packet(_) => "packet",
+        }
+    }
+
+    /// Rays per packet; 1 for the reference tracer.
+    pub fn simd_width(&self) -> usize {
+        match self {
+            Tracer::Reference => 1,
+            Tracer::Packet(w) => w.lanes(),
         }
     }
 }
 
 /// How the work is spread over the machine.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Threads {
     /// Worker threads; 0 is one per core.
     pub count: usize,
     /// Pin worker i to core i (mod the number of cores), so the OS does not migrate it.
     pub pin: bool,
+    /// Image rows per tile (a task of the pool). Samplers that share samples between
+    /// pixels run over the whole image, in chunks of this many rows' worth of samples.
+    pub tile_rows: u32,
+}
+
+impl Default for Threads {
+    fn default() -> Threads {
+        Threads::new(0)
+    }
 }
 
 impl Threads {
+    /// Rows per tile unless asked otherwise.
+    pub const TILE_ROWS: u32 = 4;
+
     pub fn new(count: usize) -> Threads {
-        Threads { count, pin: false }
+        Threads {
+            count,
+            pin: false,
+            tile_rows: Self::TILE_ROWS,
+        }
     }
 
     fn pool(&self) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
@@ -75,16 +113,53 @@ impl Threads {
     }
 }
 
-/// Shades one round of camera samples with the reference tracer.
-fn shade_round(scene: &Scene, samples: &[Sample], counts: &mut RayCounts) -> Vec<Rgb> {
-    samples
-        .iter()
-        .map(|s| reference::render_sample(scene, s.film, s.rng, counts))
-        .collect()
+/// What a render produced.
+#[derive(Clone, Debug)]
+pub struct Rendered {
+    pub image: Framebuffer,
+    pub counts: RayCounts,
+    /// The packet tracer's passes (all zero for the reference tracer).
+    pub passes: PassStats,
 }
 
-/// Renders `scene` at its settings' size on a pool of `threads`, calling `on_row` after
-/// each finished row (for a progress bar).
+/// A tracer with what it needs for a render.
+struct Shader<'a> {
+    scene: &'a Scene,
+    tracer: Tracer,
+    soa: Option<Soa>,
+}
+
+impl Shader<'_> {
+    /// The radiance of each sample of one round.
+    fn shade(
+        &self,
+        samples: &[Sample],
+        counts: &mut RayCounts,
+        passes: &mut PassStats,
+    ) -> Vec<Rgb> {
+        match (self.tracer, &self.soa) {
+            (Tracer::Packet(width), Some(soa)) => {
+                packet::trace_samples(self.scene, soa, width, samples, counts, passes)
+            }
+            _ => samples
+                .iter()
+                .map(|s| reference::render_sample(self.scene, s.film, s.rng, counts))
+                .collect(),
+        }
+    }
+}
+
+/// Times a sampler step into `pass`.
+fn timed<T>(pass: &mut Pass, samples: usize, f: impl FnOnce() -> T) -> T {
+    let start = Instant::now();
+    let out = f();
+    pass.seconds += start.elapsed().as_secs_f64();
+    pass.rays += samples as u64;
+    out
+}
+
+/// Renders `scene` at its settings' size with `tracer` on a pool of `threads`, calling
+/// `on_row` after each finished row (for a progress bar).
 pub fn render(
     scene: &Scene,
     tracer: Tracer,
@@ -93,89 +168,111 @@ pub fn render(
 ) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
     let never = AtomicBool::new(false);
     let done = render_cancellable(scene, tracer, threads, on_row, &never)?;
-    Ok(done.expect("a render nobody cancels finishes"))
+    let r = done.expect("a render nobody cancels finishes");
+    Ok((r.image, r.counts))
 }
 
 /// [`render`], stopping early — `None` — once `cancel` is set (by a Ctrl-C handler, say):
-/// workers finish the row or chunk they are on and start no more.
+/// workers finish the tile or chunk they are on and start no more.
 ///
 /// Samplers that share samples between pixels run over the whole image as one block,
-/// each round shaded in parallel chunks; the others run row by row, rows in parallel.
+/// each round shaded in parallel chunks; the others run tile by tile, tiles in parallel.
 pub fn render_cancellable(
     scene: &Scene,
     tracer: Tracer,
     threads: Threads,
     on_row: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
-) -> Result<Option<(Framebuffer, RayCounts)>, rayon::ThreadPoolBuildError> {
+) -> Result<Option<Rendered>, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
-    let mut fb = Framebuffer::new(settings.width, settings.height);
-    let width = fb.width as usize;
-    let Tracer::Reference = tracer;
+    let mut image = Framebuffer::new(settings.width, settings.height);
+    let width = image.width as usize;
+    let tile_rows = threads.tile_rows.max(1);
+    let shader = Shader {
+        scene,
+        tracer,
+        soa: matches!(tracer, Tracer::Packet(_)).then(|| Soa::new(&scene.objects)),
+    };
     let cancelled = || cancel.load(Ordering::Relaxed);
-    let add = |mut a: RayCounts, b: RayCounts| {
-        a += b;
+    let add = |mut a: (RayCounts, PassStats), b: (RayCounts, PassStats)| {
+        a.0 += b.0;
+        a.1 += b.1;
         a
     };
-    let counts = pool.install(|| {
+    let totals = pool.install(|| {
         if settings.sampler.shares_samples() {
             let block = Block {
                 y0: 0,
                 y1: settings.height,
             };
-            let mut sampler =
-                BlockSampler::new(&settings.sampler, settings.width, block, settings.seed);
-            let mut counts = RayCounts::default();
+            let mut totals = (RayCounts::default(), PassStats::default());
+            let mut sampler = timed(&mut totals.1.sample, 0, || {
+                BlockSampler::new(&settings.sampler, settings.width, block, settings.seed)
+            });
+            let chunk = width * tile_rows as usize;
             while !sampler.is_done() {
-                const CHUNK: usize = 4096;
-                let (radiance, c): (Vec<Vec<Rgb>>, Vec<RayCounts>) = sampler
-                    .round()
-                    .par_chunks(CHUNK)
-                    .map(|chunk| {
-                        let mut c = RayCounts::default();
+                let round = timed(&mut totals.1.sample, 0, || sampler.round());
+                totals.1.sample.rays += round.len() as u64;
+                let (radiance, t): (Vec<Vec<Rgb>>, Vec<(RayCounts, PassStats)>) = round
+                    .par_chunks(chunk)
+                    .map(|samples| {
+                        let mut t = (RayCounts::default(), PassStats::default());
                         if cancelled() {
-                            return (Vec::new(), c);
+                            return (Vec::new(), t);
                         }
-                        (shade_round(scene, chunk, &mut c), c)
+                        (shader.shade(samples, &mut t.0, &mut t.1), t)
                     })
                     .unzip();
                 if cancelled() {
                     return None;
                 }
-                counts = c.into_iter().fold(counts, add);
-                sampler.submit(&radiance.concat());
+                totals = t.into_iter().fold(totals, add);
+                let radiance = radiance.concat();
+                timed(&mut totals.1.reconstruct, radiance.len(), || {
+                    sampler.submit(&radiance)
+                });
             }
-            fb.pixels = sampler.pixels();
+            image.pixels = sampler.pixels();
             (0..settings.height).for_each(|_| on_row());
-            Some(counts)
+            Some(totals)
         } else {
-            let counts = fb
+            let totals = image
                 .pixels
-                .par_chunks_mut(width)
+                .par_chunks_mut(width * tile_rows as usize)
                 .enumerate()
-                .map(|(y, row)| {
-                    let mut counts = RayCounts::default();
+                .map(|(tile, pixels)| {
+                    let mut t = (RayCounts::default(), PassStats::default());
                     if cancelled() {
-                        return counts;
+                        return t;
                     }
+                    let y0 = tile as u32 * tile_rows;
                     let block = Block {
-                        y0: y as u32,
-                        y1: y as u32 + 1,
+                        y0,
+                        y1: (y0 + tile_rows).min(settings.height),
                     };
-                    let mut sampler =
-                        BlockSampler::new(&settings.sampler, settings.width, block, settings.seed);
+                    let mut sampler = timed(&mut t.1.sample, 0, || {
+                        BlockSampler::new(&settings.sampler, settings.width, block, settings.seed)
+                    });
                     while !sampler.is_done() {
-                        let radiance = shade_round(scene, sampler.round(), &mut counts);
-                        sampler.submit(&radiance);
+                        let samples = timed(&mut t.1.sample, 0, || sampler.round());
+                        t.1.sample.rays += samples.len() as u64;
+                        let radiance = shader.shade(samples, &mut t.0, &mut t.1);
+                        timed(&mut t.1.reconstruct, radiance.len(), || {
+                            sampler.submit(&radiance)
+                        });
                     }
-                    row.copy_from_slice(&sampler.pixels());
-                    on_row();
-                    counts
+                    pixels.copy_from_slice(&sampler.pixels());
+                    (block.y0..block.y1).for_each(|_| on_row());
+                    t
                 })
-                .reduce(RayCounts::default, add);
-            (!cancelled()).then_some(counts)
+                .reduce(Default::default, add);
+            (!cancelled()).then_some(totals)
         }
     });
-    Ok(counts.map(|c| (fb, c)))
+    Ok(totals.map(|(counts, passes)| Rendered {
+        image,
+        counts,
+        passes,
+    }))
 }

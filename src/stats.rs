@@ -52,4 +52,140 @@ pub struct Stats {
     pub seconds: Seconds,
     /// All rays (camera, shadow, reflection, refraction) per second of rendering, in millions.
     pub mrays_per_s: f64,
+    /// Rays per packet (1 for the reference tracer).
+    pub simd_width: usize,
+    pub isa: Isa,
+    /// The packet tracer's passes; absent for the reference tracer.
+    pub passes: Option<PassStats>,
+}
+
+/// The x86 vector extensions the CPU offers (detected at run time) and those this build
+/// compiled for (`-C target-cpu`); `wide` picks its instructions at compile time, so the
+/// second list is what the packets run on.
+#[derive(Clone, Debug, Serialize)]
+pub struct Isa {
+    pub cpu: Vec<&'static str>,
+    pub build: Vec<&'static str>,
+}
+
+impl Isa {
+    pub fn detect() -> Isa {
+        let mut cpu = Vec::new();
+        let mut build = Vec::new();
+        macro_rules! check {
+            ($($f:tt),*) => {$(
+                #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+                if std::arch::is_x86_feature_detected!($f) {
+                    cpu.push($f);
+                }
+                if cfg!(target_feature = $f) {
+                    build.push($f);
+                }
+            )*};
+        }
+        check!(
+            "sse2", "sse4.1", "avx", "avx2", "fma", "avx512f", "avx512vl"
+        );
+        Isa { cpu, build }
+    }
+}
+
+/// Time and rays of one pass of the packet tracer, summed over worker threads (so the
+/// seconds are thread-seconds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Pass {
+    pub seconds: f64,
+    pub rays: u64,
+}
+
+impl AddAssign for Pass {
+    fn add_assign(&mut self, o: Pass) {
+        self.seconds += o.seconds;
+        self.rays += o.rays;
+    }
+}
+
+/// SIMD lane occupancy: lanes that carried a ray ÷ lanes issued.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Occupancy {
+    pub active: u64,
+    pub issued: u64,
+}
+
+impl Occupancy {
+    /// The ratio, 1 when nothing was issued.
+    pub fn ratio(&self) -> f64 {
+        if self.issued == 0 {
+            1.0
+        } else {
+            self.active as f64 / self.issued as f64
+        }
+    }
+}
+
+impl Serialize for Occupancy {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Occupancy", 3)?;
+        st.serialize_field("ratio", &self.ratio())?;
+        st.serialize_field("active_lanes", &self.active)?;
+        st.serialize_field("issued_lanes", &self.issued)?;
+        st.end()
+    }
+}
+
+impl AddAssign for Occupancy {
+    fn add_assign(&mut self, o: Occupancy) {
+        self.active += o.active;
+        self.issued += o.issued;
+    }
+}
+
+/// Lane occupancy of a pass, for primary rays (camera rays and the feelers of their
+/// hits) and for secondary rays (every later bounce) apart.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Occupancies {
+    pub primary: Occupancy,
+    pub secondary: Occupancy,
+}
+
+impl AddAssign for Occupancies {
+    fn add_assign(&mut self, o: Occupancies) {
+        self.primary += o.primary;
+        self.secondary += o.secondary;
+    }
+}
+
+/// The packet tracer's passes, in the order they run for each batch of samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PassStats {
+    /// The sampler's first round (sample positions and random streams); its rays are the
+    /// camera samples of every round.
+    pub sample: Pass,
+    /// Camera rays from samples (and lens samples).
+    pub camera: Pass,
+    /// Closest hit of every queued ray.
+    pub intersect: Pass,
+    /// Hit attributes, direct light, feelers and secondary rays written to queues.
+    pub shade: Pass,
+    /// Any hit of every feeler; unblocked ones add their radiance.
+    pub occlude: Pass,
+    /// The sampler taking a round's radiance: pixel estimates, and for the feedback
+    /// samplers the refinement decisions and the next round's samples.
+    pub reconstruct: Pass,
+    pub intersect_occupancy: Occupancies,
+    pub occlude_occupancy: Occupancies,
+}
+
+impl AddAssign for PassStats {
+    fn add_assign(&mut self, o: PassStats) {
+        self.sample += o.sample;
+        self.camera += o.camera;
+        self.intersect += o.intersect;
+        self.shade += o.shade;
+        self.occlude += o.occlude;
+        self.reconstruct += o.reconstruct;
+        self.intersect_occupancy += o.intersect_occupancy;
+        self.occlude_occupancy += o.occlude_occupancy;
+    }
 }

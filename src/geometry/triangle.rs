@@ -49,11 +49,7 @@ pub fn hit<L: Lanes>(v0: V3<L>, e1: V3<L>, e2: V3<L>, rays: &Rays<L>, t_max: L) 
     let q = s.cross(e1);
     let v = q.dot(rays.dir) * inv_det;
     let t = q.dot(e2) * inv_det;
-    let found = inside_u
-        & v.ge(zero)
-        & (u + v).le(one)
-        & t.gt(zero)
-        & t.lt(t_max);
+    let found = inside_u & v.ge(zero) & (u + v).le(one) & t.gt(zero) & t.lt(t_max);
     L::select(found, t, L::splat(MISS))
 }
 

@@ -15,7 +15,9 @@ use wide::{f32x4, f32x8, f32x16};
 use super::{Ray, Vec3};
 
 /// Per-lane booleans of a comparison.
-pub trait LaneMask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+pub trait LaneMask:
+    Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self>
+{
     /// Lane i set ⇔ bit i set.
     fn bits(self) -> u32;
     fn any(self) -> bool {
@@ -379,7 +381,10 @@ mod tests {
             * Mat4::from_rotation_y(0.7)
             * Mat4::from_scale(Vec3::new(1.3, 0.4, 2.1));
         let t = Transform::from_matrix(m).unwrap();
-        let ray = Ray::new(Vec3::new(0.1, 0.2, -3.3), Vec3::new(0.3, -0.5, 0.8).normalize());
+        let ray = Ray::new(
+            Vec3::new(0.1, 0.2, -3.3),
+            Vec3::new(0.3, -0.5, 0.8).normalize(),
+        );
         let glam = t.ray_to_object(&ray);
         let lanes = Affine::from_mat4(&t.to_object).rays(&Rays::<f32x8>::from_ray(&ray));
         for lane in 0..8 {

@@ -19,7 +19,7 @@ pub fn lambert(n: Vec3, l: Vec3, diffuse: Rgb, light: Rgb) -> Rgb {
 /// Blinn's highlight `(n·h)^shininess · m_spec ⊗ s`, `h = (l+v)/|l+v|`, where `v` points
 /// from the surface to the viewer. Zero when the light is behind the surface.
 pub fn blinn(n: Vec3, l: Vec3, v: Vec3, shininess: f32, specular: Rgb, light: Rgb) -> Rgb {
-    if n.dot(l) <= 0.0 {
+    if n.dot(l) <= 0.0 || specular == Rgb::ZERO {
         return Rgb::ZERO;
     }
     let h = (l + v).normalize_or_zero();

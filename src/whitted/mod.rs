@@ -139,7 +139,13 @@ fn light_sample(at: &ShadingPoint, x: Vec3, light: Rgb, r: &Response, sink: &mut
 
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
 /// lights, and each area light as n × n jittered point samples.
-fn direct_light(scene: &Scene, at: &ShadingPoint, r: &Response, rng: SampleRng, sink: &mut impl Sink) {
+fn direct_light(
+    scene: &Scene,
+    at: &ShadingPoint,
+    r: &Response,
+    rng: SampleRng,
+    sink: &mut impl Sink,
+) {
     sink.radiance(r.absorbed * scene.ambient * r.diffuse);
     for light in &scene.lights {
         light_sample(at, light.position, light.color, r, sink);

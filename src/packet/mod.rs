@@ -1,0 +1,291 @@
+//! The data-oriented packet tracer: the same images as the [`reference`](crate::reference)
+//! tracer, made a batch at a time. A batch (a tile's round of camera samples) flows
+//! through separate passes over structure-of-arrays queues:
+//!
+//! 1. **camera** — each sample's camera rays (one per lens sample) into the ray queue;
+//! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
+//!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
+//! 3. **shade** — per ray, [`whitted::shade`]: hit attributes gathered, ambient light added,
+//!    shadow feelers written to the shadow queue and reflection/refraction/glossy rays to
+//!    the next ray queue, each with its throughput weight;
+//! 4. **occlude** — any hit of every feeler, W at a time, stopping once a packet is all
+//!    blocked; unblocked feelers add their radiance to their sample;
+//! 5. the next queue is traced the same way, until it is empty (the depth limit ends
+//!    every path).
+//!
+//! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
+//! Every lane computes exactly what the reference tracer computes for its ray (the
+//! kernels are the same functions); only the order in which radiance is summed differs.
+
+mod queue;
+
+use std::cell::RefCell;
+use std::time::Instant;
+
+use wide::{f32x4, f32x8, f32x16};
+
+use crate::math::Rgb;
+use crate::math::lanes::{LaneMask, Lanes};
+use crate::sampler::Sample;
+use crate::scene::{Hit, Scene};
+use crate::soa::Soa;
+use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
+use crate::whitted::{self, Bounce, PathRay, Sink};
+use queue::{RayQueue, ShadowQueue};
+
+/// Rays per packet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Width {
+    W1 = 1,
+    W4 = 4,
+    W8 = 8,
+    W16 = 16,
+}
+
+impl Width {
+    pub const ALL: [Width; 4] = [Width::W1, Width::W4, Width::W8, Width::W16];
+
+    pub fn lanes(self) -> usize {
+        self as usize
+    }
+
+    pub fn from_lanes(lanes: usize) -> Option<Width> {
+        Width::ALL.into_iter().find(|w| w.lanes() == lanes)
+    }
+
+    /// The widest packet this build runs in one register: 16 with AVX-512, 8 with AVX,
+    /// else 4 (SSE). Wider packets still work everywhere (`wide` emulates them).
+    pub fn native() -> Width {
+        if cfg!(target_feature = "avx512f") {
+            Width::W16
+        } else if cfg!(target_feature = "avx") {
+            Width::W8
+        } else {
+            Width::W4
+        }
+    }
+}
+
+/// Traces one batch of camera samples with packets of `width` rays, returning each
+/// sample's radiance.
+pub fn trace_samples(
+    scene: &Scene,
+    soa: &Soa,
+    width: Width,
+    samples: &[Sample],
+    counts: &mut RayCounts,
+    stats: &mut PassStats,
+) -> Vec<Rgb> {
+    match width {
+        Width::W1 => trace::<f32>(scene, soa, samples, counts, stats),
+        Width::W4 => trace::<f32x4>(scene, soa, samples, counts, stats),
+        Width::W8 => trace::<f32x8>(scene, soa, samples, counts, stats),
+        Width::W16 => trace::<f32x16>(scene, soa, samples, counts, stats),
+    }
+}
+
+/// Times `f` into `pass`, which processed `rays` rays.
+fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
+    let start = Instant::now();
+    let out = f();
+    pass.seconds += start.elapsed().as_secs_f64();
+    pass.rays += rays as u64;
+    out
+}
+
+/// The lanes of a packet starting at `start` of a queue of `len` rays that hold a ray.
+fn lanes_used<L: Lanes>(start: usize, len: usize) -> usize {
+    (len - start).min(L::WIDTH)
+}
+
+/// `value` in the first `active` lanes, `rest` in the others.
+#[inline(always)]
+fn first_lanes<L: Lanes>(active: usize, value: f32, rest: f32) -> L {
+    let mut a = [rest; 16];
+    a[..active].fill(value);
+    L::load(&a)
+}
+
+fn trace<L: Lanes>(
+    scene: &Scene,
+    soa: &Soa,
+    samples: &[Sample],
+    counts: &mut RayCounts,
+    stats: &mut PassStats,
+) -> Vec<Rgb> {
+    WORKSPACE.with_borrow_mut(|w| trace_in::<L>(w, scene, soa, samples, counts, stats))
+}
+
+/// The queues a batch flows through, kept per thread from batch to batch so that their
+/// memory is allocated once.
+#[derive(Default)]
+struct Workspace {
+    queue: RayQueue,
+    next: RayQueue,
+    shadows: ShadowQueue,
+    hits: Vec<Option<Hit>>,
+    blocked: Vec<bool>,
+}
+
+thread_local! {
+    static WORKSPACE: RefCell<Workspace> = RefCell::default();
+}
+
+fn trace_in<L: Lanes>(
+    w: &mut Workspace,
+    scene: &Scene,
+    soa: &Soa,
+    samples: &[Sample],
+    counts: &mut RayCounts,
+    stats: &mut PassStats,
+) -> Vec<Rgb> {
+    let mut radiance = vec![Rgb::ZERO; samples.len()];
+    let Workspace {
+        queue,
+        next,
+        shadows,
+        hits,
+        blocked,
+    } = w;
+    queue.clear();
+    next.clear();
+    shadows.clear();
+
+    timed(&mut stats.camera, samples.len(), || {
+        for (slot, s) in samples.iter().enumerate() {
+            whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
+                queue.push(path, slot as u32, Rgb::splat(weight));
+            });
+        }
+    });
+    counts.primary += queue.len() as u64;
+
+    let mut primary = true;
+    while !queue.is_empty() {
+        let occupancy = timed(&mut stats.intersect, queue.len(), || {
+            intersect::<L>(soa, queue, hits)
+        });
+        let (i_occ, o_occ) = if primary {
+            (
+                &mut stats.intersect_occupancy.primary,
+                &mut stats.occlude_occupancy.primary,
+            )
+        } else {
+            (
+                &mut stats.intersect_occupancy.secondary,
+                &mut stats.occlude_occupancy.secondary,
+            )
+        };
+        *i_occ += occupancy;
+
+        timed(&mut stats.shade, queue.len(), || {
+            for (q, hit) in queue.paths.iter().zip(hits.iter()) {
+                let mut sink = QueueSink {
+                    slot: q.slot,
+                    weight: q.weight,
+                    radiance: &mut radiance,
+                    shadows,
+                    next,
+                    counts: &mut *counts,
+                };
+                match hit {
+                    None => sink.radiance(whitted::miss(scene, &q.path.ray)),
+                    Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
+                }
+            }
+        });
+
+        *o_occ += timed(&mut stats.occlude, shadows.len(), || {
+            let occupancy = occlude::<L>(soa, shadows, blocked);
+            for (i, &b) in blocked.iter().enumerate() {
+                if !b {
+                    radiance[shadows.slot[i] as usize] += shadows.radiance[i];
+                }
+            }
+            occupancy
+        });
+
+        std::mem::swap(queue, next);
+        next.clear();
+        shadows.clear();
+        primary = false;
+    }
+    radiance
+}
+
+/// The intersection pass: the nearest hit of every ray of `queue` into `hits`.
+fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hit>>) -> Occupancy {
+    let len = queue.len();
+    let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
+    queue.rays.pad(padded);
+    hits.clear();
+    hits.resize(padded, None);
+    for start in (0..padded).step_by(L::WIDTH) {
+        let rays = queue.rays.packet::<L>(start);
+        // Lanes without a ray search up to t = 0, where nothing can be hit.
+        let t_max = first_lanes::<L>(lanes_used::<L>(start, len), f32::INFINITY, 0.0);
+        soa.closest(&rays, t_max)
+            .write(&mut hits[start..start + L::WIDTH]);
+    }
+    queue.rays.truncate(len);
+    hits.truncate(len);
+    Occupancy {
+        active: len as u64,
+        issued: padded as u64,
+    }
+}
+
+/// The occlusion pass: whether each feeler of `shadows` is blocked, into `blocked`.
+fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<bool>) -> Occupancy {
+    let len = shadows.len();
+    let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
+    shadows.rays.pad(padded);
+    shadows.t_max.resize(padded, 0.0);
+    blocked.clear();
+    for start in (0..padded).step_by(L::WIDTH) {
+        let rays = shadows.rays.packet::<L>(start);
+        let t_max = L::load(&shadows.t_max[start..]);
+        // Lanes without a feeler count as blocked already, so they never hold a packet up.
+        let used = lanes_used::<L>(start, len);
+        let empty = first_lanes::<L>(used, 0.0, 1.0).gt(L::splat(0.0));
+        let bits = soa.occluded(&rays, t_max, empty).bits();
+        blocked.extend((0..used).map(|lane| bits & (1 << lane) != 0));
+    }
+    shadows.rays.truncate(len);
+    shadows.t_max.truncate(len);
+    Occupancy {
+        active: len as u64,
+        issued: padded as u64,
+    }
+}
+
+/// The shading pass's sink: radiance straight into the sample, feelers and secondary rays
+/// into the queues, each weighted by the path that led here.
+struct QueueSink<'a> {
+    slot: u32,
+    weight: Rgb,
+    radiance: &'a mut [Rgb],
+    shadows: &'a mut ShadowQueue,
+    next: &'a mut RayQueue,
+    counts: &'a mut RayCounts,
+}
+
+impl Sink for QueueSink<'_> {
+    fn radiance(&mut self, radiance: Rgb) {
+        self.radiance[self.slot as usize] += self.weight * radiance;
+    }
+
+    fn feeler(&mut self, ray: crate::math::Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {
+        self.counts.shadow += 1;
+        self.shadows
+            .push(&ray, distance, self.slot, self.weight * radiance());
+    }
+
+    fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce) {
+        match bounce {
+            Bounce::Reflection => self.counts.reflection += 1,
+            Bounce::Refraction => self.counts.refraction += 1,
+        }
+        self.next.push(path, self.slot, self.weight * weight);
+    }
+}

@@ -1,0 +1,377 @@
+//! The scene's primitives as structure-of-arrays buffers, built once per render from the
+//! scene model for the packet tracer: one buffer per kind, one array per parameter
+//! (spheres as `cx[] cy[] cz[] r2[]`, triangles as `v0 e1 e2` coordinate arrays, …), so a
+//! traversal loop reads plain floats, chases no pointer and calls no trait object. Each
+//! kind holds its world-space primitives apart from the transformed ones, which keep their
+//! object-space parameters and world-to-object map (also as arrays).
+//!
+//! Traversal ([`Soa::closest`], [`Soa::occluded`]) runs one packet of rays against every
+//! primitive with the lane-generic `hit` kernels of [`crate::geometry`], the very
+//! functions the reference tracer calls on one lane.
+
+use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
+use crate::geometry::{MISS, Shape, boxes, cylinder, plane, sphere, triangle};
+use crate::math::lanes::{Affine, LaneMask, Lanes, Rays, V3};
+use crate::scene::{Hit, Kind, Object, Objects};
+
+/// One kind's primitives as arrays, and its lane-generic intersection test.
+pub trait Primitives: Default {
+    type Shape: Shape;
+    fn push(&mut self, shape: &Self::Shape);
+    fn len(&self) -> usize;
+    /// Kernel of primitive `i`: each lane's nearest `t` in `(0, t_max)`, else [`MISS`].
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L;
+}
+
+#[inline(always)]
+fn v3<L: Lanes>(x: &[f32], y: &[f32], z: &[f32], i: usize) -> V3<L> {
+    V3::new(L::splat(x[i]), L::splat(y[i]), L::splat(z[i]))
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Spheres {
+    pub cx: Vec<f32>,
+    pub cy: Vec<f32>,
+    pub cz: Vec<f32>,
+    /// Squared radii.
+    pub r2: Vec<f32>,
+}
+
+impl Primitives for Spheres {
+    type Shape = Sphere;
+    fn push(&mut self, s: &Sphere) {
+        self.cx.push(s.center.x);
+        self.cy.push(s.center.y);
+        self.cz.push(s.center.z);
+        self.r2.push(s.radius * s.radius);
+    }
+    fn len(&self) -> usize {
+        self.r2.len()
+    }
+    #[inline(always)]
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+        let center = v3(&self.cx, &self.cy, &self.cz, i);
+        sphere::hit(center, L::splat(self.r2[i]), rays, t_max)
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Planes {
+    pub nx: Vec<f32>,
+    pub ny: Vec<f32>,
+    pub nz: Vec<f32>,
+    pub d: Vec<f32>,
+}
+
+impl Primitives for Planes {
+    type Shape = Plane;
+    fn push(&mut self, p: &Plane) {
+        self.nx.push(p.normal.x);
+        self.ny.push(p.normal.y);
+        self.nz.push(p.normal.z);
+        self.d.push(p.d);
+    }
+    fn len(&self) -> usize {
+        self.d.len()
+    }
+    #[inline(always)]
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+        let normal = v3(&self.nx, &self.ny, &self.nz, i);
+        plane::hit(normal, L::splat(self.d[i]), rays, t_max)
+    }
+}
+
+/// Axis-aligned boxes (rotated ones are these under a transform).
+#[derive(Clone, Debug, Default)]
+pub struct Boxes {
+    pub min: [Vec<f32>; 3],
+    pub max: [Vec<f32>; 3],
+}
+
+impl Primitives for Boxes {
+    type Shape = Cuboid;
+    fn push(&mut self, b: &Cuboid) {
+        for axis in 0..3 {
+            self.min[axis].push(b.min[axis]);
+            self.max[axis].push(b.max[axis]);
+        }
+    }
+    fn len(&self) -> usize {
+        self.min[0].len()
+    }
+    #[inline(always)]
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+        let [x0, y0, z0] = &self.min;
+        let [x1, y1, z1] = &self.max;
+        boxes::hit(v3(x0, y0, z0, i), v3(x1, y1, z1, i), rays, t_max)
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Cylinders {
+    pub cx: Vec<f32>,
+    pub cy: Vec<f32>,
+    pub cz: Vec<f32>,
+    pub r2: Vec<f32>,
+    pub half_height: Vec<f32>,
+    pub open: Vec<bool>,
+}
+
+impl Primitives for Cylinders {
+    type Shape = Cylinder;
+    fn push(&mut self, c: &Cylinder) {
+        self.cx.push(c.center.x);
+        self.cy.push(c.center.y);
+        self.cz.push(c.center.z);
+        self.r2.push(c.radius * c.radius);
+        self.half_height.push(c.half_height);
+        self.open.push(c.open);
+    }
+    fn len(&self) -> usize {
+        self.r2.len()
+    }
+    #[inline(always)]
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+        let center = v3(&self.cx, &self.cy, &self.cz, i);
+        let (r2, h) = (L::splat(self.r2[i]), L::splat(self.half_height[i]));
+        cylinder::hit(center, r2, h, self.open[i], rays, t_max)
+    }
+}
+
+/// Triangles as a vertex and two edges, `v0`, `e1 = v1 − v0`, `e2 = v2 − v0`.
+#[derive(Clone, Debug, Default)]
+pub struct Triangles {
+    pub v0: [Vec<f32>; 3],
+    pub e1: [Vec<f32>; 3],
+    pub e2: [Vec<f32>; 3],
+}
+
+impl Primitives for Triangles {
+    type Shape = Triangle;
+    fn push(&mut self, t: &Triangle) {
+        let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
+        for axis in 0..3 {
+            self.v0[axis].push(t.v0[axis]);
+            self.e1[axis].push(e1[axis]);
+            self.e2[axis].push(e2[axis]);
+        }
+    }
+    fn len(&self) -> usize {
+        self.v0[0].len()
+    }
+    #[inline(always)]
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+        let [vx, vy, vz] = &self.v0;
+        let [ax, ay, az] = &self.e1;
+        let [bx, by, bz] = &self.e2;
+        triangle::hit(
+            v3(vx, vy, vz, i),
+            v3(ax, ay, az, i),
+            v3(bx, by, bz, i),
+            rays,
+            t_max,
+        )
+    }
+}
+
+/// World-to-object maps as twelve arrays, `m[c][r][i]` = row r of column c of map i.
+#[derive(Clone, Debug, Default)]
+pub struct Affines {
+    m: [[Vec<f32>; 3]; 4],
+}
+
+impl Affines {
+    fn push(&mut self, a: &Affine) {
+        for (col, values) in self.m.iter_mut().zip(&a.cols) {
+            for (row, &v) in col.iter_mut().zip(values) {
+                row.push(v);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> Affine {
+        Affine {
+            cols: self.m.each_ref().map(|c| c.each_ref().map(|r| r[i])),
+        }
+    }
+}
+
+/// The primitives of one kind: those in world space, and those under a transform.
+#[derive(Clone, Debug, Default)]
+pub struct KindBuffer<P> {
+    pub world: P,
+    /// Index in the scene model's list of this kind, per world-space primitive.
+    pub world_index: Vec<u32>,
+    pub placed: P,
+    pub placed_index: Vec<u32>,
+    pub to_object: Affines,
+}
+
+impl<P: Primitives> KindBuffer<P> {
+    fn new(objects: &[Object<P::Shape>]) -> KindBuffer<P> {
+        let mut b = KindBuffer::<P>::default();
+        for (index, o) in objects.iter().enumerate() {
+            match &o.transform {
+                None => {
+                    b.world.push(&o.shape);
+                    b.world_index.push(index as u32);
+                }
+                Some(xf) => {
+                    b.placed.push(&o.shape);
+                    b.placed_index.push(index as u32);
+                    b.to_object.push(&Affine::from_mat4(&xf.to_object));
+                }
+            }
+        }
+        b
+    }
+
+    pub fn len(&self) -> usize {
+        self.world.len() + self.placed.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Narrows `closest` to this kind's primitives, recording `kind` where they win.
+    #[inline(always)]
+    fn closest<L: Lanes>(&self, kind: Kind, rays: &Rays<L>, closest: &mut Closest<L>) {
+        for i in 0..self.world.len() {
+            let t = self.world.hit(i, rays, closest.t);
+            closest.update(t, kind, self.world_index[i]);
+        }
+        for i in 0..self.placed.len() {
+            let local = self.to_object.get(i).rays(rays);
+            let t = self.placed.hit(i, &local, closest.t);
+            closest.update(t, kind, self.placed_index[i]);
+        }
+    }
+
+    /// Adds to `blocked` the lanes this kind's primitives block before `t_max`; stops as
+    /// soon as every lane of `done` is set.
+    #[inline(always)]
+    fn occlude<L: Lanes>(&self, rays: &Rays<L>, t_max: L, blocked: &mut L::Mask, full: u32) {
+        let miss = L::splat(MISS);
+        for i in 0..self.world.len() {
+            if blocked.bits() == full {
+                return;
+            }
+            *blocked = *blocked | self.world.hit(i, rays, t_max).lt(miss);
+        }
+        for i in 0..self.placed.len() {
+            if blocked.bits() == full {
+                return;
+            }
+            let local = self.to_object.get(i).rays(rays);
+            *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
+        }
+    }
+}
+
+/// The nearest hit so far of each lane: `t` (the search bound, [`MISS`] or the lane's
+/// `t_max` when nothing is hit yet) and, as f32 bit patterns, the kind and index.
+#[derive(Clone, Copy, Debug)]
+pub struct Closest<L> {
+    pub t: L,
+    id: L,
+}
+
+/// A lane's primitive id when nothing was hit.
+const NO_HIT: u32 = u32::MAX;
+
+impl<L: Lanes> Closest<L> {
+    pub fn new(t_max: L) -> Closest<L> {
+        Closest {
+            t: t_max,
+            id: L::splat(f32::from_bits(NO_HIT)),
+        }
+    }
+
+    /// Keeps `t` in the lanes where it is nearer. The id is packed as 3 bits of kind and
+    /// 29 of index, carried through `select` as raw bits (never as arithmetic).
+    #[inline(always)]
+    fn update(&mut self, t: L, kind: Kind, index: u32) {
+        let nearer = t.lt(self.t);
+        self.t = L::select(nearer, t, self.t);
+        let id = f32::from_bits((kind as u32) << 29 | index);
+        self.id = L::select(nearer, L::splat(id), self.id);
+    }
+
+    /// The hit of each lane, written to `out` (the first `WIDTH` entries).
+    pub fn write(&self, out: &mut [Option<Hit>]) {
+        let (mut t, mut id) = ([0.0; 16], [0.0; 16]);
+        self.t.store(&mut t);
+        self.id.store(&mut id);
+        for ((o, &t), id) in out.iter_mut().zip(&t).zip(&id).take(L::WIDTH) {
+            let id = id.to_bits();
+            *o = (id != NO_HIT).then(|| Hit {
+                t,
+                kind: KINDS[(id >> 29) as usize],
+                index: id & ((1 << 29) - 1),
+            });
+        }
+    }
+}
+
+const KINDS: [Kind; 5] = [
+    Kind::Sphere,
+    Kind::Plane,
+    Kind::Box,
+    Kind::Cylinder,
+    Kind::Triangle,
+];
+
+/// Every primitive of a scene, by kind.
+#[derive(Clone, Debug, Default)]
+pub struct Soa {
+    pub spheres: KindBuffer<Spheres>,
+    pub planes: KindBuffer<Planes>,
+    pub boxes: KindBuffer<Boxes>,
+    pub cylinders: KindBuffer<Cylinders>,
+    pub triangles: KindBuffer<Triangles>,
+}
+
+impl Soa {
+    /// The buffers of `objects`. Each kind may hold up to 2²⁹ primitives (the loader's
+    /// budget refuses far fewer).
+    pub fn new(objects: &Objects) -> Soa {
+        Soa {
+            spheres: KindBuffer::new(&objects.spheres),
+            planes: KindBuffer::new(&objects.planes),
+            boxes: KindBuffer::new(&objects.boxes),
+            cylinders: KindBuffer::new(&objects.cylinders),
+            triangles: KindBuffer::new(&objects.triangles),
+        }
+    }
+
+    /// The nearest hit of each lane of `rays` before its `t_max`.
+    #[inline(always)]
+    pub fn closest<L: Lanes>(&self, rays: &Rays<L>, t_max: L) -> Closest<L> {
+        let mut c = Closest::new(t_max);
+        self.spheres.closest(Kind::Sphere, rays, &mut c);
+        self.planes.closest(Kind::Plane, rays, &mut c);
+        self.boxes.closest(Kind::Box, rays, &mut c);
+        self.cylinders.closest(Kind::Cylinder, rays, &mut c);
+        self.triangles.closest(Kind::Triangle, rays, &mut c);
+        c
+    }
+
+    /// The lanes of `rays` blocked before their `t_max`. Lanes already set in `blocked`
+    /// (inactive ones, say) count as done; the test stops once every lane is.
+    #[inline(always)]
+    pub fn occluded<L: Lanes>(&self, rays: &Rays<L>, t_max: L, mut blocked: L::Mask) -> L::Mask {
+        let full = if L::WIDTH == 32 {
+            u32::MAX
+        } else {
+            (1u32 << L::WIDTH) - 1
+        };
+        self.spheres.occlude(rays, t_max, &mut blocked, full);
+        self.planes.occlude(rays, t_max, &mut blocked, full);
+        self.boxes.occlude(rays, t_max, &mut blocked, full);
+        self.cylinders.occlude(rays, t_max, &mut blocked, full);
+        self.triangles.occlude(rays, t_max, &mut blocked, full);
+        blocked
+    }
+}
