@@ -1,0 +1,212 @@
+//! The packet tracer against the reference tracer: for the five scenes under every
+//! sampler, and for seeded random scenes of every primitive kind under random transforms,
+//! at each packet width the 8-bit images match within the issue's tolerance — at most
+//! 0.1 % of pixels differ by more than 1/255 in some channel, and the mean absolute
+//! difference over all channels is below 0.5/255. Also: the packet tracer's image is the
+//! same bit for bit whatever the thread count, pinning, tile size or packet width.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use raypack::math::SampleRng;
+use raypack::output::to_srgb8;
+use raypack::packet::Width;
+use raypack::render::{Framebuffer, Threads, Tracer, render};
+use raypack::sampler::{Sampler, SamplerParams};
+use raypack::scene::{Scene, load_scene, parse_scene};
+
+fn small(path: &str) -> Scene {
+    let mut scene = load_scene(Path::new(path)).unwrap();
+    scene.settings.width = 160;
+    scene.settings.height = 120;
+    scene
+}
+
+fn image(scene: &Scene, tracer: Tracer, threads: Threads) -> Framebuffer {
+    render(scene, tracer, threads, &|| {}).unwrap().0
+}
+
+/// The two 8-bit images agree within the tolerance; `what` names the case.
+fn assert_matches(scene: &Scene, reference: &Framebuffer, packet: &Framebuffer, what: &str) {
+    let a = to_srgb8(reference, scene.settings.tone_map);
+    let b = to_srgb8(packet, scene.settings.tone_map);
+    let (mut off_pixels, mut abs_sum) = (0usize, 0u64);
+    for (pa, pb) in a.pixels().zip(b.pixels()) {
+        let d: Vec<u8> = pa.0.iter().zip(pb.0).map(|(x, y)| x.abs_diff(y)).collect();
+        off_pixels += d.iter().any(|&d| d > 1) as usize;
+        abs_sum += d.iter().map(|&d| d as u64).sum::<u64>();
+    }
+    let pixels = (a.width() * a.height()) as usize;
+    let off = off_pixels as f64 / pixels as f64;
+    let mean = abs_sum as f64 / (3 * pixels) as f64;
+    assert!(
+        off <= 0.001 && mean < 0.5,
+        "{what}: {off_pixels} of {pixels} pixels ({:.3} %) differ by more than 1/255, \
+         mean absolute difference {mean:.4}/255",
+        100.0 * off
+    );
+}
+
+/// Every width against the reference, and every width the same bits as W = 1.
+fn check_all_widths(scene: &Scene, what: &str) {
+    let threads = Threads::new(2);
+    let reference = image(scene, Tracer::Reference, threads);
+    let scalar = image(scene, Tracer::Packet(Width::W1), threads);
+    assert_matches(scene, &reference, &scalar, &format!("{what}, W = 1"));
+    for width in [Width::W4, Width::W8, Width::W16] {
+        let packet = image(scene, Tracer::Packet(width), threads);
+        assert_matches(
+            scene,
+            &reference,
+            &packet,
+            &format!("{what}, W = {width:?}"),
+        );
+        assert!(
+            packet == scalar,
+            "{what}: W = {width:?} differs from W = 1 bit for bit"
+        );
+    }
+}
+
+fn check_scene_under_every_sampler(path: &str) {
+    let mut scene = small(path);
+    for name in Sampler::NAMES {
+        scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
+        check_all_widths(&scene, &format!("{path}, {name}"));
+    }
+}
+
+#[test]
+fn scene1_matches_the_reference() {
+    check_scene_under_every_sampler("scenes/scene1.toml");
+}
+
+#[test]
+fn scene2_matches_the_reference() {
+    check_scene_under_every_sampler("scenes/scene2.toml");
+}
+
+#[test]
+fn scene3_matches_the_reference() {
+    check_scene_under_every_sampler("scenes/scene3.toml");
+}
+
+#[test]
+fn scene4_matches_the_reference() {
+    check_scene_under_every_sampler("scenes/scene4.toml");
+}
+
+#[test]
+fn scene5_matches_the_reference() {
+    check_scene_under_every_sampler("scenes/scene5.toml");
+}
+
+/// A scene of `n` random objects of every kind, each under a random scale, rotation and
+/// translation, with random matte, mirror, glossy and glass materials, seeded by `seed`.
+fn random_scene(seed: u64, n: usize) -> String {
+    let mut rng = SampleRng::new(seed, 0, 0xDA7A);
+    let mut r = move |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+    let mut s = String::from(
+        "ambient = 0.1\n[render]\nwidth = 96\nheight = 72\nmax_depth = 4\n\
+         [camera]\nposition = [0, 2, 9]\nlook_at = [0, 0.5, 0]\nfov = 50\n\
+         [background]\ncolor = [0.3, 0.4, 0.6]\n\
+         [[light]]\nposition = [-5, 8, 6]\ncolor = [0.8, 0.8, 0.8]\n\
+         [[light]]\nposition = [6, 5, 2]\ncolor = [0.4, 0.4, 0.3]\n\
+         [material.matte]\ndiffuse = [0.7, 0.3, 0.2]\nspecular = [0.5, 0.5, 0.5]\nshininess = 30\n\
+         [material.mirror]\ndiffuse = [0.1, 0.1, 0.1]\nreflect = [0.8, 0.8, 0.8]\n\
+         [material.glossy]\ndiffuse = [0.2, 0.3, 0.2]\nreflect = [0.6, 0.6, 0.6]\nroughness = 0.1\nglossy_samples = 4\n\
+         [material.glass]\ndiffuse = [0, 0, 0]\ntransmit = 0.9\nior = 1.5\nfresnel = true\nfilter = [0.9, 0.5, 0.5]\n\
+         [material.floor]\ndiffuse = [0.6, 0.6, 0.6]\n\
+         [[plane]]\nnormal = [0, 1, 0]\npoint = [0, -1, 0]\nmaterial = \"floor\"\n",
+    );
+    let materials = ["matte", "mirror", "glossy", "glass"];
+    for i in 0..n {
+        let material = materials[i % materials.len()];
+        let shape = match i % 5 {
+            0 => format!("[[sphere]]\nradius = {}\n", r(0.3, 0.9)),
+            1 => format!(
+                "[[box]]\nsize = [{}, {}, {}]\n",
+                r(0.3, 1.2),
+                r(0.3, 1.2),
+                r(0.3, 1.2)
+            ),
+            2 => format!(
+                "[[cylinder]]\nradius = {}\nheight = {}\nopen = {}\n",
+                r(0.2, 0.6),
+                r(0.5, 1.5),
+                r(0.0, 1.0) < 0.3
+            ),
+            3 => format!(
+                "[[triangle]]\nvertices = [[{}, 0, 0], [0, {}, 0], [0, 0, {}]]\n",
+                r(0.5, 1.5),
+                r(0.5, 1.5),
+                r(0.5, 1.5)
+            ),
+            _ => format!(
+                "[[sphere]]\ncenter = [{}, 0, 0]\nradius = {}\n",
+                r(-0.2, 0.2),
+                r(0.2, 0.6)
+            ),
+        };
+        s.push_str(&shape);
+        writeln!(
+            s,
+            "material = \"{material}\"\ntransform = [{{ scale = [{}, {}, {}] }}, \
+             {{ rotate = {{ axis = [{}, {}, {}], degrees = {} }} }}, {{ translate = [{}, {}, {}] }}]",
+            r(0.6, 1.4),
+            r(0.6, 1.4),
+            r(0.6, 1.4),
+            r(-1.0, 1.0),
+            r(0.1, 1.0),
+            r(-1.0, 1.0),
+            r(0.0, 360.0),
+            r(-4.0, 4.0),
+            r(-0.5, 2.5),
+            r(-3.0, 2.0)
+        )
+        .unwrap();
+    }
+    s
+}
+
+#[test]
+fn random_transformed_scenes_match_the_reference() {
+    for seed in 0..6 {
+        let text = random_scene(seed, 12 + 3 * seed as usize);
+        let scene = parse_scene(&text, Path::new(&format!("random-{seed}.toml")))
+            .unwrap_or_else(|e| panic!("random scene {seed}: {e}\n{text}"));
+        check_all_widths(&scene, &format!("random scene {seed}"));
+    }
+}
+
+#[test]
+fn the_image_does_not_depend_on_threads_pinning_or_tiles() {
+    for path in ["scenes/scene5.toml", "scenes/scene1.toml"] {
+        let mut scene = small(path);
+        for name in ["jitter4", "adaptive"] {
+            scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
+            let tracer = Tracer::packet();
+            let base = image(&scene, tracer, Threads::new(1));
+            let layouts = [
+                Threads::new(2),
+                Threads {
+                    count: 2,
+                    pin: true,
+                    tile_rows: 1,
+                },
+                Threads {
+                    count: 2,
+                    pin: false,
+                    tile_rows: 7,
+                },
+            ];
+            for threads in layouts {
+                let other = image(&scene, tracer, threads);
+                assert!(
+                    other == base,
+                    "{path}, {name}: {threads:?} changed the image"
+                );
+            }
+        }
+    }
+}
