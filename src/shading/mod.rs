@@ -23,7 +23,18 @@ pub fn blinn(n: Vec3, l: Vec3, v: Vec3, shininess: f32, specular: Rgb, light: Rg
         return Rgb::ZERO;
     }
     let h = (l + v).normalize_or_zero();
-    n.dot(h).max(0.0).powf(shininess) * specular * light
+    power(n.dot(h).max(0.0), shininess) * specular * light
+}
+
+/// `x^e` for `x ∈ [0, 1]`: by repeated squaring when `e` is a whole number (as shininess
+/// usually is; a few multiplies instead of libm's `powf`, the same value within a few
+/// ulps), else by `powf`.
+fn power(x: f32, e: f32) -> f32 {
+    if e == e.trunc() && (0.0..=65536.0).contains(&e) {
+        x.powi(e as i32)
+    } else {
+        x.powf(e)
+    }
 }
 
 #[cfg(test)]
@@ -36,6 +47,17 @@ mod tests {
         let c = lambert(Vec3::Y, l, Rgb::ONE, Rgb::new(1.0, 0.5, 0.0));
         assert!((c - Rgb::new(1.0, 0.5, 0.0) * l.y).length() < 1e-6);
         assert_eq!(lambert(Vec3::Y, -l, Rgb::ONE, Rgb::ONE), Rgb::ZERO);
+    }
+
+    #[test]
+    fn whole_powers_agree_with_powf() {
+        for e in [0.0, 1.0, 2.0, 7.0, 50.0, 120.0, 1000.0, 65536.0] {
+            for x in [0.0, 0.1, 0.5, 0.9, 0.999, 1.0] {
+                let (a, b) = (power(x, e), f32::powf(x, e));
+                assert!((a - b).abs() <= 1e-5 * b.max(1e-30), "{x}^{e}: {a} vs {b}");
+            }
+        }
+        assert_eq!(power(0.5, 2.5), 0.5f32.powf(2.5));
     }
 
     #[test]
