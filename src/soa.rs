@@ -19,6 +19,9 @@ pub trait Primitives: Default {
     type Shape: Shape;
     fn push(&mut self, shape: &Self::Shape);
     fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// Kernel of primitive `i`: each lane's nearest `t` in `(0, t_max)`, else [`MISS`].
     fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L;
 }

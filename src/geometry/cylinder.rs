@@ -83,22 +83,29 @@ impl Shape for Cylinder {
     /// and down the side from the top, or across the cap disc.
     fn surface(&self, p: Vec3) -> Surface {
         let o = p - self.center;
+        let uv = if self.on_side(o) {
+            Vec2::new(
+                0.5 + (-o.x).atan2(-o.z) / (2.0 * PI),
+                0.5 - 0.5 * o.y / self.half_height,
+            )
+        } else {
+            Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius)
+        };
+        Surface {
+            normal: self.normal(p),
+            uv,
+        }
+    }
+
+    fn normal(&self, p: Vec3) -> Vec3 {
+        let o = p - self.center;
         if self.on_side(o) {
             let radial = (o.x * o.x + o.z * o.z).sqrt();
             let normal = Vec3::new(o.x, 0.0, o.z) / radial;
-            Surface {
-                // On the axis itself (no side point) the normal is undefined: say +y.
-                normal: if normal.is_finite() { normal } else { Vec3::Y },
-                uv: Vec2::new(
-                    0.5 + (-o.x).atan2(-o.z) / (2.0 * PI),
-                    0.5 - 0.5 * o.y / self.half_height,
-                ),
-            }
+            // On the axis itself (no side point) the normal is undefined: say +y.
+            if normal.is_finite() { normal } else { Vec3::Y }
         } else {
-            Surface {
-                normal: Vec3::new(0.0, o.y.signum(), 0.0),
-                uv: Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius),
-            }
+            Vec3::new(0.0, o.y.signum(), 0.0)
         }
     }
 

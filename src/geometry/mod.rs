@@ -58,6 +58,12 @@ pub trait Shape {
     /// The surface at `p`, a point on it (as returned by [`Shape::intersect`]).
     fn surface(&self, p: Vec3) -> Surface;
 
+    /// The normal of [`Shape::surface`] alone, for hits whose material needs no texture
+    /// coordinates (shapes whose uv costs more than their normal override it).
+    fn normal(&self, p: Vec3) -> Vec3 {
+        self.surface(p).normal
+    }
+
     /// ∂p/∂u and ∂p/∂v at the surface point `p`; asked for only where a bump map needs
     /// them, so the common hit does not pay for them.
     fn tangents(&self, p: Vec3) -> Tangents;

@@ -57,12 +57,16 @@ impl Shape for Sphere {
     /// pole (+y, v = 0) to the south pole (v = 1). It is the lat-long mapping of the normal
     /// ([`latlong_from_direction`], made for looking out from inside) with u reversed.
     fn surface(&self, p: Vec3) -> Surface {
-        let normal = ((p - self.center) / self.radius).normalize();
+        let normal = self.normal(p);
         let ll = latlong_from_direction(normal);
         Surface {
             normal,
             uv: Vec2::new(1.0 - ll.x, ll.y),
         }
+    }
+
+    fn normal(&self, p: Vec3) -> Vec3 {
+        ((p - self.center) / self.radius).normalize()
     }
 
     /// u turns the longitude φ by 2π, v the polar angle θ (from +y) by π.

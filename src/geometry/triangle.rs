@@ -73,9 +73,13 @@ impl Shape for Triangle {
         let b2 = (d11 * dw2 - d12 * dw1) / denom;
         let b0 = 1.0 - b1 - b2;
         Surface {
-            normal: e1.cross(e2).normalize(),
+            normal: self.normal(p),
             uv: b0 * self.uv[0] + b1 * self.uv[1] + b2 * self.uv[2],
         }
+    }
+
+    fn normal(&self, _p: Vec3) -> Vec3 {
+        (self.v1 - self.v0).cross(self.v2 - self.v0).normalize()
     }
 
     /// `p = v0 + Δu·dpdu + Δv·dpdv` along both edges: a 2×2 system in the uv deltas.

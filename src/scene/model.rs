@@ -43,17 +43,25 @@ impl<S: Shape> Object<S> {
         }
     }
 
-    /// The world-space surface where `ray` meets the object at `t`.
-    pub fn surface(&self, ray: &Ray, t: f32) -> WorldSurface {
+    /// The world-space surface where `ray` meets the object at `t`; its uv are (0, 0)
+    /// unless `with_uv` asks for them.
+    pub fn surface(&self, ray: &Ray, t: f32, with_uv: bool) -> WorldSurface {
+        let at = |p| match with_uv {
+            true => self.shape.surface(p),
+            false => Surface {
+                normal: self.shape.normal(p),
+                uv: Vec2::ZERO,
+            },
+        };
         match &self.transform {
             None => {
                 let point = ray.at(t);
-                let Surface { normal, uv } = self.shape.surface(point);
+                let Surface { normal, uv } = at(point);
                 WorldSurface { point, normal, uv }
             }
             Some(xf) => {
                 let local = xf.ray_to_object(ray).at(t);
-                let Surface { normal, uv } = self.shape.surface(local);
+                let Surface { normal, uv } = at(local);
                 WorldSurface {
                     point: xf.point_to_world(local),
                     normal: xf.normal_to_world(normal),
@@ -108,18 +116,30 @@ pub struct Hit {
 }
 
 impl Objects {
-    /// The world surface, material and object id where `ray` meets the object of `hit`.
-    pub fn surface(&self, ray: &Ray, hit: Hit) -> (WorldSurface, MaterialId, ObjectId) {
-        fn get<S: Shape>(o: &Object<S>, ray: &Ray, t: f32) -> (WorldSurface, MaterialId, ObjectId) {
-            (o.surface(ray, t), o.material, o.id)
+    /// The material and object id of the object of `hit`.
+    pub fn material(&self, hit: Hit) -> (MaterialId, ObjectId) {
+        fn get<S>(o: &Object<S>) -> (MaterialId, ObjectId) {
+            (o.material, o.id)
         }
         let i = hit.index as usize;
         match hit.kind {
-            Kind::Sphere => get(&self.spheres[i], ray, hit.t),
-            Kind::Plane => get(&self.planes[i], ray, hit.t),
-            Kind::Box => get(&self.boxes[i], ray, hit.t),
-            Kind::Cylinder => get(&self.cylinders[i], ray, hit.t),
-            Kind::Triangle => get(&self.triangles[i], ray, hit.t),
+            Kind::Sphere => get(&self.spheres[i]),
+            Kind::Plane => get(&self.planes[i]),
+            Kind::Box => get(&self.boxes[i]),
+            Kind::Cylinder => get(&self.cylinders[i]),
+            Kind::Triangle => get(&self.triangles[i]),
+        }
+    }
+
+    /// The world surface where `ray` meets the object of `hit` (uv only `with_uv`).
+    pub fn surface(&self, ray: &Ray, hit: Hit, with_uv: bool) -> WorldSurface {
+        let (i, t) = (hit.index as usize, hit.t);
+        match hit.kind {
+            Kind::Sphere => self.spheres[i].surface(ray, t, with_uv),
+            Kind::Plane => self.planes[i].surface(ray, t, with_uv),
+            Kind::Box => self.boxes[i].surface(ray, t, with_uv),
+            Kind::Cylinder => self.cylinders[i].surface(ray, t, with_uv),
+            Kind::Triangle => self.triangles[i].surface(ray, t, with_uv),
         }
     }
 
@@ -318,7 +338,7 @@ mod tests {
         let p = Vec3::new(2f32.sqrt(), 0.5f32.sqrt(), 0.0);
         let ray = Ray::new(p + Vec3::new(0.0, 3.0, 0.0), -Vec3::Y);
         let t = o.intersect(&ray, f32::INFINITY).unwrap();
-        let s = o.surface(&ray, t);
+        let s = o.surface(&ray, t, true);
         assert!((s.point - p).length() < 1e-5);
         let expected = Vec3::new(p.x / 4.0, p.y, 0.0).normalize();
         assert!((s.normal - expected).length() < 1e-5, "{}", s.normal);
@@ -337,7 +357,7 @@ mod tests {
         // Slightly right of the edge: the face turned 45° to the right.
         let ray = Ray::new(Vec3::new(0.1, 0.0, 0.0), -Vec3::Z);
         let t = o.intersect(&ray, f32::INFINITY).unwrap();
-        let n = o.surface(&ray, t).normal;
+        let n = o.surface(&ray, t, true).normal;
         assert!(
             (n - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5,
             "{n}"
@@ -367,6 +387,6 @@ mod tests {
         let ray = Ray::new(Vec3::new(5.0, 0.1, 0.0), -Vec3::X);
         let t = o.intersect(&ray, f32::INFINITY).unwrap();
         assert!((t - 3.0).abs() < 1e-5);
-        assert!((o.surface(&ray, t).normal - Vec3::X).length() < 1e-5);
+        assert!((o.surface(&ray, t, true).normal - Vec3::X).length() < 1e-5);
     }
 }

@@ -64,4 +64,9 @@ impl Material {
     pub fn is_transmissive(&self) -> bool {
         self.transmit > 0.0
     }
+
+    /// Whether shading it looks at texture coordinates (a texture or a bump map does).
+    pub fn needs_uv(&self) -> bool {
+        self.texture.is_some() || self.bump.is_some()
+    }
 }

@@ -26,11 +26,11 @@ pub fn blinn(n: Vec3, l: Vec3, v: Vec3, shininess: f32, specular: Rgb, light: Rg
     power(n.dot(h).max(0.0), shininess) * specular * light
 }
 
-/// `x^e` for `x ∈ [0, 1]`: by repeated squaring when `e` is a whole number (as shininess
-/// usually is; a few multiplies instead of libm's `powf`, the same value within a few
-/// ulps), else by `powf`.
+/// `x^e` for `x ∈ [0, 1]`: by repeated squaring when `e` is a whole number up to 128 (as
+/// shininess usually is; a few multiplies instead of libm's `powf`), else by `powf`.
+/// Each squaring doubles the relative error, so the cut-off keeps it below 1e-5.
 fn power(x: f32, e: f32) -> f32 {
-    if e == e.trunc() && (0.0..=65536.0).contains(&e) {
+    if e == e.trunc() && (0.0..=128.0).contains(&e) {
         x.powi(e as i32)
     } else {
         x.powf(e)
@@ -51,7 +51,9 @@ mod tests {
 
     #[test]
     fn whole_powers_agree_with_powf() {
-        for e in [0.0, 1.0, 2.0, 7.0, 50.0, 120.0, 1000.0, 65536.0] {
+        for e in [
+            0.0, 1.0, 2.0, 7.0, 50.0, 120.0, 128.0, 129.0, 1000.0, 65536.0,
+        ] {
             for x in [0.0, 0.1, 0.5, 0.9, 0.999, 1.0] {
                 let (a, b) = (power(x, e), f32::powf(x, e));
                 assert!((a - b).abs() <= 1e-5 * b.max(1e-30), "{x}^{e}: {a} vs {b}");

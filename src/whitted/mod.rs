@@ -168,8 +168,9 @@ fn direct_light(
 /// refraction (Bec, Fresnel, total internal reflection).
 pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     let ray = &path.ray;
-    let (surface, material_id, object_id) = scene.objects.surface(ray, hit);
+    let (material_id, object_id) = scene.objects.material(hit);
     let material = &scene.materials[material_id as usize];
+    let surface = scene.objects.surface(ray, hit, material.needs_uv());
     // Beer's law over the segment just travelled, in the medium it travelled through.
     let absorbed = match path.media.current() {
         Some(m) => beer(scene.materials[m as usize].filter, hit.t * ray.dir.length()),
