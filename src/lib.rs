@@ -10,7 +10,9 @@
 //! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2: lights, materials, bump maps, image maps, probes |
 //! | shading step | [`whitted`] | what a hit contributes and spawns, shared by both tracers |
 //! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
-//! | frame | [`render`] | rows in parallel into a linear float framebuffer |
+//! | SoA buffers | [`soa`] | primitives as structure-of-arrays, packet traversal |
+//! | passes | [`packet`] | the packet tracer: camera → intersect → shade → occlude, over queues |
+//! | frame | [`render`] | tiles in parallel into a linear float framebuffer |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
 //! | tools | [`probe`], [`figures`] | the analytic sky of `raypack probe`; report figures |

@@ -481,13 +481,8 @@ fn run_aa(args: AaArgs) -> Result<()> {
     for name in Sampler::NAMES {
         scene.settings.sampler =
             Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
-        let (fb, _) = render(
-            &scene,
-            Tracer::Reference,
-            Threads::new(args.threads),
-            &|| {},
-        )
-        .context("cannot start the render threads")?;
+        let (fb, _) = render(&scene, Tracer::packet(), Threads::new(args.threads), &|| {})
+            .context("cannot start the render threads")?;
         let crop = figures::crop_zoom(
             &to_srgb8(&fb, scene.settings.tone_map),
             x,

@@ -63,6 +63,62 @@ fn stats_json_has_the_documented_keys() {
     assert!(v["rays"]["reflection"].as_u64().unwrap() > 0);
     assert!(v["seconds"]["total"].as_f64().unwrap() > 0.0);
     assert!(v["mrays_per_s"].as_f64().unwrap() > 0.0);
+    // The packet tracer (the default) reports its passes and lane occupancy.
+    assert_eq!(v["tracer"], "packet");
+    assert!([1, 4, 8, 16].contains(&v["simd_width"].as_u64().unwrap()));
+    assert!(v["isa"]["cpu"].is_array() && v["isa"]["build"].is_array());
+    let passes = &v["passes"];
+    for pass in [
+        "sample",
+        "camera",
+        "intersect",
+        "shade",
+        "occlude",
+        "reconstruct",
+    ] {
+        assert!(passes[pass]["seconds"].as_f64().unwrap() >= 0.0, "{pass}");
+    }
+    assert_eq!(passes["camera"]["rays"], 40 * 30);
+    // Every ray is intersected once: camera rays and their bounces.
+    let r = &v["rays"];
+    let traced = ["primary", "reflection", "refraction"].map(|k| r[k].as_u64().unwrap());
+    assert_eq!(
+        passes["intersect"]["rays"].as_u64().unwrap(),
+        traced.iter().sum::<u64>()
+    );
+    assert_eq!(passes["occlude"]["rays"], r["shadow"]);
+    for occupancy in ["intersect_occupancy", "occlude_occupancy"] {
+        for kind in ["primary", "secondary"] {
+            let o = &passes[occupancy][kind];
+            let ratio = o["ratio"].as_f64().unwrap();
+            assert!(ratio > 0.0 && ratio <= 1.0, "{occupancy}.{kind}: {o}");
+            assert!(o["active_lanes"].as_u64() <= o["issued_lanes"].as_u64());
+        }
+    }
+
+    // The reference tracer shoots the same rays and has no passes.
+    let out = raypack(
+        &dir,
+        &[
+            "render",
+            &s4,
+            "-o",
+            "four.png",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--stats",
+            "json",
+            "--tracer",
+            "reference",
+        ],
+    );
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(w["tracer"], "reference");
+    assert_eq!(w["simd_width"], 1);
+    assert!(w["passes"].is_null());
+    assert_eq!(w["rays"], v["rays"]);
 }
 
 #[test]
@@ -136,7 +192,19 @@ fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
 fn missing_scene_file_and_bad_flags_fail_cleanly() {
     let dir = scratch("flags");
     let s3 = scene("scene3.toml");
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 11] = [
+        (
+            &["render", &s3, "--simd", "5"],
+            "--simd 5: a packet has 1, 4, 8 or 16 lanes",
+        ),
+        (
+            &["render", &s3, "--simd", "8", "--tracer", "reference"],
+            "--simd: the reference tracer has no packets",
+        ),
+        (
+            &["render", &s3, "--tile-rows", "0"],
+            "--tile-rows must be at least 1",
+        ),
         (
             &["render", &s3, "--width", "abc"],
             "invalid value 'abc' for '--width <WIDTH>'",
