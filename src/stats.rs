@@ -168,6 +168,9 @@ pub struct PassStats {
     pub intersect: Pass,
     /// Hit attributes, direct light, feelers and secondary rays written to queues.
     pub shade: Pass,
+    /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
+    /// written).
+    pub light: Pass,
     /// Any hit of every feeler; unblocked ones add their radiance.
     pub occlude: Pass,
     /// The sampler taking a round's radiance: pixel estimates, and for the feedback
@@ -183,6 +186,7 @@ impl AddAssign for PassStats {
         self.camera += o.camera;
         self.intersect += o.intersect;
         self.shade += o.shade;
+        self.light += o.light;
         self.occlude += o.occlude;
         self.reconstruct += o.reconstruct;
         self.intersect_occupancy += o.intersect_occupancy;

@@ -64,6 +64,25 @@ pub trait Lanes:
     fn abs(self) -> Self;
     /// ±1 with the sign bit of each lane (so −0 gives −1); NaN lanes give ±1 or NaN.
     fn signum(self) -> Self;
+    fn floor(self) -> Self;
+
+    /// Whether every lane of `mask` is set.
+    #[inline(always)]
+    fn all(mask: Self::Mask) -> bool {
+        mask.bits() as u64 == (1u64 << Self::WIDTH) - 1
+    }
+
+    /// `f` applied lane by lane (for what has no vector form, such as `powf`).
+    #[inline(always)]
+    fn zip_map(self, other: Self, f: impl Fn(f32, f32) -> f32) -> Self {
+        let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+        self.store(&mut a);
+        other.store(&mut b);
+        for (x, y) in a.iter_mut().zip(b).take(Self::WIDTH) {
+            *x = f(*x, y);
+        }
+        Self::load(&a)
+    }
 }
 
 impl LaneMask for bool {
@@ -140,6 +159,14 @@ impl Lanes for f32 {
     #[inline(always)]
     fn signum(self) -> f32 {
         f32::signum(self)
+    }
+    #[inline(always)]
+    fn floor(self) -> f32 {
+        f32::floor(self)
+    }
+    #[inline(always)]
+    fn zip_map(self, other: f32, f: impl Fn(f32, f32) -> f32) -> f32 {
+        f(self, other)
     }
 }
 
@@ -221,6 +248,10 @@ macro_rules! wide_lanes {
             fn signum(self) -> $t {
                 (self & $t::splat(-0.0)) | $t::splat(1.0)
             }
+            #[inline(always)]
+            fn floor(self) -> $t {
+                $t::floor(self)
+            }
         }
     };
 }
@@ -268,6 +299,58 @@ impl<L: Lanes> V3<L> {
     #[inline(always)]
     pub fn length_squared(self) -> L {
         self.dot(self)
+    }
+
+    #[inline(always)]
+    pub fn length(self) -> L {
+        self.dot(self).sqrt()
+    }
+
+    /// Every coordinate times `s`.
+    #[inline(always)]
+    pub fn scale(self, s: L) -> V3<L> {
+        V3::new(s * self.x, s * self.y, s * self.z)
+    }
+
+    /// Every coordinate divided by `s`.
+    #[inline(always)]
+    pub fn div(self, s: L) -> V3<L> {
+        V3::new(self.x / s, self.y / s, self.z / s)
+    }
+
+    /// `self` where `mask` is set, else `other`.
+    #[inline(always)]
+    pub fn select(mask: L::Mask, a: V3<L>, b: V3<L>) -> V3<L> {
+        V3::new(
+            L::select(mask, a.x, b.x),
+            L::select(mask, a.y, b.y),
+            L::select(mask, a.z, b.z),
+        )
+    }
+
+    /// The vector of lane `lane`.
+    pub fn lane(&self, lane: usize) -> Vec3 {
+        let (mut x, mut y, mut z) = ([0.0; 16], [0.0; 16], [0.0; 16]);
+        self.x.store(&mut x);
+        self.y.store(&mut y);
+        self.z.store(&mut z);
+        Vec3::new(x[lane], y[lane], z[lane])
+    }
+}
+
+/// Coordinate by coordinate (colours).
+impl<L: Lanes> Mul for V3<L> {
+    type Output = V3<L>;
+    #[inline(always)]
+    fn mul(self, o: V3<L>) -> V3<L> {
+        V3::new(self.x * o.x, self.y * o.y, self.z * o.z)
+    }
+}
+
+impl From<V3<f32>> for Vec3 {
+    #[inline(always)]
+    fn from(v: V3<f32>) -> Vec3 {
+        Vec3::new(v.x, v.y, v.z)
     }
 }
 

@@ -6,11 +6,16 @@
 //! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
 //!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
 //! 3. **shade** — per ray, [`whitted::shade`]: hit attributes gathered, ambient light added,
-//!    shadow feelers written to the shadow queue and reflection/refraction/glossy rays to
-//!    the next ray queue, each with its throughput weight;
-//! 4. **occlude** — any hit of every feeler, W at a time, stopping once a packet is all
+//!    the shading point queued for its point lights, area-light feelers written to the
+//!    shadow queue and reflection/refraction/glossy rays to the next ray queue, each with
+//!    its throughput weight;
+//! 4. **light** — per point light, W shading points at a time: the direction, distance
+//!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
+//!    [`whitted::light_radiance`]), the feelers of points that face the light written to
+//!    the shadow queue;
+//! 5. **occlude** — any hit of every feeler, W at a time, stopping once a packet is all
 //!    blocked; unblocked feelers add their radiance to their sample;
-//! 5. the next queue is traced the same way, until it is empty (the depth limit ends
+//! 6. the next queue is traced the same way, until it is empty (the depth limit ends
 //!    every path).
 //!
 //! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
@@ -24,14 +29,15 @@ use std::time::Instant;
 
 use wide::{f32x4, f32x8, f32x16};
 
-use crate::math::Rgb;
+use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
 use crate::soa::Soa;
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
-use crate::whitted::{self, Bounce, PathRay, Sink};
-use queue::{RayQueue, ShadowQueue};
+use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
+use queue::{LitQueue, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,6 +129,7 @@ struct Workspace {
     queue: RayQueue,
     next: RayQueue,
     shadows: ShadowQueue,
+    lit: LitQueue,
     hits: Vec<Option<Hit>>,
     blocked: Vec<bool>,
 }
@@ -144,12 +151,14 @@ fn trace_in<L: Lanes>(
         queue,
         next,
         shadows,
+        lit,
         hits,
         blocked,
     } = w;
     queue.clear();
     next.clear();
     shadows.clear();
+    lit.clear();
 
     timed(&mut stats.camera, samples.len(), || {
         for (slot, s) in samples.iter().enumerate() {
@@ -186,6 +195,7 @@ fn trace_in<L: Lanes>(
                     radiance: &mut radiance,
                     shadows,
                     next,
+                    lit,
                     counts: &mut *counts,
                 };
                 match hit {
@@ -195,6 +205,9 @@ fn trace_in<L: Lanes>(
             }
         });
 
+        let feelers = timed(&mut stats.light, 0, || light::<L>(scene, lit, shadows));
+        counts.shadow += feelers;
+        stats.light.rays += feelers;
         *o_occ += timed(&mut stats.occlude, shadows.len(), || {
             let occupancy = occlude::<L>(soa, shadows, blocked);
             for (i, &b) in blocked.iter().enumerate() {
@@ -208,6 +221,7 @@ fn trace_in<L: Lanes>(
         std::mem::swap(queue, next);
         next.clear();
         shadows.clear();
+        lit.clear();
         primary = false;
     }
     radiance
@@ -233,6 +247,55 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hi
         active: len as u64,
         issued: padded as u64,
     }
+}
+
+/// The light pass: a feeler from every queued shading point to every point light it
+/// faces, into `shadows`; returns how many.
+fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue) -> u64 {
+    let len = lit.len();
+    let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
+    lit.resize(padded);
+    let mut feelers = 0;
+    for light in &scene.lights {
+        let (x, color) = (V3::splat(light.position), V3::splat(light.color));
+        for start in (0..padded).step_by(L::WIDTH) {
+            let lanes = |field| LitQueue::lanes::<L>(field, start);
+            let (l, distance) = whitted::light_geometry(lanes(&lit.p), x);
+            let ns = lanes(&lit.ns);
+            let used = lanes_used::<L>(start, len);
+            let active = first_lanes::<L>(used, 1.0, 0.0).gt(L::splat(0.0));
+            let facing = (ns.dot(l).gt(L::splat(0.0)) & active).bits();
+            if facing == 0 {
+                continue;
+            }
+            let radiance = whitted::light_radiance(
+                ns,
+                l,
+                lanes(&lit.v),
+                lanes(&lit.diffuse),
+                lanes(&lit.specular),
+                L::load(&lit.shininess[start..]),
+                color,
+                lanes(&lit.absorbed),
+            );
+            let [d, lx, ly, lz, rx, ry, rz] =
+                [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
+                    let mut a = [0.0; 16];
+                    v.store(&mut a);
+                    a
+                });
+            for lane in (0..used).filter(|lane| facing & (1 << lane) != 0) {
+                let i = start + lane;
+                let origin = Vec3::new(lit.origin[0][i], lit.origin[1][i], lit.origin[2][i]);
+                let ray = Ray::new(origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
+                let r = lit.weight[i] * Rgb::new(rx[lane], ry[lane], rz[lane]);
+                shadows.push(&ray, d[lane], lit.slot[i], r);
+                feelers += 1;
+            }
+        }
+    }
+    lit.resize(len);
+    feelers
 }
 
 /// The occlusion pass: whether each feeler of `shadows` is blocked, into `blocked`.
@@ -267,6 +330,7 @@ struct QueueSink<'a> {
     radiance: &'a mut [Rgb],
     shadows: &'a mut ShadowQueue,
     next: &'a mut RayQueue,
+    lit: &'a mut LitQueue,
     counts: &'a mut RayCounts,
 }
 
@@ -275,7 +339,7 @@ impl Sink for QueueSink<'_> {
         self.radiance[self.slot as usize] += self.weight * radiance;
     }
 
-    fn feeler(&mut self, ray: crate::math::Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {
+    fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {
         self.counts.shadow += 1;
         self.shadows
             .push(&ray, distance, self.slot, self.weight * radiance());
@@ -287,5 +351,12 @@ impl Sink for QueueSink<'_> {
             Bounce::Refraction => self.counts.refraction += 1,
         }
         self.next.push(path, self.slot, self.weight * weight);
+    }
+
+    /// Queued for the light pass, which lights many points at once.
+    fn point_lights(&mut self, scene: &Scene, at: &LitPoint) {
+        if !scene.lights.is_empty() {
+            self.lit.push(at, self.slot, self.weight);
+        }
     }
 }

@@ -6,7 +6,7 @@
 
 use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Rgb};
-use crate::whitted::PathRay;
+use crate::whitted::{LitPoint, PathRay};
 
 /// Origins and directions, one array per coordinate.
 #[derive(Clone, Debug, Default)]
@@ -142,5 +142,82 @@ impl ShadowQueue {
         self.t_max.clear();
         self.slot.clear();
         self.radiance.clear();
+    }
+}
+
+/// Shading points waiting for their point lights: what [`crate::whitted::LitPoint`] holds,
+/// one array per coordinate, with the sample each adds to and the weight it adds with.
+#[derive(Clone, Debug, Default)]
+pub struct LitQueue {
+    pub p: [Vec<f32>; 3],
+    pub origin: [Vec<f32>; 3],
+    pub ns: [Vec<f32>; 3],
+    pub v: [Vec<f32>; 3],
+    pub diffuse: [Vec<f32>; 3],
+    pub specular: [Vec<f32>; 3],
+    pub absorbed: [Vec<f32>; 3],
+    pub shininess: Vec<f32>,
+    pub slot: Vec<u32>,
+    pub weight: Vec<Rgb>,
+}
+
+impl LitQueue {
+    pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
+        let vectors = [
+            (&mut self.p, at.p),
+            (&mut self.origin, at.origin),
+            (&mut self.ns, at.ns),
+            (&mut self.v, at.v),
+            (&mut self.diffuse, at.diffuse),
+            (&mut self.specular, at.specular),
+            (&mut self.absorbed, at.absorbed),
+        ];
+        for (arrays, value) in vectors {
+            for (a, x) in arrays.iter_mut().zip(value.to_array()) {
+                a.push(x);
+            }
+        }
+        self.shininess.push(at.shininess);
+        self.slot.push(slot);
+        self.weight.push(weight);
+    }
+
+    pub fn len(&self) -> usize {
+        self.slot.len()
+    }
+
+    /// Pads the lane arrays with zeros to `len` (a whole number of packets), or cuts them
+    /// back.
+    pub fn resize(&mut self, len: usize) {
+        for arrays in [
+            &mut self.p,
+            &mut self.origin,
+            &mut self.ns,
+            &mut self.v,
+            &mut self.diffuse,
+            &mut self.specular,
+            &mut self.absorbed,
+        ] {
+            for a in arrays {
+                a.resize(len, 0.0);
+            }
+        }
+        self.shininess.resize(len, 0.0);
+    }
+
+    pub fn clear(&mut self) {
+        self.resize(0);
+        self.slot.clear();
+        self.weight.clear();
+    }
+
+    /// Lanes `start .. start + L::WIDTH` of a vector field.
+    #[inline(always)]
+    pub fn lanes<L: Lanes>(field: &[Vec<f32>; 3], start: usize) -> V3<L> {
+        V3::new(
+            L::load(&field[0][start..]),
+            L::load(&field[1][start..]),
+            L::load(&field[2][start..]),
+        )
     }
 }

@@ -9,32 +9,101 @@ pub mod optics;
 
 pub use material::{Material, MaterialId};
 
+use crate::math::lanes::{LaneMask, Lanes, V3};
 use crate::math::{Rgb, Vec3};
 
 /// Lambert's diffuse term `max(n·l, 0) · m_diff ⊗ s_diff`.
 pub fn lambert(n: Vec3, l: Vec3, diffuse: Rgb, light: Rgb) -> Rgb {
-    n.dot(l).max(0.0) * diffuse * light
+    lambert_lanes::<f32>(n.into(), l.into(), diffuse.into(), light.into()).into()
 }
 
 /// Blinn's highlight `(n·h)^shininess · m_spec ⊗ s`, `h = (l+v)/|l+v|`, where `v` points
 /// from the surface to the viewer. Zero when the light is behind the surface.
 pub fn blinn(n: Vec3, l: Vec3, v: Vec3, shininess: f32, specular: Rgb, light: Rgb) -> Rgb {
-    if n.dot(l) <= 0.0 || specular == Rgb::ZERO {
-        return Rgb::ZERO;
-    }
-    let h = (l + v).normalize_or_zero();
-    power(n.dot(h).max(0.0), shininess) * specular * light
+    let [n, l, v, specular, light] = [n, l, v, specular, light].map(V3::from);
+    blinn_lanes::<f32>(n, l, v, shininess, specular, light).into()
 }
 
-/// `x^e` for `x ∈ [0, 1]`: by repeated squaring when `e` is a whole number up to 128 (as
-/// shininess usually is; a few multiplies instead of libm's `powf`), else by `powf`.
-/// Each squaring doubles the relative error, so the cut-off keeps it below 1e-5.
-fn power(x: f32, e: f32) -> f32 {
-    if e == e.trunc() && (0.0..=128.0).contains(&e) {
-        x.powi(e as i32)
-    } else {
-        x.powf(e)
+/// [`lambert`] on lanes: the formula both tracers evaluate, one lane or a packet at once.
+#[inline(always)]
+pub fn lambert_lanes<L: Lanes>(n: V3<L>, l: V3<L>, diffuse: V3<L>, light: V3<L>) -> V3<L> {
+    diffuse.scale(n.dot(l).max(L::splat(0.0))) * light
+}
+
+/// [`blinn`] on lanes. `h` is `l + v` normalised, or zero where that has no length.
+#[inline(always)]
+pub fn blinn_lanes<L: Lanes>(
+    n: V3<L>,
+    l: V3<L>,
+    v: V3<L>,
+    shininess: L,
+    specular: V3<L>,
+    light: V3<L>,
+) -> V3<L> {
+    let zero = L::splat(0.0);
+    let sum = l + v;
+    let rcp = L::splat(1.0) / sum.length();
+    let unit = rcp.lt(L::splat(f32::INFINITY)) & rcp.gt(zero);
+    let h = V3::select(unit, sum.scale(rcp), V3::splat(Vec3::ZERO));
+    let highlight = specular.scale(power(n.dot(h).max(zero), shininess)) * light;
+    V3::select(n.dot(l).gt(zero), highlight, V3::splat(Vec3::ZERO))
+}
+
+/// `x^e` for `x ∈ [0, 1]`, lane-wise: by binary exponentiation (the same steps in every
+/// lane) where `e` is a whole number up to 1024, as shininess usually is — a few
+/// multiplies instead of libm's `powf` — else by `powf`. Each squaring doubles the
+/// relative error, so the cut-off keeps it below 2e-4 (far below what 8 bits show).
+/// Partial products below 1.1e-19 are taken as 0, which keeps the arithmetic out of (very
+/// slow) subnormal numbers; no highlight that faint is visible.
+#[inline(never)] // a call, not inlined: the scalar tracer's light loop stays small
+pub fn power<L: Lanes>(x: L, e: L) -> L {
+    if L::WIDTH == 1 {
+        return x.zip_map(e, power_of_one);
     }
+    let zero = L::splat(0.0);
+    let tiny = L::splat(TINY);
+    let flush = |v: L| L::select(v.lt(tiny), zero, v);
+    let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
+    let mut result = L::splat(1.0);
+    if whole.any() {
+        let e = L::select(whole, e, zero);
+        let mut base = flush(x);
+        let mut bit = 1.0f32;
+        // Bit k of e is odd(⌊e / 2^k⌋): each test stands alone, off the multiply chain.
+        while e.ge(L::splat(bit)).any() {
+            let q = (e * L::splat(1.0 / bit)).floor();
+            let odd = q.ne((q * L::splat(0.5)).floor() * L::splat(2.0));
+            result = flush(L::select(odd, result * base, result));
+            base = flush(base * base);
+            bit *= 2.0;
+        }
+    }
+    if L::all(whole) {
+        return result;
+    }
+    L::select(whole, result, x.zip_map(e, f32::powf))
+}
+
+/// Partial products of [`power`] below this are taken as 0.
+const TINY: f32 = 1.1e-19;
+
+/// [`power`] of one lane: the same multiplications in the same order, the bits of `e`
+/// read with integer shifts and branches (cheaper than the lane-wise bit tests when there
+/// is one lane).
+fn power_of_one(x: f32, e: f32) -> f32 {
+    if !(e == e.floor() && (0.0..=1024.0).contains(&e)) {
+        return x.powf(e);
+    }
+    let flush = |v: f32| if v < TINY { 0.0 } else { v };
+    let (mut result, mut base, mut bits) = (1.0, flush(x), e as u32);
+    while bits != 0 {
+        if bits & 1 == 1 {
+            result = flush(result * base);
+        }
+        base = flush(base * base);
+        bits >>= 1;
+    }
+    result
 }
 
 #[cfg(test)]
@@ -52,14 +121,27 @@ mod tests {
     #[test]
     fn whole_powers_agree_with_powf() {
         for e in [
-            0.0, 1.0, 2.0, 7.0, 50.0, 120.0, 128.0, 129.0, 1000.0, 65536.0,
+            0.0, 1.0, 2.0, 7.0, 50.0, 120.0, 150.0, 1000.0, 1024.0, 1025.0, 65536.0,
         ] {
             for x in [0.0, 0.1, 0.5, 0.9, 0.999, 1.0] {
                 let (a, b) = (power(x, e), f32::powf(x, e));
-                assert!((a - b).abs() <= 1e-5 * b.max(1e-30), "{x}^{e}: {a} vs {b}");
+                assert!((a - b).abs() <= 2e-4 * b + 1.1e-19, "{x}^{e}: {a} vs {b}");
             }
         }
         assert_eq!(power(0.5, 2.5), 0.5f32.powf(2.5));
+        // One lane and sixteen take the same steps, so give the same bits.
+        let xs: [f32; 16] = std::array::from_fn(|i| i as f32 / 15.0);
+        let es: [f32; 16] = std::array::from_fn(|i| [1.0, 40.0, 150.0, 2.5][i % 4]);
+        let wide = power(wide::f32x16::new(xs), wide::f32x16::new(es)).to_array();
+        for i in 0..16 {
+            assert_eq!(
+                power(xs[i], es[i]).to_bits(),
+                wide[i].to_bits(),
+                "{}^{}",
+                xs[i],
+                es[i]
+            );
+        }
     }
 
     #[test]

@@ -10,11 +10,12 @@ pub mod media;
 
 pub use media::Media;
 
+use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
-use crate::shading::{Material, blinn, lambert};
+use crate::shading::{Material, blinn_lanes, lambert_lanes};
 
 /// A ray of a path: where it goes, how deep in the tree of rays it is, which media it is
 /// travelling through and the random stream it draws from.
@@ -46,6 +47,61 @@ pub trait Sink {
     fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb);
     /// The radiance along `path`, times `weight`, arrives.
     fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce);
+
+    /// A feeler from `at` to every point light of the scene. By default one
+    /// [`Sink::feeler`] per light, in order; a sink may instead collect the points and
+    /// light many of them at once with [`light_geometry`] and [`light_radiance`].
+    fn point_lights(&mut self, scene: &Scene, at: &LitPoint)
+    where
+        Self: Sized,
+    {
+        for light in &scene.lights {
+            light_sample(at, light.position, light.color, self);
+        }
+    }
+}
+
+/// What direct lighting needs of a shading point.
+#[derive(Clone, Copy, Debug)]
+pub struct LitPoint {
+    pub p: Vec3,
+    /// Where feelers start: `p` moved off the surface to the viewer's side.
+    pub origin: Vec3,
+    /// Shading normal, on the viewer's side.
+    pub ns: Vec3,
+    /// Towards the viewer.
+    pub v: Vec3,
+    pub diffuse: Rgb,
+    pub specular: Rgb,
+    pub shininess: f32,
+    /// Beer absorption of the segment that reached the point; it scales all it sends.
+    pub absorbed: Rgb,
+}
+
+/// The unit direction `l` from points `p` to light samples `x`, and their distance.
+#[inline(always)]
+pub fn light_geometry<L: Lanes>(p: V3<L>, x: V3<L>) -> (V3<L>, L) {
+    let to_light = x - p;
+    let distance = to_light.length();
+    (to_light.div(distance), distance)
+}
+
+/// The radiance a light sample of colour `light` in direction `l` sends the viewer if
+/// nothing blocks it: `absorbed ⊗ (Lambert + Blinn)`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn light_radiance<L: Lanes>(
+    ns: V3<L>,
+    l: V3<L>,
+    v: V3<L>,
+    diffuse: V3<L>,
+    specular: V3<L>,
+    shininess: L,
+    light: V3<L>,
+    absorbed: V3<L>,
+) -> V3<L> {
+    absorbed
+        * (lambert_lanes(ns, l, diffuse, light) + blinn_lanes(ns, l, v, shininess, specular, light))
 }
 
 /// Labels of the random streams a sample and a shading point fork (see
@@ -98,65 +154,33 @@ fn origin_offset(p: Vec3) -> f32 {
     1e-4 * (1.0 + p.abs().max_element())
 }
 
-/// A point being shaded: where it is, which way it faces, where it is seen from.
-#[derive(Clone, Copy, Debug)]
-struct ShadingPoint {
-    p: Vec3,
-    /// Geometric normal on the side the ray came from; new rays start off it.
-    n: Vec3,
-    /// Shading normal (bumped), same side.
-    ns: Vec3,
-    /// Towards the viewer.
-    v: Vec3,
-    /// `p + offset` starts rays leaving on the ray's side, `p − offset` on the other.
-    offset: Vec3,
-}
-
-/// The surface's response at a point: its diffuse colour there, its material, and the
-/// Beer absorption of the segment that reached it (which scales everything it sends).
-struct Response<'a> {
-    diffuse: Rgb,
-    material: &'a Material,
-    absorbed: Rgb,
-}
-
 /// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
 /// shadow feeler from the shading point; nothing when the light is behind the surface.
-fn light_sample(at: &ShadingPoint, x: Vec3, light: Rgb, r: &Response, sink: &mut impl Sink) {
-    let to_light = x - at.p;
-    let distance = to_light.length();
-    let l = to_light / distance;
+fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
+    let (l, distance) = light_geometry::<f32>(at.p.into(), x.into());
+    let l = Vec3::from(l);
     if at.ns.dot(l) <= 0.0 {
         return; // the light is behind the surface: no feeler needed
     }
-    let m = r.material;
-    sink.feeler(Ray::new(at.p + at.offset, l), distance, || {
-        let radiance = lambert(at.ns, l, r.diffuse, light)
-            + blinn(at.ns, l, at.v, m.shininess, m.specular, light);
-        r.absorbed * radiance
+    sink.feeler(Ray::new(at.origin, l), distance, || {
+        let [ns, l, v, diffuse, specular, light, absorbed] =
+            [at.ns, l, at.v, at.diffuse, at.specular, light, at.absorbed].map(V3::from);
+        light_radiance::<f32>(ns, l, v, diffuse, specular, at.shininess, light, absorbed).into()
     });
 }
 
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
 /// lights, and each area light as n × n jittered point samples.
-fn direct_light(
-    scene: &Scene,
-    at: &ShadingPoint,
-    r: &Response,
-    rng: SampleRng,
-    sink: &mut impl Sink,
-) {
-    sink.radiance(r.absorbed * scene.ambient * r.diffuse);
-    for light in &scene.lights {
-        light_sample(at, light.position, light.color, r, sink);
-    }
+fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
+    sink.radiance(at.absorbed * scene.ambient * at.diffuse);
+    sink.point_lights(scene, at);
     for (index, light) in scene.area_lights.iter().enumerate() {
         let mut jitter = rng.fork(stream::AREA_LIGHT + index as u64);
         for j in 0..light.samples {
             for i in 0..light.samples {
                 let x = light.sample_point(i, j, jitter.next_2d());
                 if light.shines_on(x, at.p) {
-                    light_sample(at, x, light.sample_color(), r, sink);
+                    light_sample(at, x, light.sample_color(), sink);
                 }
             }
         }
@@ -188,20 +212,19 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
             Some(bump) => bump.shading_normal(&surface, || scene.objects.tangents(ray, hit)),
         };
     let v = -ray.dir;
+    // `p + offset` starts rays leaving on the ray's side, `p − offset` on the other.
     let offset = origin_offset(p) * n;
-    let at = ShadingPoint {
+    let lit = LitPoint {
         p,
-        n,
+        origin: p + offset,
         ns,
         v,
-        offset,
-    };
-    let response = Response {
         diffuse: scene.diffuse(material, surface.uv),
-        material,
+        specular: material.specular,
+        shininess: material.shininess,
         absorbed,
     };
-    direct_light(scene, &at, &response, path.rng, sink);
+    direct_light(scene, &lit, path.rng, sink);
     if path.depth >= scene.settings.max_depth {
         return;
     }
@@ -229,7 +252,8 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
 
     if reflect_weight.max_element() > 0.0 {
         let mirror = reflect(ray.dir, ns);
-        reflection(&at, mirror, absorbed * reflect_weight, path, material, sink);
+        let weight = absorbed * reflect_weight;
+        reflection(p + offset, n, mirror, weight, path, material, sink);
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -259,16 +283,16 @@ fn above(dir: Vec3, n: Vec3) -> Vec3 {
 /// The reflected rays, of total weight `weight`: the mirror ray, or for a rough material
 /// `glossy_samples` rays from the Phong lobe about the mirror direction, their mean
 /// (SPEC.md §2, blurry reflections). Directions below the geometric surface are mirrored
-/// back above it.
+/// back above the surface of geometric normal `n`; the rays start at `origin`.
 fn reflection(
-    at: &ShadingPoint,
+    origin: Vec3,
+    n: Vec3,
     mirror: Vec3,
     weight: Rgb,
     path: &PathRay,
     material: &Material,
     sink: &mut impl Sink,
 ) {
-    let (origin, n) = (at.p + at.offset, at.n);
     let reflected = |dir, rng: SampleRng| PathRay {
         ray: Ray::new(origin, above(dir, n)),
         depth: path.depth + 1,
