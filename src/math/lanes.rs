@@ -314,7 +314,7 @@ impl<L: Lanes> V3<L> {
 
     /// Every coordinate divided by `s`.
     #[inline(always)]
-    pub fn div(self, s: L) -> V3<L> {
+    pub fn over(self, s: L) -> V3<L> {
         V3::new(self.x / s, self.y / s, self.z / s)
     }
 

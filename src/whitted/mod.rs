@@ -83,7 +83,7 @@ pub struct LitPoint {
 pub fn light_geometry<L: Lanes>(p: V3<L>, x: V3<L>) -> (V3<L>, L) {
     let to_light = x - p;
     let distance = to_light.length();
-    (to_light.div(distance), distance)
+    (to_light.over(distance), distance)
 }
 
 /// The radiance a light sample of colour `light` in direction `l` sends the viewer if
