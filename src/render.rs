@@ -10,6 +10,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::math::Rgb;
+use crate::math::vector::VectorMath;
 use crate::packet::{self, Width};
 use crate::reference;
 use crate::sampler::{Block, BlockSampler, Sample};
@@ -42,13 +43,19 @@ impl Framebuffer {
 /// Which tracer renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tracer {
-    /// The scalar reference tracer, one ray at a time.
-    Reference,
+    /// The scalar reference tracer, one ray at a time, its intersection kernels over this
+    /// vector arithmetic.
+    Reference(VectorMath),
     /// The packet tracer, packets of this many rays.
     Packet(Width),
 }
 
 impl Tracer {
+    /// The reference tracer over hand-unrolled vectors (its default).
+    pub fn reference() -> Tracer {
+        Tracer::Reference(VectorMath::Unrolled)
+    }
+
     /// The packet tracer at the width this build runs natively.
     pub fn packet() -> Tracer {
         Tracer::Packet(Width::native())
@@ -56,7 +63,7 @@ impl Tracer {
 
     pub fn name(&self) -> &'static str {
         match self {
-            Tracer::Reference => "reference",
+            Tracer::Reference(_) => "reference",
             Tracer::Packet(_) => "packet",
         }
     }
@@ -64,7 +71,7 @@ impl Tracer {
     /// Rays per packet; 1 for the reference tracer.
     pub fn simd_width(&self) -> usize {
         match self {
-            Tracer::Reference => 1,
+            Tracer::Reference(_) => 1,
             Tracer::Packet(w) => w.lanes(),
         }
     }
@@ -141,10 +148,11 @@ impl Shader<'_> {
             (Tracer::Packet(width), Some(soa)) => {
                 packet::trace_samples(self.scene, soa, width, samples, counts, passes)
             }
-            _ => samples
+            (Tracer::Reference(math), _) => samples
                 .iter()
-                .map(|s| reference::render_sample(self.scene, s.film, s.rng, counts))
+                .map(|s| reference::render_sample_with(math, self.scene, s.film, s.rng, counts))
                 .collect(),
+            (Tracer::Packet(_), None) => unreachable!("the packet tracer's buffers are built"),
         }
     }
 }

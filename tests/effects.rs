@@ -9,7 +9,7 @@ use raypack::render::{Framebuffer, Threads, Tracer, render};
 use raypack::scene::{Scene, load_scene, parse_scene};
 
 fn render_reference(scene: &Scene) -> Framebuffer {
-    render(scene, Tracer::Reference, Threads::new(0), &|| {})
+    render(scene, Tracer::reference(), Threads::new(0), &|| {})
         .unwrap()
         .0
 }

@@ -15,7 +15,7 @@ fn small(path: &str, width: u32, height: u32) -> Scene {
 }
 
 fn render_reference(scene: &Scene) -> Framebuffer {
-    render(scene, Tracer::Reference, Threads::new(0), &|| {})
+    render(scene, Tracer::reference(), Threads::new(0), &|| {})
         .unwrap()
         .0
 }
@@ -272,4 +272,35 @@ fn beer_law_through_nested_media() {
         (beside - Rgb::splat(0.25)).abs().max_element() < 5e-4,
         "{beside}"
     );
+}
+
+#[test]
+fn the_reference_tracer_gives_the_same_image_over_every_vector_type() {
+    use raypack::math::vector::VectorMath;
+    for path in ["scenes/scene3.toml", "scenes/scene5.toml"] {
+        let scene = small(path, 64, 48);
+        let image = |math| {
+            render(&scene, Tracer::Reference(math), Threads::new(0), &|| {})
+                .unwrap()
+                .0
+        };
+        let unrolled = image(VectorMath::Unrolled);
+        assert!(
+            image(VectorMath::Looped) == unrolled,
+            "{path}: loops changed the image"
+        );
+        // glam's cross product may round a last bit differently, which may move a few
+        // silhouette pixels: at most 0.1 % may differ by more than 1e-3.
+        let glam = image(VectorMath::Glam);
+        let off = glam
+            .pixels
+            .iter()
+            .zip(&unrolled.pixels)
+            .filter(|(a, b)| (**a - **b).abs().max_element() > 1e-3)
+            .count();
+        assert!(
+            off <= glam.pixels.len() / 1000,
+            "{path}: glam moved {off} pixels"
+        );
+    }
 }

@@ -50,7 +50,7 @@ fn assert_matches(scene: &Scene, reference: &Framebuffer, packet: &Framebuffer, 
 /// Every width against the reference, and every width the same bits as W = 1.
 fn check_all_widths(scene: &Scene, what: &str) {
     let threads = Threads::new(2);
-    let reference = image(scene, Tracer::Reference, threads);
+    let reference = image(scene, Tracer::reference(), threads);
     let scalar = image(scene, Tracer::Packet(Width::W1), threads);
     assert_matches(scene, &reference, &scalar, &format!("{what}, W = 1"));
     for width in [Width::W4, Width::W8, Width::W16] {

@@ -193,15 +193,15 @@ fn the_same_seed_gives_the_same_image_whatever_the_thread_count() {
     scene.settings.height = 36;
     for name in ["jitter4", "random", "adaptive", "statistical", "quincunx"] {
         scene.settings.sampler = named(name);
-        let one = render(&scene, Tracer::Reference, Threads::new(1), &|| {})
+        let one = render(&scene, Tracer::reference(), Threads::new(1), &|| {})
             .unwrap()
             .0;
-        let two = render(&scene, Tracer::Reference, Threads::new(2), &|| {})
+        let two = render(&scene, Tracer::reference(), Threads::new(2), &|| {})
             .unwrap()
             .0;
         assert_eq!(one, two, "{name}");
         scene.settings.seed = 5;
-        let reseeded = render(&scene, Tracer::Reference, Threads::new(2), &|| {})
+        let reseeded = render(&scene, Tracer::reference(), Threads::new(2), &|| {})
             .unwrap()
             .0;
         scene.settings.seed = 0;
@@ -221,7 +221,8 @@ fn every_sampler_renders_every_scene() {
         scene.settings.height = 12;
         for name in Sampler::NAMES {
             scene.settings.sampler = named(name);
-            let (fb, counts) = render(&scene, Tracer::Reference, Threads::new(0), &|| {}).unwrap();
+            let (fb, counts) =
+                render(&scene, Tracer::reference(), Threads::new(0), &|| {}).unwrap();
             assert!(counts.primary >= 16 * 12, "{path} {name}");
             for c in &fb.pixels {
                 assert!(

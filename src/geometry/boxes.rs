@@ -2,7 +2,8 @@
 //! boxes are these under a transform. (`Box` is Rust's heap pointer, hence `Cuboid`.)
 
 use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{Lanes, Rays, V3};
+use crate::math::lanes::{Lanes, Rays};
+use crate::math::vector::{Vector, from_vec3, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,7 +28,7 @@ impl Cuboid {
 /// so no `0 · ∞` NaN decides anything. The box is closed: a ray lying in a face plane
 /// grazes it.
 #[inline(always)]
-pub fn hit<L: Lanes>(min: V3<L>, max: V3<L>, rays: &Rays<L>, t_max: L) -> L {
+pub fn hit<L: Lanes, V: Vector<L>>(min: V, max: V, rays: &Rays<V>, t_max: L) -> L {
     let (inf, zero) = (L::splat(f32::INFINITY), L::splat(0.0));
     let slab = |o: L, d: L, lo: L, hi: L| {
         let inv = L::splat(1.0) / d;
@@ -41,9 +42,9 @@ pub fn hit<L: Lanes>(min: V3<L>, max: V3<L>, rays: &Rays<L>, t_max: L) -> L {
         )
     };
     let (o, d) = (rays.origin, rays.dir);
-    let (nx, fx) = slab(o.x, d.x, min.x, max.x);
-    let (ny, fy) = slab(o.y, d.y, min.y, max.y);
-    let (nz, fz) = slab(o.z, d.z, min.z, max.z);
+    let (nx, fx) = slab(o.x(), d.x(), min.x(), max.x());
+    let (ny, fy) = slab(o.y(), d.y(), min.y(), max.y());
+    let (nz, fz) = slab(o.z(), d.z(), min.z(), max.z());
     let near = (-inf).max(nx).max(ny).max(nz);
     let far = inf.min(fx).min(fy).min(fz);
     let t = L::select(near.gt(zero), near, far);
@@ -52,8 +53,13 @@ pub fn hit<L: Lanes>(min: V3<L>, max: V3<L>, rays: &Rays<L>, t_max: L) -> L {
 }
 
 impl Shape for Cuboid {
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let t = hit(self.min.into(), self.max.into(), &ray.into(), t_max);
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let t = hit(
+            from_vec3::<V>(self.min),
+            from_vec3::<V>(self.max),
+            &ray_in::<V>(ray),
+            t_max,
+        );
         (t < MISS).then_some(t)
     }
 

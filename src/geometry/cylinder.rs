@@ -4,7 +4,8 @@
 use std::f32::consts::PI;
 
 use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{Lanes, Rays, V3};
+use crate::math::lanes::{Lanes, Rays};
+use crate::math::vector::{Vector, from_vec3, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,12 +25,12 @@ pub struct Cylinder {
 /// `open`) are the planes `y = ±h` inside the disc. The nearest `t` in `(0, t_max)`, else
 /// [`MISS`].
 #[inline(always)]
-pub fn hit<L: Lanes>(
-    center: V3<L>,
+pub fn hit<L: Lanes, V: Vector<L>>(
+    center: V,
     r2: L,
     half_height: L,
     open: bool,
-    rays: &Rays<L>,
+    rays: &Rays<V>,
     t_max: L,
 ) -> L {
     let zero = L::splat(0.0);
@@ -38,26 +39,26 @@ pub fn hit<L: Lanes>(
     let mut best = t_max;
 
     // Side: a t² + b t + c = 0 in the xz plane.
-    let a = d.x * d.x + d.z * d.z;
-    let b = L::splat(2.0) * (o.x * d.x + o.z * d.z);
-    let c = o.x * o.x + o.z * o.z - r2;
+    let a = d.x() * d.x() + d.z() * d.z();
+    let b = L::splat(2.0) * (o.x() * d.x() + o.z() * d.z());
+    let c = o.x() * o.x() + o.z() * o.z() - r2;
     let disc = b * b - L::splat(4.0) * a * c;
     let side = a.gt(zero) & disc.ge(zero);
     let q = L::splat(-0.5) * (b + b.signum() * disc.sqrt());
     let (t0, t1) = (q / a, L::select(q.ne(zero), c / q, -q / a));
     let swap = t0.gt(t1);
     let (near, far) = (L::select(swap, t1, t0), L::select(swap, t0, t1));
-    let within = |t: L| (o.y + t * d.y).abs().le(half_height);
+    let within = |t: L| (o.y() + t * d.y()).abs().le(half_height);
     let near_ok = side & near.gt(zero) & near.lt(best) & within(near);
     let far_ok = side & !near_ok & far.gt(zero) & far.lt(best) & within(far);
     best = L::select(near_ok, near, L::select(far_ok, far, best));
 
     // Caps: the planes y = ±h, inside the disc x² + z² ≤ r².
     if !open {
-        let sloped = d.y.ne(zero);
+        let sloped = d.y().ne(zero);
         for cap in [-half_height, half_height] {
-            let t = (cap - o.y) / d.y;
-            let (x, z) = (o.x + t * d.x, o.z + t * d.z);
+            let t = (cap - o.y()) / d.y();
+            let (x, z) = (o.x() + t * d.x(), o.z() + t * d.z());
             let ok = sloped & t.gt(zero) & t.lt(best) & (x * x + z * z).le(r2);
             best = L::select(ok, t, best);
         }
@@ -66,13 +67,13 @@ pub fn hit<L: Lanes>(
 }
 
 impl Shape for Cylinder {
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let t = hit(
-            self.center.into(),
+            from_vec3::<V>(self.center),
             self.radius * self.radius,
             self.half_height,
             self.open,
-            &ray.into(),
+            &ray_in::<V>(ray),
             t_max,
         );
         (t < MISS).then_some(t)

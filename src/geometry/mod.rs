@@ -18,6 +18,8 @@ pub use plane::Plane;
 pub use sphere::Sphere;
 pub use triangle::Triangle;
 
+use crate::math::lanes::V3;
+use crate::math::vector::Vector;
 use crate::math::{Ray, Vec2, Vec3};
 
 /// What a `hit` kernel returns in a lane whose ray misses.
@@ -53,7 +55,13 @@ impl Tangents {
 pub trait Shape {
     /// The smallest `t` with `0 < t < t_max` where `ray` meets the surface, if any.
     /// `ray.dir` need not be unit length.
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32>;
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        self.intersect_in::<V3<f32>>(ray, t_max)
+    }
+
+    /// [`Shape::intersect`] with the kernel's vector arithmetic done by `V` (see
+    /// [`crate::math::vector`]).
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32>;
 
     /// The surface at `p`, a point on it (as returned by [`Shape::intersect`]).
     fn surface(&self, p: Vec3) -> Surface;

@@ -1,7 +1,8 @@
 //! Infinite planes `n·x + d = 0` (SPEC.md §4), uv in metres along two in-plane axes.
 
 use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{Lanes, Rays, V3};
+use crate::math::lanes::{Lanes, Rays};
+use crate::math::vector::{Vector, from_vec3, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,7 +40,7 @@ impl Plane {
 /// Lanes of rays against the plane `n·x + d = 0`: `t = −(n·o + d)/(n·d)` where it lies in
 /// `(0, t_max)`, else [`MISS`]; a ray parallel to the plane (`n·d = 0`) misses.
 #[inline(always)]
-pub fn hit<L: Lanes>(normal: V3<L>, d: L, rays: &Rays<L>, t_max: L) -> L {
+pub fn hit<L: Lanes, V: Vector<L>>(normal: V, d: L, rays: &Rays<V>, t_max: L) -> L {
     let denom = normal.dot(rays.dir);
     let t = -(normal.dot(rays.origin) + d) / denom;
     let found = denom.ne(L::splat(0.0)) & t.gt(L::splat(0.0)) & t.lt(t_max);
@@ -47,8 +48,13 @@ pub fn hit<L: Lanes>(normal: V3<L>, d: L, rays: &Rays<L>, t_max: L) -> L {
 }
 
 impl Shape for Plane {
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let t = hit(self.normal.into(), self.d, &ray.into(), t_max);
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let t = hit(
+            from_vec3::<V>(self.normal),
+            self.d,
+            &ray_in::<V>(ray),
+            t_max,
+        );
         (t < MISS).then_some(t)
     }
 

@@ -3,8 +3,9 @@
 use std::f32::consts::PI;
 
 use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
+use crate::math::lanes::{LaneMask, Lanes, Rays};
 use crate::math::spherical::latlong_from_direction;
+use crate::math::vector::{Vector, from_vec3, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,7 +21,7 @@ pub struct Sphere {
 /// `t = (s ∓ √(a r² − a m²)) / a`. A sphere behind the origin (`s < 0`, origin outside) or
 /// beside the ray (`a m² > a r²`) misses; when every lane does, the kernel stops there.
 #[inline(always)]
-pub fn hit<L: Lanes>(center: V3<L>, r2: L, rays: &Rays<L>, t_max: L) -> L {
+pub fn hit<L: Lanes, V: Vector<L>>(center: V, r2: L, rays: &Rays<V>, t_max: L) -> L {
     let d = rays.dir;
     let a = d.length_squared();
     let l = center - rays.origin;
@@ -41,11 +42,11 @@ pub fn hit<L: Lanes>(center: V3<L>, r2: L, rays: &Rays<L>, t_max: L) -> L {
 }
 
 impl Shape for Sphere {
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let t = hit(
-            self.center.into(),
+            from_vec3::<V>(self.center),
             self.radius * self.radius,
-            &ray.into(),
+            &ray_in::<V>(ray),
             t_max,
         );
         (t < MISS).then_some(t)

@@ -1,7 +1,8 @@
 //! Triangles by Möller–Trumbore via Cramer's rule (SPEC.md §4), two-sided.
 
 use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
+use crate::math::lanes::{LaneMask, Lanes, Rays};
+use crate::math::vector::{Vector, from_vec3, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +35,7 @@ impl Triangle {
 /// hit needs `u, v ≥ 0`, `u+v ≤ 1` and `t` in `(0, t_max)`, else [`MISS`]. Both faces hit
 /// (no culling); `det = 0` is a ray in the triangle's plane, and a NaN anywhere misses.
 #[inline(always)]
-pub fn hit<L: Lanes>(v0: V3<L>, e1: V3<L>, e2: V3<L>, rays: &Rays<L>, t_max: L) -> L {
+pub fn hit<L: Lanes, V: Vector<L>>(v0: V, e1: V, e2: V, rays: &Rays<V>, t_max: L) -> L {
     let zero = L::splat(0.0);
     let one = L::splat(1.0);
     let p = rays.dir.cross(e2);
@@ -54,9 +55,15 @@ pub fn hit<L: Lanes>(v0: V3<L>, e1: V3<L>, e2: V3<L>, rays: &Rays<L>, t_max: L) 
 }
 
 impl Shape for Triangle {
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let (e1, e2) = (self.v1 - self.v0, self.v2 - self.v0);
-        let t = hit(self.v0.into(), e1.into(), e2.into(), &ray.into(), t_max);
+        let t = hit(
+            from_vec3::<V>(self.v0),
+            from_vec3::<V>(e1),
+            from_vec3::<V>(e2),
+            &ray_in::<V>(ray),
+            t_max,
+        );
         (t < MISS).then_some(t)
     }
 

@@ -377,16 +377,17 @@ impl From<Vec3> for V3<f32> {
     }
 }
 
-/// Rays in lanes: origin and direction (not necessarily unit length).
+/// Rays in lanes: origin and direction (not necessarily unit length), as vectors `V`
+/// (for packets, [`V3`] of a lane type; see [`crate::math::vector`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Rays<L> {
-    pub origin: V3<L>,
-    pub dir: V3<L>,
+pub struct Rays<V> {
+    pub origin: V,
+    pub dir: V,
 }
 
-impl From<&Ray> for Rays<f32> {
+impl From<&Ray> for Rays<V3<f32>> {
     #[inline(always)]
-    fn from(r: &Ray) -> Rays<f32> {
+    fn from(r: &Ray) -> Rays<V3<f32>> {
         Rays {
             origin: r.origin.into(),
             dir: r.dir.into(),
@@ -394,9 +395,9 @@ impl From<&Ray> for Rays<f32> {
     }
 }
 
-impl<L: Lanes> Rays<L> {
+impl<L: Lanes> Rays<V3<L>> {
     /// The same ray in every lane.
-    pub fn from_ray(r: &Ray) -> Rays<L> {
+    pub fn from_ray(r: &Ray) -> Rays<V3<L>> {
         Rays {
             origin: V3::splat(r.origin),
             dir: V3::splat(r.dir),
@@ -445,7 +446,7 @@ impl Affine {
     }
 
     #[inline(always)]
-    pub fn rays<L: Lanes>(&self, r: &Rays<L>) -> Rays<L> {
+    pub fn rays<L: Lanes>(&self, r: &Rays<V3<L>>) -> Rays<V3<L>> {
         Rays {
             origin: self.point(r.origin),
             dir: self.vector(r.dir),
@@ -469,7 +470,7 @@ mod tests {
             Vec3::new(0.3, -0.5, 0.8).normalize(),
         );
         let glam = t.ray_to_object(&ray);
-        let lanes = Affine::from_mat4(&t.to_object).rays(&Rays::<f32x8>::from_ray(&ray));
+        let lanes = Affine::from_mat4(&t.to_object).rays(&Rays::<V3<f32x8>>::from_ray(&ray));
         for lane in 0..8 {
             assert_eq!(lanes.origin.x.as_array()[lane], glam.origin.x);
             assert_eq!(lanes.origin.z.as_array()[lane], glam.origin.z);

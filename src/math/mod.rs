@@ -12,6 +12,7 @@ mod rng;
 pub mod sampling;
 pub mod spherical;
 mod transform;
+pub mod vector;
 
 pub use color::luminance;
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};

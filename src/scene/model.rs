@@ -5,6 +5,8 @@ use crate::background::Background;
 use crate::camera::Camera;
 use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Tangents, Triangle};
 use crate::light::{AreaLight, PointLight};
+use crate::math::lanes::V3;
+use crate::math::vector::Vector;
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::shading::{Material, MaterialId};
@@ -37,9 +39,15 @@ impl<S: Shape> Object<S> {
     /// space, where `t` means the same as in world space.
     #[inline(always)] // the innermost call of every traversal loop
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        self.intersect_in::<V3<f32>>(ray, t_max)
+    }
+
+    /// [`Object::intersect`] with the kernel's vector arithmetic done by `V`.
+    #[inline(always)]
+    pub fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         match &self.transform {
-            None => self.shape.intersect(ray, t_max),
-            Some(xf) => self.shape.intersect(&xf.ray_to_object(ray), t_max),
+            None => self.shape.intersect_in::<V>(ray, t_max),
+            Some(xf) => self.shape.intersect_in::<V>(&xf.ray_to_object(ray), t_max),
         }
     }
 
