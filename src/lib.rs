@@ -15,7 +15,7 @@
 //! | frame | [`render`] | tiles in parallel into a linear float framebuffer |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
-//! | tools | [`probe`], [`figures`] | the analytic sky of `raypack probe`; report figures |
+//! | tools | [`probe`], [`figures`], [`report`] | the analytic sky of `raypack probe`; sampler figures; the benchmark report |
 
 pub mod background;
 pub mod camera;
@@ -28,6 +28,7 @@ pub mod packet;
 pub mod probe;
 pub mod reference;
 pub mod render;
+pub mod report;
 pub mod sampler;
 pub mod scene;
 pub mod shading;

@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::background::Mapping;
-use raypack::figures;
+use raypack::math::vector::VectorMath;
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::packet::Width;
 use raypack::probe::Sky;
@@ -20,6 +20,7 @@ use raypack::render::{Rendered, Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
 use raypack::stats::{Isa, Seconds, Stats};
+use raypack::{figures, report};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
 const DEFAULT_SCENE: &str = include_str!("../scenes/scene3.toml");
@@ -46,6 +47,19 @@ enum Command {
     Samplers(SamplersArgs),
     /// Render a scene under every sampler and write zoomed crops side by side.
     Aa(AaArgs),
+    /// Turn criterion's saved results into reports/README.md and SVG charts.
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Criterion's output folder (default: $CRITERION_HOME, else
+    /// $CARGO_TARGET_DIR/criterion, else target/criterion).
+    #[arg(long)]
+    criterion: Option<PathBuf>,
+    /// The folder to write README.md and the charts into.
+    #[arg(short, long, default_value = "reports")]
+    output: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -148,6 +162,11 @@ struct RenderArgs {
     /// build runs in one register (16 with AVX-512, 8 with AVX, else 4).
     #[arg(long, value_name = "LANES")]
     simd: Option<usize>,
+    /// The vector arithmetic of the reference tracer's intersection kernels: loops over
+    /// an array, written out by hand (the default), or glam's SSE vectors (the thesis's
+    /// loop-vs-unrolled experiment; the image is the same).
+    #[arg(long, value_enum, value_name = "MATH")]
+    vector_math: Option<VectorMathArg>,
     /// Image rows per tile, the unit of work a thread takes (the image does not depend on
     /// it).
     #[arg(long, default_value_t = Threads::TILE_ROWS, value_name = "ROWS")]
@@ -163,6 +182,13 @@ enum TracerArg {
     Packet,
     /// The scalar reference tracer: recursive, one ray at a time.
     Reference,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VectorMathArg {
+    Looped,
+    Unrolled,
+    Glam,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -211,6 +237,7 @@ fn main() -> ExitCode {
         Command::Probe(args) => run_probe(args),
         Command::Samplers(args) => run_samplers(args),
         Command::Aa(args) => run_aa(args),
+        Command::Report(args) => run_report(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -334,8 +361,18 @@ fn run_render(args: RenderArgs) -> Result<()> {
         None => default_output(&scene_path),
     };
     FileFormat::from_path(&output)?; // refuse a bad name before rendering, not after
+    let math = match args.vector_math {
+        Some(VectorMathArg::Looped) => VectorMath::Looped,
+        Some(VectorMathArg::Glam) => VectorMath::Glam,
+        Some(VectorMathArg::Unrolled) | None => VectorMath::Unrolled,
+    };
+    if args.vector_math.is_some() && !matches!(args.tracer, TracerArg::Reference) {
+        return Err(anyhow!(
+            "--vector-math chooses the reference tracer's arithmetic; add --tracer reference"
+        ));
+    }
     let tracer = match (args.tracer, args.simd) {
-        (TracerArg::Reference, None) => Tracer::Reference,
+        (TracerArg::Reference, None) => Tracer::Reference(math),
         (TracerArg::Reference, Some(_)) => {
             return Err(anyhow!(
                 "--simd: the reference tracer has no packets; use --tracer packet"
@@ -413,6 +450,26 @@ fn run_render(args: RenderArgs) -> Result<()> {
             StatsFormat::Text => print_stats(&mut std::io::stdout(), &stats, &output),
         }
         .context("cannot write the statistics to stdout")?;
+    }
+    Ok(())
+}
+
+fn run_report(args: ReportArgs) -> Result<()> {
+    let root = args.criterion.unwrap_or_else(|| {
+        std::env::var_os("CRITERION_HOME")
+            .map(PathBuf::from)
+            .or_else(|| {
+                std::env::var_os("CARGO_TARGET_DIR").map(|t| PathBuf::from(t).join("criterion"))
+            })
+            .unwrap_or_else(|| PathBuf::from("target/criterion"))
+    });
+    let results = report::Results::read(&root)?;
+    let written = report::write_report(&results, &report::Machine::detect(), &args.output)?;
+    for f in &written.files {
+        println!("wrote {}", f.display());
+    }
+    for m in &written.missing {
+        eprintln!("warning: no results for {m}");
     }
     Ok(())
 }

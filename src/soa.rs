@@ -23,7 +23,7 @@ pub trait Primitives: Default {
         self.len() == 0
     }
     /// Kernel of primitive `i`: each lane's nearest `t` in `(0, t_max)`, else [`MISS`].
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L;
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L;
 }
 
 #[inline(always)]
@@ -52,7 +52,7 @@ impl Primitives for Spheres {
         self.r2.len()
     }
     #[inline(always)]
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let center = v3(&self.cx, &self.cy, &self.cz, i);
         sphere::hit(center, L::splat(self.r2[i]), rays, t_max)
     }
@@ -78,7 +78,7 @@ impl Primitives for Planes {
         self.d.len()
     }
     #[inline(always)]
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let normal = v3(&self.nx, &self.ny, &self.nz, i);
         plane::hit(normal, L::splat(self.d[i]), rays, t_max)
     }
@@ -103,7 +103,7 @@ impl Primitives for Boxes {
         self.min[0].len()
     }
     #[inline(always)]
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let [x0, y0, z0] = &self.min;
         let [x1, y1, z1] = &self.max;
         boxes::hit(v3(x0, y0, z0, i), v3(x1, y1, z1, i), rays, t_max)
@@ -134,7 +134,7 @@ impl Primitives for Cylinders {
         self.r2.len()
     }
     #[inline(always)]
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let center = v3(&self.cx, &self.cy, &self.cz, i);
         let (r2, h) = (L::splat(self.r2[i]), L::splat(self.half_height[i]));
         cylinder::hit(center, r2, h, self.open[i], rays, t_max)
@@ -163,7 +163,7 @@ impl Primitives for Triangles {
         self.v0[0].len()
     }
     #[inline(always)]
-    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<L>, t_max: L) -> L {
+    fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let [vx, vy, vz] = &self.v0;
         let [ax, ay, az] = &self.e1;
         let [bx, by, bz] = &self.e2;
@@ -240,7 +240,7 @@ impl<P: Primitives> KindBuffer<P> {
 
     /// Narrows `closest` to this kind's primitives, recording `kind` where they win.
     #[inline(always)]
-    fn closest<L: Lanes>(&self, kind: Kind, rays: &Rays<L>, closest: &mut Closest<L>) {
+    fn closest<L: Lanes>(&self, kind: Kind, rays: &Rays<V3<L>>, closest: &mut Closest<L>) {
         for i in 0..self.world.len() {
             let t = self.world.hit(i, rays, closest.t);
             closest.update(t, kind, self.world_index[i]);
@@ -255,7 +255,7 @@ impl<P: Primitives> KindBuffer<P> {
     /// Adds to `blocked` the lanes this kind's primitives block before `t_max`; stops as
     /// soon as every lane of `done` is set.
     #[inline(always)]
-    fn occlude<L: Lanes>(&self, rays: &Rays<L>, t_max: L, blocked: &mut L::Mask, full: u32) {
+    fn occlude<L: Lanes>(&self, rays: &Rays<V3<L>>, t_max: L, blocked: &mut L::Mask, full: u32) {
         let miss = L::splat(MISS);
         for i in 0..self.world.len() {
             if blocked.bits() == full {
@@ -351,7 +351,7 @@ impl Soa {
 
     /// The nearest hit of each lane of `rays` before its `t_max`.
     #[inline(always)]
-    pub fn closest<L: Lanes>(&self, rays: &Rays<L>, t_max: L) -> Closest<L> {
+    pub fn closest<L: Lanes>(&self, rays: &Rays<V3<L>>, t_max: L) -> Closest<L> {
         let mut c = Closest::new(t_max);
         self.spheres.closest(Kind::Sphere, rays, &mut c);
         self.planes.closest(Kind::Plane, rays, &mut c);
@@ -364,7 +364,12 @@ impl Soa {
     /// The lanes of `rays` blocked before their `t_max`. Lanes already set in `blocked`
     /// (inactive ones, say) count as done; the test stops once every lane is.
     #[inline(always)]
-    pub fn occluded<L: Lanes>(&self, rays: &Rays<L>, t_max: L, mut blocked: L::Mask) -> L::Mask {
+    pub fn occluded<L: Lanes>(
+        &self,
+        rays: &Rays<V3<L>>,
+        t_max: L,
+        mut blocked: L::Mask,
+    ) -> L::Mask {
         let full = if L::WIDTH == 32 {
             u32::MAX
         } else {

@@ -61,7 +61,7 @@ impl RayArrays {
 
     /// The packet of rays `start .. start + L::WIDTH`.
     #[inline(always)]
-    pub fn packet<L: Lanes>(&self, start: usize) -> Rays<L> {
+    pub fn packet<L: Lanes>(&self, start: usize) -> Rays<V3<L>> {
         Rays {
             origin: V3::new(
                 L::load(&self.ox[start..]),

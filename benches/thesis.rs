@@ -1,0 +1,140 @@
+//! The thesis's figures as criterion benchmarks (SPEC.md §6), and what it could not show:
+//!
+//! - `per_scene`: each shipped scene at 640×480, one sample per pixel, under the reference
+//!   tracer and the packet tracer at its default width (figure B);
+//! - `per_sampler`: scene 3 under every sampler, both tracers (figure A's rows);
+//! - `unroll_vs_loop`: scene 3, `single`: the reference tracer with its intersection
+//!   kernels over loop-written, hand-unrolled and glam vector arithmetic, and the packet
+//!   tracer at W = 1, 4, 8, 16 (figure A's builds, in today's terms);
+//! - `threads`: scene 3 on 1 and 2 threads (and every core the machine has), pinned and
+//!   not.
+//!
+//! One thread unless the group is about threads. Throughput is rays: camera, shadow,
+//! reflection and refraction rays of one render (the same for both tracers). Sample
+//! counts and times are set so that `cargo bench` as a whole stays well under 15 minutes
+//! on a 2-core machine; `reports/README.md` (from `raypack report`) turns the results into
+//! tables and charts.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
+
+use raypack::math::vector::VectorMath;
+use raypack::packet::Width;
+use raypack::render::{Threads, Tracer, render};
+use raypack::sampler::{Sampler, SamplerParams};
+use raypack::scene::{Scene, load_scene};
+
+/// A shipped scene at 640×480, `single`.
+fn scene(name: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(format!("{name}.toml"));
+    let mut scene = load_scene(&path).unwrap_or_else(|e| panic!("{e}"));
+    scene.settings.width = 640;
+    scene.settings.height = 480;
+    scene.settings.sampler = Sampler::Single;
+    scene
+}
+
+/// The rays one render of `scene` shoots (the same for every tracer).
+fn rays(scene: &Scene) -> u64 {
+    let (_, counts) = render(scene, Tracer::packet(), Threads::new(0), &|| {}).unwrap();
+    counts.total()
+}
+
+fn render_once(scene: &Scene, tracer: Tracer, threads: Threads) {
+    black_box(render(black_box(scene), tracer, threads, &|| {}).unwrap());
+}
+
+/// Few samples, short windows: whole renders take 50 ms to 2 s each.
+fn configure(group: &mut BenchmarkGroup<WallTime>, seconds: u64) {
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(seconds));
+}
+
+fn per_scene(c: &mut Criterion) {
+    let mut group = c.benchmark_group("per_scene");
+    configure(&mut group, 3);
+    for name in ["scene1", "scene2", "scene3", "scene4", "scene5"] {
+        let scene = scene(name);
+        group.throughput(Throughput::Elements(rays(&scene)));
+        for tracer in [Tracer::reference(), Tracer::packet()] {
+            group.bench_with_input(BenchmarkId::new(tracer.name(), name), &scene, |b, s| {
+                b.iter(|| render_once(s, tracer, Threads::new(1)))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn per_sampler(c: &mut Criterion) {
+    let mut group = c.benchmark_group("per_sampler");
+    configure(&mut group, 3);
+    let mut scene = scene("scene3");
+    for name in Sampler::NAMES {
+        scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
+        group.throughput(Throughput::Elements(rays(&scene)));
+        for tracer in [Tracer::reference(), Tracer::packet()] {
+            group.bench_with_input(BenchmarkId::new(tracer.name(), name), &scene, |b, s| {
+                b.iter(|| render_once(s, tracer, Threads::new(1)))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn unroll_vs_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("unroll_vs_loop");
+    configure(&mut group, 3);
+    let scene = scene("scene3");
+    group.throughput(Throughput::Elements(rays(&scene)));
+    for math in VectorMath::ALL {
+        let id = BenchmarkId::new("reference", math.name());
+        group.bench_with_input(id, &scene, |b, s| {
+            b.iter(|| render_once(s, Tracer::Reference(math), Threads::new(1)))
+        });
+    }
+    for width in Width::ALL {
+        let id = BenchmarkId::new("packet", width.lanes());
+        group.bench_with_input(id, &scene, |b, s| {
+            b.iter(|| render_once(s, Tracer::Packet(width), Threads::new(1)))
+        });
+    }
+    group.finish();
+}
+
+fn threads(c: &mut Criterion) {
+    let mut group = c.benchmark_group("threads");
+    configure(&mut group, 3);
+    let scene = scene("scene3");
+    group.throughput(Throughput::Elements(rays(&scene)));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut counts = vec![1, 2];
+    if cores > 2 {
+        counts.push(cores);
+    }
+    for count in counts {
+        for pin in [false, true] {
+            let threads = Threads {
+                pin,
+                ..Threads::new(count)
+            };
+            let name = if pin { "pinned" } else { "unpinned" };
+            group.bench_with_input(BenchmarkId::new(name, count), &scene, |b, s| {
+                b.iter(|| render_once(s, Tracer::packet(), threads))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, per_scene, per_sampler, unroll_vs_loop, threads);
+criterion_main!(benches);

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The thesis's build experiment (SPEC.md §6, figure A) with today's compiler: re-runs the
+# `per_sampler` and `unroll_vs_loop` benchmark groups under several builds, each into its
+# own criterion baseline (named as below), then writes the report (reports/README.md and
+# the charts), whose figure A puts the builds side by side.
+#
+#   o2           opt-level 2, baseline x86-64 (SSE2)
+#   o3           opt-level 3, baseline x86-64
+#   o3-nounroll  opt-level 3, baseline x86-64, LLVM's loop unrolling off
+#   o3-native    opt-level 3, -C target-cpu=native
+#   lto          opt-level 3, -C target-cpu=native, fat LTO, one codegen unit (the
+#                bench profile's own settings)
+#
+# The first four build without LTO and with 16 codegen units. RUSTFLAGS overrides
+# .cargo/config.toml, so each variant states its target CPU; each builds into its own
+# target folder (target/variants/NAME) so that none rebuilds another's dependencies, and
+# all write results to target/criterion. On a 2-core machine each variant takes about
+# 2 minutes to build and 4 to measure. Usage: reports/build-variants.sh [VARIANT...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+all=(o2 o3 o3-nounroll o3-native lto)
+chosen=("${@:-${all[@]}}")
+export CRITERION_HOME="$PWD/target/criterion"
+for name in "${chosen[@]}"; do
+  case $name in
+    o2)          flags="-C target-cpu=x86-64"; opt=2; lto=false; cgu=16 ;;
+    o3)          flags="-C target-cpu=x86-64"; opt=3; lto=false; cgu=16 ;;
+    o3-nounroll) flags="-C target-cpu=x86-64 -C llvm-args=-unroll-threshold=0"; opt=3; lto=false; cgu=16 ;;
+    o3-native)   flags="-C target-cpu=native"; opt=3; lto=false; cgu=16 ;;
+    lto)         flags="-C target-cpu=native"; opt=3; lto=fat; cgu=1 ;;
+    *) echo "unknown variant '$name' (known: ${all[*]})" >&2; exit 1 ;;
+  esac
+  echo "== $name: RUSTFLAGS='$flags', opt-level $opt, lto $lto, codegen-units $cgu" >&2
+  RUSTFLAGS="$flags" \
+    CARGO_PROFILE_BENCH_OPT_LEVEL=$opt CARGO_PROFILE_BENCH_LTO=$lto \
+    CARGO_PROFILE_BENCH_CODEGEN_UNITS=$cgu CARGO_TARGET_DIR="target/variants/$name" \
+    cargo bench --bench thesis -- --save-baseline "$name" 'per_sampler|unroll_vs_loop'
+done
+cargo run --release --quiet -- report

@@ -1,0 +1,774 @@
+//! `raypack report`: criterion's saved estimates turned into `reports/README.md` — the
+//! machine, one table per benchmark group, the thesis's two findings beside ours — and
+//! SVG bar charts (plotters) of figure A (scene 3 × samplers × builds), figure B (scenes
+//! × tracers), loop vs unrolled vs SIMD, and thread scaling.
+//!
+//! It reads `<criterion>/<group>/<function>/<parameter>/<baseline>/estimates.json` (the
+//! median, in ns) and `benchmark.json` beside it (the throughput, in rays). A group that
+//! has no results is named in the report with the command that makes them; nothing is
+//! invented.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow};
+use plotters::prelude::*;
+use serde::Deserialize;
+
+use crate::stats::Isa;
+
+/// One benchmark's result under one baseline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Median time per iteration, nanoseconds.
+    pub median_ns: f64,
+    /// Rays (or ray–primitive tests) per iteration, if the benchmark declared them.
+    pub elements: Option<u64>,
+}
+
+impl Estimate {
+    /// Millions of elements per second.
+    pub fn mega_per_s(&self) -> Option<f64> {
+        self.elements.map(|e| e as f64 / self.median_ns * 1e3)
+    }
+}
+
+/// Every result found: `(group, function, parameter, baseline) → estimate`.
+#[derive(Clone, Debug, Default)]
+pub struct Results {
+    map: BTreeMap<(String, String, String, String), Estimate>,
+}
+
+#[derive(Deserialize)]
+struct PointEstimate {
+    point_estimate: f64,
+}
+
+#[derive(Deserialize)]
+struct Estimates {
+    median: PointEstimate,
+}
+
+#[derive(Deserialize)]
+struct BenchmarkJson {
+    throughput: Option<ThroughputJson>,
+}
+
+#[derive(Deserialize)]
+enum ThroughputJson {
+    Elements(u64),
+    Bytes(u64),
+    #[serde(other)]
+    Other,
+}
+
+impl Results {
+    /// Reads every `<group>/<function>/<parameter>/<baseline>/estimates.json` under
+    /// `root`. A file that is there but unreadable is an error naming it.
+    pub fn read(root: &Path) -> Result<Results> {
+        let mut results = Results::default();
+        let dirs = |p: &Path| -> Result<Vec<PathBuf>> {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("cannot read {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_dir())
+                .collect();
+            v.sort();
+            Ok(v)
+        };
+        if !root.is_dir() {
+            return Err(anyhow!(
+                "{}: no criterion results there; run `cargo bench` first (or pass --criterion DIR)",
+                root.display()
+            ));
+        }
+        let name = |p: &Path| {
+            p.file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned()
+        };
+        for group in dirs(root)? {
+            for function in dirs(&group)? {
+                for parameter in dirs(&function)? {
+                    for baseline in dirs(&parameter)? {
+                        let estimates = baseline.join("estimates.json");
+                        if !estimates.is_file() || name(&baseline) == "change" {
+                            continue;
+                        }
+                        let e: Estimates = read_json(&estimates)?;
+                        let bench = baseline.join("benchmark.json");
+                        let elements = if bench.is_file() {
+                            match read_json::<BenchmarkJson>(&bench)?.throughput {
+                                Some(ThroughputJson::Elements(n) | ThroughputJson::Bytes(n)) => {
+                                    Some(n)
+                                }
+                                _ => None,
+                            }
+                        } else {
+                            None
+                        };
+                        let key = (
+                            name(&group),
+                            name(&function),
+                            name(&parameter),
+                            name(&baseline),
+                        );
+                        results.map.insert(
+                            key,
+                            Estimate {
+                                median_ns: e.median.point_estimate,
+                                elements,
+                            },
+                        );
+                    }
+                }
+            }
+        }
+        Ok(results)
+    }
+
+    pub fn get(
+        &self,
+        group: &str,
+        function: &str,
+        parameter: &str,
+        baseline: &str,
+    ) -> Option<Estimate> {
+        self.map
+            .get(&(
+                group.into(),
+                function.into(),
+                parameter.into(),
+                baseline.into(),
+            ))
+            .copied()
+    }
+
+    pub fn has_group(&self, group: &str) -> bool {
+        self.map.keys().any(|k| k.0 == group)
+    }
+
+    /// The baselines of `group`, `new` (the latest `cargo bench`) first.
+    pub fn baselines(&self, group: &str) -> Vec<String> {
+        let mut b: Vec<String> = self
+            .map
+            .keys()
+            .filter(|k| k.0 == group)
+            .map(|k| k.3.clone())
+            .collect();
+        b.sort_by_key(|name| {
+            (
+                name != "new",
+                BUILD_ORDER.iter().position(|v| v.0 == name),
+                name.clone(),
+            )
+        });
+        b.dedup();
+        b
+    }
+
+    /// The parameters of `function` in `group`, in the order `order` gives (unknown ones
+    /// last, sorted).
+    fn parameters(&self, group: &str, function: &str, order: &[&str]) -> Vec<String> {
+        let mut p: Vec<String> = self
+            .map
+            .keys()
+            .filter(|k| k.0 == group && k.1 == function)
+            .map(|k| k.2.clone())
+            .collect();
+        p.sort_by_key(|name| {
+            let numeric = name.parse::<u64>().ok();
+            (
+                order.iter().position(|o| o == name).unwrap_or(usize::MAX),
+                numeric,
+                name.clone(),
+            )
+        });
+        p.dedup();
+        p
+    }
+}
+
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}: not a criterion file", path.display()))
+}
+
+/// The build variants of `reports/build-variants.sh`, in the order they are shown.
+pub const BUILD_ORDER: [(&str, &str); 5] = [
+    ("o2", "opt-level 2"),
+    ("o3", "opt-level 3"),
+    ("o3-nounroll", "opt-level 3, LLVM loop unrolling off"),
+    ("o3-native", "opt-level 3, target-cpu=native"),
+    (
+        "lto",
+        "opt-level 3, target-cpu=native, fat LTO, 1 codegen unit",
+    ),
+];
+
+/// The samplers in the order of SCENES.md (the thesis's figure A has the first seven
+/// of single, quincunx, rgss, adaptive, rooks8, grid4, jitter4).
+const SAMPLERS: [&str; 10] = [
+    "single",
+    "quincunx",
+    "rgss",
+    "rooks8",
+    "grid4",
+    "checker4",
+    "jitter4",
+    "random",
+    "adaptive",
+    "statistical",
+];
+
+/// Where the machine description comes from (so tests can fix it).
+#[derive(Clone, Debug)]
+pub struct Machine {
+    pub cpu: String,
+    pub cores: usize,
+    pub isa: Isa,
+    pub rustc: String,
+    pub flags: String,
+    pub date: String,
+}
+
+impl Machine {
+    /// This machine, now.
+    pub fn detect() -> Machine {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split_once(':'))
+                    .map(|(_, v)| v.trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown CPU".into());
+        let rustc = std::process::Command::new("rustc")
+            .arg("--version")
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_else(|| "unknown rustc".into());
+        let date = std::process::Command::new("date")
+            .arg("+%Y-%m-%d")
+            .output()
+            .ok()
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_default();
+        Machine {
+            cpu,
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            isa: Isa::detect(),
+            rustc,
+            flags: std::env::var("RUSTFLAGS")
+                .unwrap_or_else(|_| "-C target-cpu=native (.cargo/config.toml)".into()),
+            date,
+        }
+    }
+}
+
+/// What the report wrote.
+#[derive(Clone, Debug, Default)]
+pub struct Written {
+    pub files: Vec<PathBuf>,
+    /// Groups without results, each with the command that makes them.
+    pub missing: Vec<String>,
+}
+
+fn ms(e: Option<Estimate>) -> String {
+    e.map_or("—".into(), |e| format!("{:.2}", e.median_ns / 1e6))
+}
+
+fn mega(e: Option<Estimate>) -> String {
+    e.and_then(|e| e.mega_per_s())
+        .map_or("—".into(), |m| format!("{m:.1}"))
+}
+
+fn ratio(num: Option<Estimate>, den: Option<Estimate>) -> Option<f64> {
+    Some(num?.median_ns / den?.median_ns)
+}
+
+fn times(r: Option<f64>) -> String {
+    r.map_or("—".into(), |r| format!("{r:.2}×"))
+}
+
+/// Writes `README.md` and the charts into `out` from `results`.
+pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<Written> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut written = Written::default();
+    let mut md = String::new();
+    let isa = |v: &[&str]| v.join(" ");
+    writeln!(md, "# raypack benchmark report\n")?;
+    writeln!(
+        md,
+        "Generated by `raypack report` on {} from criterion's results. Times are criterion's \
+         medians; throughput counts every ray of a render (camera, shadow, reflection, \
+         refraction) — for `kernels`, ray–primitive tests.\n",
+        machine.date
+    )?;
+    writeln!(md, "## Machine\n")?;
+    writeln!(md, "| | |\n|---|---|")?;
+    writeln!(md, "| CPU | {} |", machine.cpu)?;
+    writeln!(md, "| cores | {} |", machine.cores)?;
+    writeln!(
+        md,
+        "| vector extensions (CPU) | {} |",
+        isa(&machine.isa.cpu)
+    )?;
+    writeln!(
+        md,
+        "| vector extensions (build) | {} |",
+        isa(&machine.isa.build)
+    )?;
+    writeln!(md, "| rustc | {} |", machine.rustc)?;
+    writeln!(md, "| flags | {} |\n", machine.flags)?;
+
+    let mut missing = |group: &str, command: &str, md: &mut String| -> Result<bool> {
+        if results.has_group(group) {
+            return Ok(false);
+        }
+        writeln!(md, "**No results for `{group}`**: run `{command}`.\n")?;
+        written.missing.push(format!("{group}: run `{command}`"));
+        Ok(true)
+    };
+
+    // Figure B: per scene.
+    writeln!(
+        md,
+        "## per_scene — figure B: five scenes, 640×480, one sample, one thread\n"
+    )?;
+    let scenes: Vec<String> = (1..=5).map(|n| format!("scene{n}")).collect();
+    if !missing(
+        "per_scene",
+        "cargo bench --bench thesis -- per_scene",
+        &mut md,
+    )? {
+        writeln!(
+            md,
+            "| scene | reference ms | reference Mrays/s | packet ms | packet Mrays/s | packet speed-up |\n|---|---|---|---|---|---|"
+        )?;
+        let mut series = vec![
+            ("reference".to_string(), vec![]),
+            ("packet".to_string(), vec![]),
+        ];
+        for s in &scenes {
+            let r = results.get("per_scene", "reference", s, "new");
+            let p = results.get("per_scene", "packet", s, "new");
+            writeln!(
+                md,
+                "| {s} | {} | {} | {} | {} | {} |",
+                ms(r),
+                mega(r),
+                ms(p),
+                mega(p),
+                times(ratio(r, p))
+            )?;
+            series[0].1.push(r.map(|e| e.median_ns / 1e6));
+            series[1].1.push(p.map(|e| e.median_ns / 1e6));
+        }
+        writeln!(md, "\nSpeed-up is the reference time ÷ the packet time.\n")?;
+        let svg = out.join("figure-b-scenes.svg");
+        bar_chart(
+            &svg,
+            "Figure B: scenes, 640×480, 1 spp, 1 thread",
+            "ms",
+            &scenes,
+            &series,
+        )?;
+        writeln!(md, "![figure B](figure-b-scenes.svg)\n")?;
+        written.files.push(svg);
+    }
+
+    // Figure A rows: per sampler, both tracers, and per build where variants exist.
+    writeln!(
+        md,
+        "## per_sampler — figure A: scene 3 under every sampler, one thread\n"
+    )?;
+    let samplers: Vec<String> = SAMPLERS.iter().map(|s| s.to_string()).collect();
+    if !missing(
+        "per_sampler",
+        "cargo bench --bench thesis -- per_sampler",
+        &mut md,
+    )? {
+        writeln!(
+            md,
+            "| sampler | reference ms | packet ms | packet Mrays/s | packet speed-up | time ÷ single (packet) |\n|---|---|---|---|---|---|"
+        )?;
+        let single = results.get("per_sampler", "packet", "single", "new");
+        for s in &samplers {
+            let r = results.get("per_sampler", "reference", s, "new");
+            let p = results.get("per_sampler", "packet", s, "new");
+            writeln!(
+                md,
+                "| {s} | {} | {} | {} | {} | {} |",
+                ms(r),
+                ms(p),
+                mega(p),
+                times(ratio(r, p)),
+                times(ratio(p, single))
+            )?;
+        }
+        writeln!(md)?;
+        let builds: Vec<String> = results
+            .baselines("per_sampler")
+            .into_iter()
+            .filter(|b| b != "new")
+            .collect();
+        let (title, series) = if builds.is_empty() {
+            writeln!(
+                md,
+                "No build variants yet (`reports/build-variants.sh` makes them); the chart shows the two tracers.\n"
+            )?;
+            let s = ["reference", "packet"]
+                .iter()
+                .map(|t| {
+                    let v = samplers
+                        .iter()
+                        .map(|s| {
+                            results
+                                .get("per_sampler", t, s, "new")
+                                .map(|e| e.median_ns / 1e6)
+                        })
+                        .collect();
+                    (t.to_string(), v)
+                })
+                .collect::<Vec<_>>();
+            ("Figure A: scene 3 × samplers, 1 thread", s)
+        } else {
+            writeln!(
+                md,
+                "### Under each build (`reports/build-variants.sh`), reference tracer, ms\n"
+            )?;
+            write!(md, "| sampler |")?;
+            for b in &builds {
+                write!(md, " {} |", describe(b))?;
+            }
+            writeln!(md, "\n|---|{}", "---|".repeat(builds.len()))?;
+            for s in &samplers {
+                write!(md, "| {s} |")?;
+                for b in &builds {
+                    write!(
+                        md,
+                        " {} |",
+                        ms(results.get("per_sampler", "reference", s, b))
+                    )?;
+                }
+                writeln!(md)?;
+            }
+            writeln!(md)?;
+            let s = builds
+                .iter()
+                .map(|b| {
+                    let v = samplers
+                        .iter()
+                        .map(|s| {
+                            results
+                                .get("per_sampler", "reference", s, b)
+                                .map(|e| e.median_ns / 1e6)
+                        })
+                        .collect();
+                    (describe(b), v)
+                })
+                .collect::<Vec<_>>();
+            ("Figure A: scene 3 × samplers × builds, reference tracer", s)
+        };
+        let svg = out.join("figure-a-samplers.svg");
+        bar_chart(&svg, title, "ms", &samplers, &series)?;
+        writeln!(md, "![figure A](figure-a-samplers.svg)\n")?;
+        written.files.push(svg);
+    }
+
+    // Loop vs unrolled vs SIMD.
+    writeln!(md, "## unroll_vs_loop — scene 3, `single`, one thread\n")?;
+    let variants: Vec<(String, String)> = ["looped", "unrolled", "glam"]
+        .iter()
+        .map(|m| ("reference".to_string(), m.to_string()))
+        .chain(
+            ["1", "4", "8", "16"]
+                .iter()
+                .map(|w| ("packet".to_string(), w.to_string())),
+        )
+        .collect();
+    let mut loop_unroll = None;
+    if !missing(
+        "unroll_vs_loop",
+        "cargo bench --bench thesis -- unroll_vs_loop",
+        &mut md,
+    )? {
+        writeln!(
+            md,
+            "| variant | ms | Mrays/s | speed ÷ reference (looped) |\n|---|---|---|---|"
+        )?;
+        let base = results.get("unroll_vs_loop", "reference", "looped", "new");
+        let mut labels = vec![];
+        let mut values = vec![];
+        for (f, p) in &variants {
+            let e = results.get("unroll_vs_loop", f, p, "new");
+            let label = variant_label(f, p);
+            writeln!(
+                md,
+                "| {label} | {} | {} | {} |",
+                ms(e),
+                mega(e),
+                times(ratio(base, e))
+            )?;
+            labels.push(label);
+            values.push(e.and_then(|e| e.mega_per_s()));
+        }
+        loop_unroll = ratio(
+            base,
+            results.get("unroll_vs_loop", "reference", "unrolled", "new"),
+        );
+        writeln!(md)?;
+        let svg = out.join("unroll-vs-loop.svg");
+        bar_chart(
+            &svg,
+            "Loop vs unrolled vs SIMD: scene 3, 1 thread",
+            "Mrays/s",
+            &labels,
+            &[("throughput".into(), values)],
+        )?;
+        writeln!(md, "![loop vs unrolled vs SIMD](unroll-vs-loop.svg)\n")?;
+        written.files.push(svg);
+    }
+
+    // Threads.
+    writeln!(md, "## threads — scene 3, `single`, packet tracer\n")?;
+    if !missing("threads", "cargo bench --bench thesis -- threads", &mut md)? {
+        let counts = results.parameters("threads", "unpinned", &[]);
+        writeln!(
+            md,
+            "| threads | unpinned ms | pinned ms | unpinned speed-up | pinned speed-up |\n|---|---|---|---|---|"
+        )?;
+        let one = results.get("threads", "unpinned", "1", "new");
+        let mut series = vec![
+            ("unpinned".to_string(), vec![]),
+            ("pinned".to_string(), vec![]),
+        ];
+        for c in &counts {
+            let u = results.get("threads", "unpinned", c, "new");
+            let p = results.get("threads", "pinned", c, "new");
+            writeln!(
+                md,
+                "| {c} | {} | {} | {} | {} |",
+                ms(u),
+                ms(p),
+                times(ratio(one, u)),
+                times(ratio(one, p))
+            )?;
+            series[0].1.push(ratio(one, u));
+            series[1].1.push(ratio(one, p));
+        }
+        writeln!(md, "\nSpeed-up is against one unpinned thread.\n")?;
+        let svg = out.join("threads.svg");
+        bar_chart(
+            &svg,
+            "Thread scaling: scene 3, packet tracer",
+            "speed-up",
+            &counts,
+            &series,
+        )?;
+        writeln!(md, "![thread scaling](threads.svg)\n")?;
+        written.files.push(svg);
+    }
+
+    // Kernels.
+    writeln!(
+        md,
+        "## kernels — each intersector alone, 64 primitives in cache\n"
+    )?;
+    if !missing("kernels", "cargo bench --bench kernels", &mut md)? {
+        writeln!(
+            md,
+            "| kernel | W=1 | W=4 | W=8 | W=16 | W=16 ÷ W=1 |\n|---|---|---|---|---|---|"
+        )?;
+        let mut kinds: Vec<String> = results
+            .map
+            .keys()
+            .filter(|k| k.0 == "kernels")
+            .map(|k| k.1.clone())
+            .collect();
+        kinds.dedup();
+        for kind in &kinds {
+            let g = |w: &str| results.get("kernels", kind, w, "new");
+            let cell = |w: &str| {
+                g(w).and_then(|e| e.mega_per_s())
+                    .map_or("—".into(), |m| format!("{:.2} G/s", m / 1e3))
+            };
+            writeln!(
+                md,
+                "| {kind} | {} | {} | {} | {} | {} |",
+                cell("1"),
+                cell("4"),
+                cell("8"),
+                cell("16"),
+                times(ratio(g("1"), g("16")))
+            )?;
+        }
+        writeln!(md, "\nRay–primitive tests per second, one thread.\n")?;
+    }
+
+    // The thesis beside us.
+    writeln!(md, "## The thesis's findings beside ours\n")?;
+    writeln!(md, "### Figure A: loop unrolling\n")?;
+    writeln!(
+        md,
+        "The thesis (g++ 3.2.3, Athlon 1.2 GHz): `-O3 -funroll-loops` made the tracer about 10 % \
+         faster than `-O3`, and unrolling the vector library's loops by hand about 20 %."
+    )?;
+    let nounroll = ratio(
+        results.get("per_sampler", "reference", "single", "o3-nounroll"),
+        results.get("per_sampler", "reference", "single", "o3"),
+    );
+    match loop_unroll {
+        Some(r) => writeln!(
+            md,
+            "Ours: hand-unrolled vector arithmetic is {} than the same kernels written as loops \
+             (looped ÷ unrolled time = {r:.2}).{} Since 2006 compilers have learnt to unroll a \
+             three-iteration loop over a fixed-size array completely, so the way the vector \
+             code is written no longer matters; the speed now comes from the data layout — \
+             structure-of-arrays packets — not from the unrolling.\n",
+            percent_faster(r),
+            nounroll.map_or(String::new(), |n| format!(
+                " With LLVM's loop unrolling switched off, scene 3 `single` takes {n:.2}× as \
+                 long as at plain opt-level 3."
+            )),
+        )?,
+        None => writeln!(md, "Ours: no `unroll_vs_loop` results yet.\n")?,
+    }
+    writeln!(md, "### Figure B: the five scenes\n")?;
+    writeln!(
+        md,
+        "The thesis timed the five scenes on four CPUs and found scene 1, with the most \
+         objects, spending more of its time in bookkeeping than in floating point."
+    )?;
+    let slowest = scenes
+        .iter()
+        .filter_map(|s| Some((s, results.get("per_scene", "reference", s, "new")?)))
+        .max_by(|a, b| a.1.median_ns.total_cmp(&b.1.median_ns));
+    match slowest {
+        Some((s, e)) => writeln!(
+            md,
+            "Ours: the slowest scene under the reference tracer is {s} ({} ms); rays per \
+             second, not scene time, compare the scenes, and the packet tracer's gain is \
+             largest where intersection and occlusion dominate (many objects, many shadow \
+             rays) and smallest where per-ray shading does, because shading stays scalar.\n",
+            ms(Some(e))
+        )?,
+        None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,
+    }
+
+    let readme = out.join("README.md");
+    write_text_atomically(&readme, &md)?;
+    written.files.insert(0, readme);
+    Ok(written)
+}
+
+fn percent_faster(time_ratio: f64) -> String {
+    let p = (time_ratio - 1.0) * 100.0;
+    if p.abs() < 2.0 {
+        format!("as fast ({p:+.1} %)")
+    } else if p > 0.0 {
+        format!("{p:.0} % faster")
+    } else {
+        format!("{:.0} % slower", -p)
+    }
+}
+
+fn describe(baseline: &str) -> String {
+    BUILD_ORDER
+        .iter()
+        .find(|b| b.0 == baseline)
+        .map_or(baseline.to_string(), |b| b.1.to_string())
+}
+
+fn variant_label(function: &str, parameter: &str) -> String {
+    match function {
+        "packet" => format!("packet W={parameter}"),
+        _ => format!("reference ({parameter})"),
+    }
+}
+
+fn write_text_atomically(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("md.tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// A grouped bar chart: one group of bars per category, one bar per series (missing
+/// values leave a gap).
+pub fn bar_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    categories: &[String],
+    series: &[(String, Vec<Option<f64>>)],
+) -> Result<()> {
+    let max = series
+        .iter()
+        .flat_map(|s| s.1.iter().flatten())
+        .fold(0.0f64, |a, &b| a.max(b));
+    let top = if max > 0.0 { max * 1.15 } else { 1.0 };
+    let tmp = path.with_extension("svg.tmp");
+    {
+        let root = SVGBackend::new(&tmp, (900, 480)).into_drawing_area();
+        let draw =
+            |e: DrawingAreaErrorKind<_>| anyhow!("{}: cannot draw the chart: {e}", path.display());
+        root.fill(&WHITE).map_err(draw)?;
+        let n = categories.len().max(1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..n as f64, 0f64..top)
+            .map_err(draw)?;
+        let labels = categories.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n * 2 + 1)
+            .x_label_formatter(&|x| {
+                let i = x.floor() as usize;
+                if (x - x.floor() - 0.5).abs() < 0.01 && i < labels.len() {
+                    labels[i].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(y_label)
+            .draw()
+            .map_err(draw)?;
+        let k = series.len().max(1) as f64;
+        let width = 0.8 / k;
+        for (j, (name, values)) in series.iter().enumerate() {
+            let color = Palette99::pick(j).to_rgba();
+            let bars = values.iter().enumerate().filter_map(|(i, v)| {
+                let x0 = i as f64 + 0.1 + j as f64 * width;
+                v.map(|v| Rectangle::new([(x0, 0.0), (x0 + width * 0.95, v)], color.filled()))
+            });
+            chart
+                .draw_series(bars)
+                .map_err(draw)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 10, y + 5)], color.filled())
+                });
+        }
+        if series.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(draw)?;
+        }
+        root.present().map_err(draw)?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}

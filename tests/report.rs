@@ -1,0 +1,178 @@
+//! `raypack report` on a small fabricated criterion output: the tables and charts are
+//! written, the numbers carried over exactly, and missing groups and a missing folder
+//! reported clearly instead of crashing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use raypack::report::{Machine, Results, write_report};
+use raypack::stats::Isa;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("raypack-report-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// One criterion result: `<root>/<group>/<function>/<parameter>/<baseline>/`.
+fn result(root: &Path, id: &str, baseline: &str, median_ns: f64, rays: u64) {
+    let dir = root.join(id).join(baseline);
+    std::fs::create_dir_all(&dir).unwrap();
+    let estimate = |x: f64| {
+        format!(
+            r#"{{"confidence_interval":{{"confidence_level":0.95,"lower_bound":{x},"upper_bound":{x}}},"point_estimate":{x},"standard_error":1.0}}"#
+        )
+    };
+    let json = format!(
+        r#"{{"mean":{m},"median":{m},"median_abs_dev":{d},"slope":null,"std_dev":{d}}}"#,
+        m = estimate(median_ns),
+        d = estimate(1.0)
+    );
+    std::fs::write(dir.join("estimates.json"), json).unwrap();
+    let (group, rest) = id.split_once('/').unwrap();
+    let (function, parameter) = rest.split_once('/').unwrap();
+    let bench = format!(
+        r#"{{"group_id":"{group}","function_id":"{function}","value_str":"{parameter}","throughput":{{"Elements":{rays}}},"full_id":"{id}","directory_name":"{id}","title":"{id}"}}"#
+    );
+    std::fs::write(dir.join("benchmark.json"), bench).unwrap();
+}
+
+fn machine() -> Machine {
+    Machine {
+        cpu: "Test CPU".into(),
+        cores: 2,
+        isa: Isa {
+            cpu: vec!["sse2", "avx2"],
+            build: vec!["sse2"],
+        },
+        rustc: "rustc 1.95.0".into(),
+        flags: "-C target-cpu=native".into(),
+        date: "2026-12-13".into(),
+    }
+}
+
+#[test]
+fn tables_and_charts_carry_the_numbers_over() {
+    let dir = scratch("full");
+    let root = dir.join("criterion");
+    // per_scene: scene 3 takes 80 ms under the reference and 20 ms packed, 1.6 M rays.
+    result(&root, "per_scene/reference/scene3", "new", 80e6, 1_600_000);
+    result(&root, "per_scene/packet/scene3", "new", 20e6, 1_600_000);
+    result(
+        &root,
+        "per_sampler/reference/single",
+        "new",
+        80e6,
+        1_600_000,
+    );
+    result(&root, "per_sampler/packet/single", "new", 20e6, 1_600_000);
+    result(&root, "per_sampler/packet/rgss", "new", 50e6, 6_400_000);
+    result(&root, "per_sampler/reference/single", "o3", 90e6, 1_600_000);
+    result(
+        &root,
+        "per_sampler/reference/single",
+        "o3-nounroll",
+        99e6,
+        1_600_000,
+    );
+    result(
+        &root,
+        "unroll_vs_loop/reference/looped",
+        "new",
+        100e6,
+        1_600_000,
+    );
+    result(
+        &root,
+        "unroll_vs_loop/reference/unrolled",
+        "new",
+        80e6,
+        1_600_000,
+    );
+    result(&root, "unroll_vs_loop/packet/16", "new", 16e6, 1_600_000);
+    let results = Results::read(&root).unwrap();
+    let out = dir.join("out");
+    let written = write_report(&results, &machine(), &out).unwrap();
+
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(md.contains("| CPU | Test CPU |"), "{md}");
+    assert!(md.contains("| rustc | rustc 1.95.0 |"));
+    // 80 ms, 1.6 M rays in 80 ms = 20.0 Mrays/s; packet 20 ms = 80.0 Mrays/s, 4× faster.
+    assert!(
+        md.contains("| scene3 | 80.00 | 20.0 | 20.00 | 80.0 | 4.00× |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| rgss | — | 50.00 | 128.0 | — | 2.50× |"),
+        "{md}"
+    );
+    // Build variants: a column each, in the documented order.
+    assert!(md.contains("| single | 90.00 | 99.00 |"), "{md}");
+    assert!(md.contains("LLVM's loop unrolling switched off, scene 3 `single` takes 1.10×"));
+    // Loop vs unrolled: looped ÷ unrolled = 1.25, i.e. 25 % faster.
+    assert!(
+        md.contains("| reference (unrolled) | 80.00 | 20.0 | 1.25× |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| packet W=16 | 16.00 | 100.0 | 6.25× |"),
+        "{md}"
+    );
+    assert!(md.contains("hand-unrolled vector arithmetic is 25 % faster"));
+    // Missing groups are named with the command that fills them.
+    assert!(
+        md.contains("**No results for `threads`**: run `cargo bench --bench thesis -- threads`.")
+    );
+    assert!(md.contains("**No results for `kernels`**"));
+    assert_eq!(written.missing.len(), 2, "{:?}", written.missing);
+
+    for chart in [
+        "figure-a-samplers.svg",
+        "figure-b-scenes.svg",
+        "unroll-vs-loop.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(chart)).unwrap();
+        assert!(svg.starts_with("<svg"), "{chart}");
+        assert!(svg.contains("<rect"), "{chart} has bars");
+        assert!(md.contains(&format!("]({chart})")), "README links {chart}");
+    }
+    assert!(
+        !out.join("threads.svg").exists(),
+        "no chart without results"
+    );
+}
+
+#[test]
+fn a_missing_criterion_folder_is_a_clear_error() {
+    let dir = scratch("missing");
+    let out = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .args(["report", "--criterion", "no-such-dir", "-o", "out"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no-such-dir: no criterion results there; run `cargo bench` first"),
+        "{err}"
+    );
+    assert!(!dir.join("out").exists(), "nothing written");
+}
+
+#[test]
+fn a_broken_estimates_file_is_named() {
+    let dir = scratch("broken");
+    let root = dir.join("criterion");
+    result(&root, "per_scene/packet/scene1", "new", 1e6, 10);
+    std::fs::write(
+        root.join("per_scene/packet/scene1/new/estimates.json"),
+        "{ not json",
+    )
+    .unwrap();
+    let err = Results::read(&root).unwrap_err();
+    assert!(
+        format!("{err:#}").contains("estimates.json: not a criterion file"),
+        "{err:#}"
+    );
+}
