@@ -1,6 +1,6 @@
 //! The scene's primitives as structure-of-arrays buffers, built once per render from the
 //! scene model for the packet tracer: one buffer per kind, one array per parameter
-//! (spheres as `cx[] cy[] cz[] r2[]`, triangles as `v0 e1 e2` coordinate arrays, …), so a
+//! (spheres as `cx[] cy[] cz[] r2[]`, triangles as `v0 v1 v2` coordinate arrays, …), so a
 //! traversal loop reads plain floats, chases no pointer and calls no trait object. Each
 //! kind holds its world-space primitives apart from the transformed ones, which keep their
 //! object-space parameters and world-to-object map (also as arrays).
@@ -141,22 +141,21 @@ impl Primitives for Cylinders {
     }
 }
 
-/// Triangles as a vertex and two edges, `v0`, `e1 = v1 − v0`, `e2 = v2 − v0`.
+/// Triangles as their three vertices (the watertight test needs them, not edges).
 #[derive(Clone, Debug, Default)]
 pub struct Triangles {
     pub v0: [Vec<f32>; 3],
-    pub e1: [Vec<f32>; 3],
-    pub e2: [Vec<f32>; 3],
+    pub v1: [Vec<f32>; 3],
+    pub v2: [Vec<f32>; 3],
 }
 
 impl Primitives for Triangles {
     type Shape = Triangle;
     fn push(&mut self, t: &Triangle) {
-        let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
         for axis in 0..3 {
             self.v0[axis].push(t.v0[axis]);
-            self.e1[axis].push(e1[axis]);
-            self.e2[axis].push(e2[axis]);
+            self.v1[axis].push(t.v1[axis]);
+            self.v2[axis].push(t.v2[axis]);
         }
     }
     fn len(&self) -> usize {
@@ -165,8 +164,8 @@ impl Primitives for Triangles {
     #[inline(always)]
     fn hit<L: Lanes>(&self, i: usize, rays: &Rays<V3<L>>, t_max: L) -> L {
         let [vx, vy, vz] = &self.v0;
-        let [ax, ay, az] = &self.e1;
-        let [bx, by, bz] = &self.e2;
+        let [ax, ay, az] = &self.v1;
+        let [bx, by, bz] = &self.v2;
         triangle::hit(
             v3(vx, vy, vz, i),
             v3(ax, ay, az, i),

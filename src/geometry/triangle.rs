@@ -1,4 +1,6 @@
-//! Triangles by Möller–Trumbore via Cramer's rule (SPEC.md §4), two-sided.
+//! Triangles, two-sided, by the watertight ray–triangle test (Woop, Benthin and Wald
+//! 2013) rather than SPEC.md §4's Möller–Trumbore, which can let a ray slip between two
+//! triangles through their shared edge.
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{LaneMask, Lanes, Rays};
@@ -30,37 +32,62 @@ impl Triangle {
     }
 }
 
-/// Möller–Trumbore on lanes of rays against the triangle `v0`, `v0 + e1`, `v0 + e2`:
-/// `s = o−v0`, `p = d×e2`, `q = s×e1`, `det = p·e1`, `(t, u, v) = (q·e2, p·s, q·d)/det`; a
-/// hit needs `u, v ≥ 0`, `u+v ≤ 1` and `t` in `(0, t_max)`, else [`MISS`]. Both faces hit
-/// (no culling); `det = 0` is a ray in the triangle's plane, and a NaN anywhere misses.
+/// Lanes of rays against the triangle `v0 v1 v2` by the watertight test of Woop, Benthin
+/// and Wald (JCGT 2013), in place of SPEC.md's Möller–Trumbore: each ray's frame puts its
+/// dominant axis last and shears its direction onto that axis, the vertices are moved
+/// into that frame, and the three 2D edge functions `U, V, W` decide. Two triangles that
+/// share an edge evaluate its edge function from the same transformed vertices, in
+/// opposite order, so their signs are exact negations — no ray passes between them, even
+/// through a shared edge or vertex (a zero counts as inside for both). A hit needs `U, V,
+/// W` of one sign and `t = (U z_a + V z_b + W z_c)/(U + V + W)` in `(0, t_max)`, else
+/// [`MISS`]. Both faces hit (no culling); a zero-area triangle (`U + V + W = 0`) misses.
 #[inline(always)]
-pub fn hit<L: Lanes, V: Vector<L>>(v0: V, e1: V, e2: V, rays: &Rays<V>, t_max: L) -> L {
+pub fn hit<L: Lanes, V: Vector<L>>(v0: V, v1: V, v2: V, rays: &Rays<V>, t_max: L) -> L {
     let zero = L::splat(0.0);
-    let one = L::splat(1.0);
-    let p = rays.dir.cross(e2);
-    let det = p.dot(e1);
-    let inv_det = one / det;
-    let s = rays.origin - v0;
-    let u = p.dot(s) * inv_det;
-    let inside_u = det.ne(zero) & u.ge(zero) & u.le(one);
-    if !inside_u.any() {
-        return L::splat(MISS); // every lane outside the edge v0–v2 (or parallel)
+    let d = rays.dir;
+    let (ax, ay, az) = (d.x().abs(), d.y().abs(), d.z().abs());
+    // The dominant axis becomes z; x and y follow it cyclically.
+    let z_is_x = ax.ge(ay) & ax.ge(az);
+    let z_is_y = !z_is_x & ay.ge(az);
+    let permute = |v: V| {
+        let (x, y, z) = (v.x(), v.y(), v.z());
+        (
+            L::select(z_is_x, y, L::select(z_is_y, z, x)),
+            L::select(z_is_x, z, L::select(z_is_y, x, y)),
+            L::select(z_is_x, x, L::select(z_is_y, y, z)),
+        )
+    };
+    let (dx, dy, dz) = permute(d);
+    let (sx, sy, sz) = (dx / dz, dy / dz, L::splat(1.0) / dz);
+    // A vertex relative to the origin, sheared so the ray runs along +z from (0, 0).
+    let vertex = |v: V| {
+        let (x, y, z) = permute(v - rays.origin);
+        (x - sx * z, y - sy * z, sz * z)
+    };
+    let (ax, ay, az) = vertex(v0);
+    let (bx, by, bz) = vertex(v1);
+    let (cx, cy, cz) = vertex(v2);
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    let negative = u.lt(zero) | v.lt(zero) | w.lt(zero);
+    let positive = u.gt(zero) | v.gt(zero) | w.gt(zero);
+    let inside = !(negative & positive);
+    if !inside.any() {
+        return L::splat(MISS);
     }
-    let q = s.cross(e1);
-    let v = q.dot(rays.dir) * inv_det;
-    let t = q.dot(e2) * inv_det;
-    let found = inside_u & v.ge(zero) & (u + v).le(one) & t.gt(zero) & t.lt(t_max);
+    let det = u + v + w;
+    let t = (u * az + v * bz + w * cz) / det;
+    let found = inside & det.ne(zero) & t.gt(zero) & t.lt(t_max);
     L::select(found, t, L::splat(MISS))
 }
 
 impl Shape for Triangle {
     fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let (e1, e2) = (self.v1 - self.v0, self.v2 - self.v0);
         let t = hit(
             from_vec3::<V>(self.v0),
-            from_vec3::<V>(e1),
-            from_vec3::<V>(e2),
+            from_vec3::<V>(self.v1),
+            from_vec3::<V>(self.v2),
             &ray_in::<V>(ray),
             t_max,
         );
