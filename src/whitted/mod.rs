@@ -148,10 +148,29 @@ pub fn miss(scene: &Scene, ray: &Ray) -> Rgb {
     scene.background.radiance(ray.dir)
 }
 
-/// How far new rays start off the surface (SPEC.md §4, "shadow acne"): a relative
-/// offset, since f32 spacing grows with the magnitude of the hit point.
-fn origin_offset(p: Vec3) -> f32 {
-    1e-4 * (1.0 + p.abs().max_element())
+/// Where a new ray leaving the surface at `p` towards the side of `n` starts (SPEC.md §4,
+/// "shadow acne"): `p` moved off the surface by a fixed number of units in the last
+/// place of each coordinate, so by an amount that grows with the point's distance from
+/// the origin exactly as its rounding error does — Wächter and Binder's offset (Ray
+/// Tracing Gems, ch. 6). Coordinates within 1/32 of zero, whose ulps are too fine, move
+/// by a small fixed distance instead.
+pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
+    const ORIGIN: f32 = 1.0 / 32.0;
+    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
+    const INT_SCALE: f32 = 256.0;
+    let coordinate = |p: f32, n: f32| {
+        if p.abs() < ORIGIN {
+            return p + FLOAT_SCALE * n;
+        }
+        let ulps = (INT_SCALE * n) as i32;
+        let ulps = if p < 0.0 { -ulps } else { ulps };
+        f32::from_bits((p.to_bits() as i32).wrapping_add(ulps) as u32)
+    };
+    Vec3::new(
+        coordinate(p.x, n.x),
+        coordinate(p.y, n.y),
+        coordinate(p.z, n.z),
+    )
 }
 
 /// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
@@ -212,11 +231,11 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
             Some(bump) => bump.shading_normal(&surface, || scene.objects.tangents(ray, hit)),
         };
     let v = -ray.dir;
-    // `p + offset` starts rays leaving on the ray's side, `p − offset` on the other.
-    let offset = origin_offset(p) * n;
+    // Rays leaving on the ray's side start at `above`, those going through at `below`.
+    let (above, below) = (offset_origin(p, n), offset_origin(p, -n));
     let lit = LitPoint {
         p,
-        origin: p + offset,
+        origin: above,
         ns,
         v,
         diffuse: scene.diffuse(material, surface.uv),
@@ -253,7 +272,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     if reflect_weight.max_element() > 0.0 {
         let mirror = reflect(ray.dir, ns);
         let weight = absorbed * reflect_weight;
-        reflection(p + offset, n, mirror, weight, path, material, sink);
+        reflection(above, n, mirror, weight, path, material, sink);
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -264,7 +283,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
             path.media.left(object_id)
         };
         let refracted = PathRay {
-            ray: Ray::new(p - offset, t.normalize()),
+            ray: Ray::new(below, t.normalize()),
             depth: path.depth + 1,
             media,
             rng: path.rng.fork(stream::REFRACT),

@@ -1,0 +1,182 @@
+//! Numerical robustness: a scene far from the origin renders like the same scene at the
+//! origin (no shadow acne from self-intersection, no light leaking through), and rays
+//! aimed exactly at the shared edges and vertices of a closed mesh never pass between its
+//! triangles.
+
+use std::path::Path;
+
+use wide::f32x8;
+
+use raypack::geometry::Triangle;
+use raypack::math::lanes::{Rays, V3};
+use raypack::math::{Mat4, Ray, Vec3, luminance};
+use raypack::reference;
+use raypack::render::{Framebuffer, Threads, Tracer, render};
+use raypack::scene::{Objects, Scene, load_scene};
+use raypack::soa::Soa;
+
+fn scene3(width: u32, height: u32) -> Scene {
+    let mut scene = load_scene(Path::new("scenes/scene3.toml")).unwrap();
+    scene.settings.width = width;
+    scene.settings.height = height;
+    scene
+}
+
+/// `scene` moved by `offset`: camera, lights and every object.
+fn translated(mut scene: Scene, offset: Vec3) -> Scene {
+    scene.camera.position += offset;
+    for light in &mut scene.lights {
+        light.position += offset;
+    }
+    for light in &mut scene.area_lights {
+        light.center += offset;
+    }
+    let o = &mut scene.objects;
+    assert!(
+        o.boxes.is_empty() && o.cylinders.is_empty() && o.triangles.is_empty(),
+        "scene 3 holds spheres and a plane"
+    );
+    for s in &mut o.spheres {
+        assert!(s.transform.is_none());
+        s.shape.center += offset;
+    }
+    for p in &mut o.planes {
+        assert!(p.transform.is_none());
+        p.shape.d -= p.shape.normal.dot(offset);
+    }
+    scene
+}
+
+/// The share of pixels darker than `threshold` in luminance: shadow, and any acne.
+fn dark_fraction(fb: &Framebuffer, threshold: f32) -> f64 {
+    let dark = fb
+        .pixels
+        .iter()
+        .filter(|&&c| luminance(c) < threshold)
+        .count();
+    dark as f64 / fb.pixels.len() as f64
+}
+
+#[test]
+fn scene3_ten_thousand_units_away_keeps_its_shadows() {
+    let near = scene3(160, 120);
+    let far = translated(near.clone(), Vec3::new(1e4, 1e4, -1e4));
+    for tracer in [Tracer::reference(), Tracer::packet()] {
+        let a = render(&near, tracer, Threads::new(0), &|| {}).unwrap().0;
+        let b = render(&far, tracer, Threads::new(0), &|| {}).unwrap().0;
+        // Shadowed pixels: scene 3's shadows on the floor are darker than 0.1 (ambient and
+        // the other light); acne would add dark speckles to the lit floor, leaks would
+        // lighten the shadows.
+        let (fa, fb) = (dark_fraction(&a, 0.1), dark_fraction(&b, 0.1));
+        assert!(fa > 0.05, "the original has shadows ({fa})");
+        assert!(
+            (fa - fb).abs() < 0.005,
+            "{}: {fa:.4} of pixels shadowed at the origin, {fb:.4} far away",
+            tracer.name()
+        );
+    }
+}
+
+/// A closed mesh: its triangles, vertices, edges (as vertex pairs) and centre.
+struct Mesh {
+    triangles: Vec<raypack::scene::Object<Triangle>>,
+    vertices: Vec<Vec3>,
+    edges: Vec<(usize, usize)>,
+    centre: Vec3,
+}
+
+/// A closed icosahedron, scaled, rotated and moved off the origin so its coordinates are
+/// not round numbers.
+fn icosahedron() -> Mesh {
+    let phi = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut unit = Vec::new();
+    for a in [-1.0, 1.0] {
+        for b in [-phi, phi] {
+            unit.push(Vec3::new(0.0, a, b));
+            unit.push(Vec3::new(a, b, 0.0));
+            unit.push(Vec3::new(b, 0.0, a));
+        }
+    }
+    let place = Mat4::from_translation(Vec3::new(3.7, -1.3, -12.1))
+        * Mat4::from_axis_angle(Vec3::new(0.3, 0.9, -0.2).normalize(), 0.77)
+        * Mat4::from_scale(Vec3::splat(1.7));
+    let vertices: Vec<Vec3> = unit.iter().map(|&v| place.transform_point3(v)).collect();
+    let adjacent = |i: usize, j: usize| ((unit[i] - unit[j]).length() - 2.0).abs() < 1e-3;
+    let mut edges = Vec::new();
+    let mut objects = Vec::new();
+    for i in 0..12 {
+        for j in i + 1..12 {
+            if !adjacent(i, j) {
+                continue;
+            }
+            edges.push((i, j));
+            for k in j + 1..12 {
+                if adjacent(i, k) && adjacent(j, k) {
+                    objects.push(raypack::scene::Object {
+                        shape: Triangle::new(vertices[i], vertices[j], vertices[k]),
+                        transform: None,
+                        material: 0,
+                        id: objects.len() as u32,
+                    });
+                }
+            }
+        }
+    }
+    assert_eq!((objects.len(), edges.len()), (20, 30));
+    Mesh {
+        triangles: objects,
+        vertices,
+        edges,
+        centre: place.transform_point3(Vec3::ZERO),
+    }
+}
+
+#[test]
+fn rays_through_shared_edges_and_vertices_never_slip_through() {
+    let Mesh {
+        triangles,
+        vertices,
+        edges,
+        centre,
+    } = icosahedron();
+    let objects = Objects {
+        triangles,
+        ..Objects::default()
+    };
+    let soa = Soa::new(&objects);
+    let mut targets = vertices.clone();
+    targets.extend(
+        edges
+            .iter()
+            .map(|&(i, j)| 0.5 * (vertices[i] + vertices[j])),
+    );
+    targets.extend(
+        edges
+            .iter()
+            .map(|&(i, j)| 0.3 * vertices[i] + 0.7 * vertices[j]),
+    );
+    let mut rays = Vec::new();
+    for &p in &targets {
+        let out = (p - centre).normalize();
+        let (s, t) = raypack::math::sampling::orthonormal_basis(out);
+        // From outside, straight in and at slants, and from the centre straight out.
+        for (a, b) in [(0.0, 0.0), (0.7, 0.0), (0.0, -0.9), (-0.5, 0.4), (0.3, 0.3)] {
+            let origin = p + 6.0 * (out + a * s + b * t);
+            rays.push(Ray::new(origin, (p - origin).normalize()));
+        }
+        rays.push(Ray::new(centre, out));
+    }
+    let mut misses = 0;
+    for ray in &rays {
+        misses += reference::closest_hit::<V3<f32>>(&objects, ray).is_none() as usize;
+        let packet = Rays::<V3<f32x8>>::from_ray(ray);
+        let closest = soa.closest(&packet, f32x8::splat(f32::INFINITY));
+        misses += (closest.t.to_array()[0] == f32::INFINITY) as usize;
+    }
+    assert_eq!(
+        misses,
+        0,
+        "{misses} of {} rays slipped through",
+        2 * rays.len()
+    );
+}
