@@ -171,6 +171,10 @@ struct RenderArgs {
     /// it).
     #[arg(long, default_value_t = Threads::TILE_ROWS, value_name = "ROWS")]
     tile_rows: u32,
+    /// On Ctrl-C, write what is finished to NAME.partial.EXT beside the output (finished
+    /// tiles, black elsewhere) instead of nothing; the output itself is left as it was.
+    #[arg(long)]
+    partial: bool,
     /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
     stats: Option<StatsFormat>,
@@ -203,14 +207,32 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// Exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells report it).
 const EXIT_INTERRUPTED: u8 = 130;
 
-/// A render stopped by Ctrl-C: nothing is written.
+/// A render stopped by Ctrl-C: nothing is written, or with `--partial` the finished part
+/// to the file named.
 #[derive(Debug)]
-struct Interrupted;
+struct Interrupted(Option<PathBuf>);
 
 impl std::fmt::Display for Interrupted {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str("interrupted: the render was stopped and nothing was written")
+        match &self.0 {
+            None => f.write_str("interrupted: the render was stopped and nothing was written"),
+            Some(p) => write!(
+                f,
+                "interrupted: the render was stopped; the finished part is in {}",
+                p.display()
+            ),
+        }
     }
+}
+
+/// `dir/NAME.partial.EXT` for the output `dir/NAME.EXT`.
+fn partial_path(output: &Path) -> PathBuf {
+    let stem = output.file_stem().unwrap_or_default().to_string_lossy();
+    let name = match output.extension() {
+        Some(ext) => format!("{stem}.partial.{}", ext.to_string_lossy()),
+        None => format!("{stem}.partial"),
+    };
+    output.with_file_name(name)
 }
 
 impl std::error::Error for Interrupted {}
@@ -405,14 +427,20 @@ fn run_render(args: RenderArgs) -> Result<()> {
     )
     .context("cannot start the render threads")?;
     progress.bar.finish_and_clear();
-    let Some(Rendered {
+    let Rendered {
         image: fb,
         counts: rays,
         passes,
-    }) = rendered
-    else {
-        return Err(Interrupted.into());
-    };
+        complete,
+    } = rendered;
+    if !complete {
+        if !args.partial {
+            return Err(Interrupted(None).into());
+        }
+        let partial = partial_path(&output);
+        write_image(&partial, &fb, scene.settings.tone_map)?;
+        return Err(Interrupted(Some(partial)).into());
+    }
     let render_seconds = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();

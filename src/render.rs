@@ -127,6 +127,10 @@ pub struct Rendered {
     pub counts: RayCounts,
     /// The packet tracer's passes (all zero for the reference tracer).
     pub passes: PassStats,
+    /// Whether every pixel was rendered; `false` when the render was cancelled, and then
+    /// `image` holds the tiles that finished (black elsewhere) or, for samplers that
+    /// share samples, the estimate after the last finished round.
+    pub complete: bool,
 }
 
 /// A tracer with what it needs for a render.
@@ -176,12 +180,13 @@ pub fn render(
 ) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
     let never = AtomicBool::new(false);
     let done = render_cancellable(scene, tracer, threads, on_row, &never)?;
-    let r = done.expect("a render nobody cancels finishes");
-    Ok((r.image, r.counts))
+    assert!(done.complete, "a render nobody cancels finishes");
+    Ok((done.image, done.counts))
 }
 
-/// [`render`], stopping early — `None` — once `cancel` is set (by a Ctrl-C handler, say):
-/// workers finish the tile or chunk they are on and start no more.
+/// [`render`], stopping early once `cancel` is set (by a Ctrl-C handler, say): workers
+/// finish the tile or chunk they are on and start no more, and the result says it is
+/// not [`complete`](Rendered::complete).
 ///
 /// Samplers that share samples between pixels run over the whole image as one block,
 /// each round shaded in parallel chunks; the others run tile by tile, tiles in parallel.
@@ -191,7 +196,7 @@ pub fn render_cancellable(
     threads: Threads,
     on_row: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
-) -> Result<Option<Rendered>, rayon::ThreadPoolBuildError> {
+) -> Result<Rendered, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
     let mut image = Framebuffer::new(settings.width, settings.height);
@@ -233,7 +238,7 @@ pub fn render_cancellable(
                     })
                     .unzip();
                 if cancelled() {
-                    return None;
+                    break; // the round is incomplete: keep the last whole one
                 }
                 totals = t.into_iter().fold(totals, add);
                 let radiance = radiance.concat();
@@ -243,14 +248,14 @@ pub fn render_cancellable(
             }
             image.pixels = sampler.pixels();
             (0..settings.height).for_each(|_| on_row());
-            Some(totals)
+            (totals, sampler.is_done())
         } else {
             let totals = image
                 .pixels
                 .par_chunks_mut(width * tile_rows as usize)
                 .enumerate()
                 .map(|(tile, pixels)| {
-                    let mut t = (RayCounts::default(), PassStats::default());
+                    let mut t = (RayCounts::default(), PassStats::default(), 0);
                     if cancelled() {
                         return t;
                     }
@@ -272,15 +277,21 @@ pub fn render_cancellable(
                     }
                     pixels.copy_from_slice(&sampler.pixels());
                     (block.y0..block.y1).for_each(|_| on_row());
+                    t.2 = block.y1 - block.y0;
                     t
                 })
-                .reduce(Default::default, add);
-            (!cancelled()).then_some(totals)
+                .reduce(Default::default, |a, b| {
+                    let (c, p) = add((a.0, a.1), (b.0, b.1));
+                    (c, p, a.2 + b.2)
+                });
+            ((totals.0, totals.1), totals.2 == settings.height)
         }
     });
-    Ok(totals.map(|(counts, passes)| Rendered {
+    let ((counts, passes), complete) = totals;
+    Ok(Rendered {
         image,
         counts,
         passes,
-    }))
+        complete,
+    })
 }

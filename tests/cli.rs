@@ -380,3 +380,52 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
         "no temporary file left"
     );
 }
+
+#[test]
+fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
+    let dir = scratch("sigint-partial");
+    std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
+    let s5 = scene("scene5.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(&dir)
+        .args([
+            "render",
+            &s5,
+            "-o",
+            "out.png",
+            "--sampler",
+            "grid4",
+            "--partial",
+        ])
+        .args(["--threads", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the finished part is in out.partial.png"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        std::fs::read(dir.join("out.png")).unwrap(),
+        b"the previous render"
+    );
+    // The top rows are rendered, the bottom ones (never reached) black.
+    let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (640, 480));
+    let row_sum = |y: u32| {
+        (0..640)
+            .map(|x| img.get_pixel(x, y).0.iter().map(|&c| c as u32).sum::<u32>())
+            .sum::<u32>()
+    };
+    assert!(row_sum(0) > 0, "the first tile finished");
+    assert_eq!(row_sum(479), 0, "the last tile never started");
+}
