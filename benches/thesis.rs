@@ -21,7 +21,8 @@ use std::time::Duration;
 
 use criterion::measurement::WallTime;
 use criterion::{
-    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+    BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group,
+    criterion_main,
 };
 
 use raypack::math::vector::VectorMath;
@@ -52,10 +53,13 @@ fn render_once(scene: &Scene, tracer: Tracer, threads: Threads) {
     black_box(render(black_box(scene), tracer, threads, &|| {}).unwrap());
 }
 
-/// Few samples, short windows: whole renders take 50 ms to 2 s each.
+/// Few samples, short windows, and flat sampling (every sample the same number of
+/// iterations, rather than criterion's 1, 2, …, 10 of linear sampling, which costs 55
+/// renders for ten samples): whole renders take 50 ms to 2 s each.
 fn configure(group: &mut BenchmarkGroup<WallTime>, seconds: u64) {
     group
         .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(seconds));
 }

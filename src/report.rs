@@ -150,12 +150,13 @@ impl Results {
         self.map.keys().any(|k| k.0 == group)
     }
 
-    /// The baselines of `group`, `new` (the latest `cargo bench`) first.
+    /// The baselines of `group`, `new` (the latest `cargo bench`) first. Criterion's own
+    /// `base` (a copy it keeps to compare the next run with) is left out.
     pub fn baselines(&self, group: &str) -> Vec<String> {
         let mut b: Vec<String> = self
             .map
             .keys()
-            .filter(|k| k.0 == group)
+            .filter(|k| k.0 == group && k.3 != "base")
             .map(|k| k.3.clone())
             .collect();
         b.sort_by_key(|name| {
