@@ -16,6 +16,7 @@ use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
 use serde::Deserialize;
 
+use crate::sampler::Sampler;
 use crate::stats::Isa;
 
 /// One benchmark's result under one baseline.
@@ -210,21 +211,6 @@ pub const BUILD_ORDER: [(&str, &str); 5] = [
     ),
 ];
 
-/// The samplers in the order of SCENES.md (the thesis's figure A has the first seven
-/// of single, quincunx, rgss, adaptive, rooks8, grid4, jitter4).
-const SAMPLERS: [&str; 10] = [
-    "single",
-    "quincunx",
-    "rgss",
-    "rooks8",
-    "grid4",
-    "checker4",
-    "jitter4",
-    "random",
-    "adaptive",
-    "statistical",
-];
-
 /// Where the machine description comes from (so tests can fix it).
 #[derive(Clone, Debug)]
 pub struct Machine {
@@ -390,7 +376,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         md,
         "## per_sampler — figure A: scene 3 under every sampler, one thread\n"
     )?;
-    let samplers: Vec<String> = SAMPLERS.iter().map(|s| s.to_string()).collect();
+    let samplers: Vec<String> = Sampler::NAMES.iter().map(|s| s.to_string()).collect();
     if !missing(
         "per_sampler",
         "cargo bench --bench thesis -- per_sampler",

@@ -429,3 +429,45 @@ fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
     assert!(row_sum(0) > 0, "the first tile finished");
     assert_eq!(row_sum(479), 0, "the last tile never started");
 }
+
+#[test]
+fn the_same_flags_and_seed_give_the_same_bytes_whatever_the_threads() {
+    let dir = scratch("determinism");
+    let s5 = scene("scene5.toml");
+    for sampler in ["random", "jitter4", "statistical", "adaptive"] {
+        let mut first: Option<Vec<u8>> = None;
+        for (i, layout) in [
+            &["--threads", "1"][..],
+            &["--threads", "1"],
+            &["--threads", "2", "--pin"],
+            &["--threads", "2", "--tile-rows", "3"],
+        ]
+        .iter()
+        .enumerate()
+        {
+            let name = format!("{sampler}-{i}.png");
+            let mut args = vec![
+                "render",
+                &s5,
+                "-o",
+                &name,
+                "--width",
+                "48",
+                "--height",
+                "36",
+                "--sampler",
+                sampler,
+                "--seed",
+                "7",
+            ];
+            args.extend_from_slice(layout);
+            let out = raypack(&dir, &args);
+            assert!(out.status.success(), "{}", stderr(&out));
+            let bytes = std::fs::read(dir.join(&name)).unwrap();
+            match &first {
+                None => first = Some(bytes),
+                Some(f) => assert!(f == &bytes, "{sampler}: {layout:?} changed the bytes"),
+            }
+        }
+    }
+}

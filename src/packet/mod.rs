@@ -82,12 +82,12 @@ pub fn trace_samples(
     counts: &mut RayCounts,
     stats: &mut PassStats,
 ) -> Vec<Rgb> {
-    match width {
-        Width::W1 => trace::<f32>(scene, soa, samples, counts, stats),
-        Width::W4 => trace::<f32x4>(scene, soa, samples, counts, stats),
-        Width::W8 => trace::<f32x8>(scene, soa, samples, counts, stats),
-        Width::W16 => trace::<f32x16>(scene, soa, samples, counts, stats),
-    }
+    WORKSPACE.with_borrow_mut(|w| match width {
+        Width::W1 => trace::<f32>(w, scene, soa, samples, counts, stats),
+        Width::W4 => trace::<f32x4>(w, scene, soa, samples, counts, stats),
+        Width::W8 => trace::<f32x8>(w, scene, soa, samples, counts, stats),
+        Width::W16 => trace::<f32x16>(w, scene, soa, samples, counts, stats),
+    })
 }
 
 /// Times `f` into `pass`, which processed `rays` rays.
@@ -112,16 +112,6 @@ fn first_lanes<L: Lanes>(active: usize, value: f32, rest: f32) -> L {
     L::load(&a)
 }
 
-fn trace<L: Lanes>(
-    scene: &Scene,
-    soa: &Soa,
-    samples: &[Sample],
-    counts: &mut RayCounts,
-    stats: &mut PassStats,
-) -> Vec<Rgb> {
-    WORKSPACE.with_borrow_mut(|w| trace_in::<L>(w, scene, soa, samples, counts, stats))
-}
-
 /// The queues a batch flows through, kept per thread from batch to batch so that their
 /// memory is allocated once.
 #[derive(Default)]
@@ -138,7 +128,7 @@ thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::default();
 }
 
-fn trace_in<L: Lanes>(
+fn trace<L: Lanes>(
     w: &mut Workspace,
     scene: &Scene,
     soa: &Soa,
