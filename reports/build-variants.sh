@@ -14,8 +14,11 @@
 # The first four build without LTO and with 16 codegen units. RUSTFLAGS overrides
 # .cargo/config.toml, so each variant states its target CPU; each builds into its own
 # target folder (target/variants/NAME) so that none rebuilds another's dependencies, and
-# all write results to target/criterion. On a 2-core machine each variant takes about
-# 2 minutes to build and 4 to measure. Usage: reports/build-variants.sh [VARIANT...]
+# all write results to target/criterion. Criterion also writes every run to the `new`
+# baseline, which the report takes as the default build: `lto` runs last because it is
+# the bench profile's own build, so `new` ends as `cargo bench` would leave it. On a
+# 2-core machine each variant takes about 2 minutes to build and 3 to 4 to measure.
+# Usage: reports/build-variants.sh [VARIANT...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 all=(o2 o3 o3-nounroll o3-native lto)
