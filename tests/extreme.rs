@@ -11,7 +11,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use proptest::prelude::*;
-use proptest::test_runner::{TestCaseError, TestRunner};
+use proptest::test_runner::{RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
 use raypack::render::{Threads, Tracer, render};
 use raypack::scene::parse_scene;
@@ -118,10 +118,13 @@ fn check(text: &str) -> Result<bool, TestCaseError> {
 #[test]
 fn extreme_scenes_render_cleanly_or_are_refused() {
     let cases = 256;
-    let mut runner = TestRunner::new(ProptestConfig {
+    // A fixed seed: CI runs the same cases every time.
+    let config = ProptestConfig {
         cases,
         ..ProptestConfig::default()
-    });
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
     let (rendered, refused) = (AtomicU32::new(0), AtomicU32::new(0));
     let result = runner.run(&scene(), |text| {
         let counter = if check(&text)? { &rendered } else { &refused };
