@@ -5,18 +5,17 @@
 //! thread count, the pinning or the tile size.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use rayon::prelude::*;
 
 use crate::math::Rgb;
 use crate::math::vector::VectorMath;
-use crate::packet::{self, Width};
+use crate::packet::{self, Width, timed};
 use crate::reference;
 use crate::sampler::{Block, BlockSampler, Sample};
 use crate::scene::Scene;
 use crate::soa::Soa;
-use crate::stats::{Pass, PassStats, RayCounts};
+use crate::stats::{PassStats, RayCounts};
 
 /// Linear float RGB, row-major, top row first.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,15 +158,6 @@ impl Shader<'_> {
             (Tracer::Packet(_), None) => unreachable!("the packet tracer's buffers are built"),
         }
     }
-}
-
-/// Times a sampler step into `pass`.
-fn timed<T>(pass: &mut Pass, samples: usize, f: impl FnOnce() -> T) -> T {
-    let start = Instant::now();
-    let out = f();
-    pass.seconds += start.elapsed().as_secs_f64();
-    pass.rays += samples as u64;
-    out
 }
 
 /// Renders `scene` at its settings' size with `tracer` on a pool of `threads`, calling

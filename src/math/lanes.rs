@@ -327,15 +327,6 @@ impl<L: Lanes> V3<L> {
             L::select(mask, a.z, b.z),
         )
     }
-
-    /// The vector of lane `lane`.
-    pub fn lane(&self, lane: usize) -> Vec3 {
-        let (mut x, mut y, mut z) = ([0.0; 16], [0.0; 16], [0.0; 16]);
-        self.x.store(&mut x);
-        self.y.store(&mut y);
-        self.z.store(&mut z);
-        Vec3::new(x[lane], y[lane], z[lane])
-    }
 }
 
 /// Coordinate by coordinate (colours).

@@ -90,8 +90,9 @@ pub fn trace_samples(
     })
 }
 
-/// Times `f` into `pass`, which processed `rays` rays.
-fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
+/// Times `f` into `pass`, which processed `rays` rays (the sampler's steps in
+/// [`crate::render`] are timed the same way).
+pub(crate) fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
     let start = Instant::now();
     let out = f();
     pass.seconds += start.elapsed().as_secs_f64();
