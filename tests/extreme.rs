@@ -67,9 +67,10 @@ fn object() -> impl Strategy<Value = String> {
 fn scene() -> impl Strategy<Value = String> {
     let ior = prop::sample::select(vec![1.0f32, 1.5, 100.0]);
     let shininess = prop::sample::select(vec![0.0f32, 1.0, 1e6]);
-    // Depth 64 is left out: glass between mirrors doubles the ray tree per bounce, so a
-    // deep scene can run for ever (see the closing note of this change).
-    let depth = prop::sample::select(vec![0u32, 1, 5, 5, 5, 1000]);
+    // 64 is the deepest allowed, 1000 is refused. At depth 64 glass and glossy mirrors
+    // would grow the ray tree as 2^depth but for adaptive depth control and splitting
+    // glossy lobes once per path (tests/robustness.rs).
+    let depth = prop::sample::select(vec![0u32, 1, 5, 5, 64, 64, 1000]);
     let samples = prop::sample::select(vec![1u32, 2, 64]);
     (ior, shininess, depth, samples, prop::collection::vec(object(), 1..5)).prop_map(
         |(ior, shininess, depth, samples, objects)| {

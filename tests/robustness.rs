@@ -180,3 +180,55 @@ fn rays_through_shared_edges_and_vertices_never_slip_through() {
         2 * rays.len()
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// Bounded ray trees
+
+/// Two parallel infinite mirrors of reflectance `reflect` with the camera between them,
+/// looking along +x, at depth 64: every ray bounces between them until adaptive depth
+/// control or the depth limit ends it.
+fn facing_mirrors(reflect: f32, roughness: f32, glossy_samples: u32) -> Scene {
+    let src = format!(
+        "[render]\nwidth = 8\nheight = 6\nmax_depth = 64\n\
+         [camera]\nposition = [0, 0, 0]\nlook_at = [1, 0.1, 0]\nfov = 40\n\
+         [[light]]\nposition = [0, 5, 0]\ncolor = [1, 1, 1]\n\
+         [material.mirror]\ndiffuse = 0\nreflect = {reflect}\nroughness = {roughness}\n\
+         glossy_samples = {glossy_samples}\n\
+         [[plane]]\nnormal = [1, 0, 0]\npoint = [-2, 0, 0]\nmaterial = \"mirror\"\n\
+         [[plane]]\nnormal = [-1, 0, 0]\npoint = [2, 0, 0]\nmaterial = \"mirror\"\n"
+    );
+    raypack::scene::parse_scene(&src, Path::new("mirrors.toml")).unwrap()
+}
+
+/// The reflection rays per pixel under both tracers (which must agree).
+fn reflections_per_pixel(scene: &Scene) -> u64 {
+    let [a, b] = [Tracer::reference(), Tracer::packet()].map(|t| {
+        render(scene, t, Threads::new(1), &|| {})
+            .unwrap()
+            .1
+            .reflection
+    });
+    assert_eq!(a, b, "the tracers spawn the same rays");
+    let pixels = (scene.settings.width * scene.settings.height) as u64;
+    assert_eq!(a % pixels, 0, "{a} rays over {pixels} pixels");
+    a / pixels
+}
+
+#[test]
+fn adaptive_depth_control_ends_paths_whose_attenuation_falls_below_the_bailout() {
+    // 0.5⁷ = 1/128 ≥ 1/255 > 0.5⁸: seven bounces, though the depth limit allows 64.
+    assert_eq!(reflections_per_pixel(&facing_mirrors(0.5, 0.0, 1)), 7);
+    // A perfect mirror is never attenuated: the depth limit ends the path.
+    assert_eq!(reflections_per_pixel(&facing_mirrors(1.0, 0.0, 1)), 64);
+    // The bailout is the scene's to set.
+    let mut scene = facing_mirrors(0.5, 0.0, 1);
+    scene.settings.bailout = 0.1; // 0.5³ ≥ 0.1 > 0.5⁴
+    assert_eq!(reflections_per_pixel(&scene), 3);
+}
+
+#[test]
+fn glossy_mirrors_facing_each_other_split_once_not_at_every_bounce() {
+    // Two lobe samples at the first bounce, then each goes on alone: 0.9⁵² ≥ 1/255 >
+    // 0.9⁵³, so 2 × 52 rays a pixel, where splitting at every bounce would make 2⁵³.
+    assert_eq!(reflections_per_pixel(&facing_mirrors(0.9, 0.5, 2)), 2 * 52);
+}

@@ -91,6 +91,7 @@ pub struct RenderDesc {
     pub width: Option<Spanned<u32>>,
     pub height: Option<Spanned<u32>>,
     pub max_depth: Option<Spanned<u32>>,
+    pub adc_bailout: Option<Spanned<f32>>,
     pub sampler: Option<Spanned<String>>,
     pub spp: Option<Spanned<u32>>,
     pub threshold: Option<Spanned<f32>>,

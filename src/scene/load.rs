@@ -359,6 +359,20 @@ impl Loader<'_> {
                 .map(|()| *d.get_ref())
                 .map_err(|msg| self.err(d.span(), msg))
         })?;
+        let bailout = match &r.adc_bailout {
+            None => RenderSettings::BAILOUT,
+            Some(b) if *b.get_ref() > 0.0 && *b.get_ref() <= 1.0 => *b.get_ref(),
+            Some(b) => {
+                return Err(self.err(
+                    b.span(),
+                    format!(
+                        "adc_bailout must lie in (0, 1], got {} (0 would let the ray tree of \
+                         a scene of mirrors and glass grow as 2^max_depth)",
+                        b.get_ref()
+                    ),
+                ));
+            }
+        };
         if let Some(spp) = &r.spp {
             RenderSettings::check_samples(*spp.get_ref())
                 .map_err(|msg| self.err(spp.span(), msg))?;
@@ -393,6 +407,7 @@ impl Loader<'_> {
             width,
             height,
             max_depth,
+            bailout,
             sampler,
             seed: r.seed.unwrap_or(0),
             tone_map,

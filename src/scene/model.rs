@@ -193,6 +193,10 @@ pub struct RenderSettings {
     /// Bounces a path may take: a ray of depth `max_depth` is shaded without spawning
     /// reflection or refraction rays.
     pub max_depth: u32,
+    /// Adaptive depth control (POV-Ray's `adc_bailout`): a reflection or refraction ray
+    /// is not traced when every channel of its path's attenuation — the product of the
+    /// reflectances, transmittances and absorptions since the camera — is below this.
+    pub bailout: f32,
     pub sampler: Sampler,
     pub seed: u64,
     pub tone_map: ToneMap,
@@ -205,6 +209,9 @@ impl RenderSettings {
     pub const MAX_SAMPLES: u32 = 4_096;
     /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
     pub const MAX_DEPTH: u32 = 64;
+    /// The default [`RenderSettings::bailout`]: a path that can no longer change an 8-bit
+    /// pixel of a scene lit in [0, 1] by a whole code value ends.
+    pub const BAILOUT: f32 = 1.0 / 255.0;
     /// Images of more pixels than this (64 Mpx, 768 MB of framebuffer) are refused.
     pub const MAX_PIXELS: u64 = 1 << 26;
     /// Renders of more camera rays than this (≈ 6.9 · 10¹⁰) are refused as a likely typo.

@@ -17,14 +17,46 @@ use crate::scene::{Hit, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
 use crate::shading::{Material, blinn_lanes, lambert_lanes};
 
-/// A ray of a path: where it goes, how deep in the tree of rays it is, which media it is
-/// travelling through and the random stream it draws from.
+/// A ray of a path: where it goes, how deep in the tree of rays it is, how much of what
+/// it finds reaches the camera, which media it is travelling through and the random
+/// stream it draws from.
 #[derive(Clone, Copy, Debug)]
 pub struct PathRay {
     pub ray: Ray,
     pub depth: u32,
+    /// The path's attenuation: the product of the reflectances, transmittances, Fresnel
+    /// factors and Beer absorptions since the camera (not of the averaging over lens or
+    /// glossy samples). Adaptive depth control ends the path when it is negligible.
+    pub attenuation: Rgb,
+    /// Whether the path has split into the samples of a glossy lobe; its later glossy
+    /// bounces then follow one lobe sample each (see [`shade`]).
+    pub split: bool,
     pub media: Media,
     pub rng: SampleRng,
+}
+
+impl PathRay {
+    /// A secondary ray of this path that leaves along `ray` with attenuation `weight`,
+    /// or none when adaptive depth control ends it there (`weight` times the path's
+    /// attenuation below the scene's bailout in every channel).
+    fn spawn(
+        &self,
+        scene: &Scene,
+        ray: Ray,
+        weight: Rgb,
+        media: Media,
+        rng: SampleRng,
+    ) -> Option<PathRay> {
+        let attenuation = self.attenuation * weight;
+        (attenuation.max_element() >= scene.settings.bailout).then_some(PathRay {
+            ray,
+            depth: self.depth + 1,
+            attenuation,
+            split: self.split,
+            media,
+            rng,
+        })
+    }
 }
 
 /// Why a secondary ray was spawned (for the ray counts).
@@ -136,6 +168,8 @@ pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnM
         let path = PathRay {
             ray,
             depth: 0,
+            attenuation: Rgb::ONE,
+            split: false,
             media: Media::default(),
             rng: lens_rng,
         };
@@ -272,7 +306,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     if reflect_weight.max_element() > 0.0 {
         let mirror = reflect(ray.dir, ns);
         let weight = absorbed * reflect_weight;
-        reflection(above, n, mirror, weight, path, material, sink);
+        reflection(scene, above, n, mirror, weight, path, material, sink);
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -282,13 +316,13 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
         } else {
             path.media.left(object_id)
         };
-        let refracted = PathRay {
-            ray: Ray::new(below, t.normalize()),
-            depth: path.depth + 1,
-            media,
-            rng: path.rng.fork(stream::REFRACT),
-        };
-        sink.secondary(refracted, absorbed * weight, Bounce::Refraction);
+        let weight = absorbed * weight;
+        let ray = Ray::new(below, t.normalize());
+        if let Some(refracted) =
+            path.spawn(scene, ray, weight, media, path.rng.fork(stream::REFRACT))
+        {
+            sink.secondary(refracted, weight, Bounce::Refraction);
+        }
     }
 }
 
@@ -303,7 +337,16 @@ fn above(dir: Vec3, n: Vec3) -> Vec3 {
 /// `glossy_samples` rays from the Phong lobe about the mirror direction, their mean
 /// (SPEC.md §2, blurry reflections). Directions below the geometric surface are mirrored
 /// back above the surface of geometric normal `n`; the rays start at `origin`.
+///
+/// A path splits into a lobe's samples at its first glossy bounce only; at later glossy
+/// bounces each of the samples goes on as one ray drawn from the lobe, with the whole
+/// weight — as in Cook's distributed ray tracing. Splitting at every bounce would
+/// multiply the rays by `glossy_samples` per bounce (2⁶⁴ of them for two facing glossy
+/// mirrors at depth 64), while the mean over the first split's samples already averages
+/// the deeper lobes.
+#[allow(clippy::too_many_arguments)]
 fn reflection(
+    scene: &Scene,
     origin: Vec3,
     n: Vec3,
     mirror: Vec3,
@@ -312,21 +355,28 @@ fn reflection(
     material: &Material,
     sink: &mut impl Sink,
 ) {
-    let reflected = |dir, rng: SampleRng| PathRay {
-        ray: Ray::new(origin, above(dir, n)),
-        depth: path.depth + 1,
-        media: path.media,
-        rng: rng.fork(stream::REFLECT),
+    let reflected = |dir, rng: SampleRng| {
+        let ray = Ray::new(origin, above(dir, n));
+        path.spawn(scene, ray, weight, path.media, rng.fork(stream::REFLECT))
     };
     if material.roughness == 0.0 {
-        sink.secondary(reflected(mirror, path.rng), weight, Bounce::Reflection);
+        if let Some(ray) = reflected(mirror, path.rng) {
+            sink.secondary(ray, weight, Bounce::Reflection);
+        }
         return;
     }
     let exponent = material.glossy_exponent();
-    let share = weight / material.glossy_samples as f32;
-    for k in 0..material.glossy_samples {
+    let samples = if path.split {
+        1
+    } else {
+        material.glossy_samples
+    };
+    let share = weight / samples as f32;
+    for k in 0..samples {
         let mut sample_rng = path.rng.fork(stream::GLOSSY + k as u64);
         let dir = phong_lobe(mirror, exponent, sample_rng.next_2d());
-        sink.secondary(reflected(dir, sample_rng), share, Bounce::Reflection);
+        if let Some(ray) = reflected(dir, sample_rng) {
+            sink.secondary(PathRay { split: true, ..ray }, share, Bounce::Reflection);
+        }
     }
 }
