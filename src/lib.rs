@@ -13,11 +13,13 @@
 //! | SoA buffers | [`soa`] | primitives as structure-of-arrays, packet traversal |
 //! | passes | [`packet`] | the packet tracer: camera → intersect → shade → occlude, over queues |
 //! | frame | [`render`] | tiles in parallel into a linear float framebuffer |
+//! | limits | [`budget`] | the memory a render will need, estimated and refused past a limit |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
 //! | tools | [`probe`], [`figures`], [`report`] | the analytic sky of `raypack probe`; sampler figures; the benchmark report |
 
 pub mod background;
+pub mod budget;
 pub mod camera;
 pub mod figures;
 pub mod geometry;

@@ -12,13 +12,16 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::background::Mapping;
+use raypack::budget::{self, Estimate, Limits};
 use raypack::math::vector::VectorMath;
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::packet::Width;
 use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
-use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene, parse_scene};
+use raypack::scene::{
+    RenderSettings, Scene, ToneMap, load_scene, load_scene_within, parse_scene_within,
+};
 use raypack::stats::{Isa, Seconds, Stats};
 use raypack::{figures, report};
 
@@ -178,6 +181,10 @@ struct RenderArgs {
     /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
     stats: Option<StatsFormat>,
+    /// Refuse scenes and renders estimated to need more memory than this (bytes, or with
+    /// K, M, G or T: powers of 1024).
+    #[arg(long, value_name = "SIZE", default_value = "8G", value_parser = budget::parse_bytes)]
+    memory_limit: u64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -323,10 +330,6 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
-    scene
-        .settings
-        .check_cost(scene.camera.lens.samples)
-        .map_err(|m| anyhow!("{m}"))?;
     Ok(())
 }
 
@@ -367,17 +370,30 @@ impl Progress {
 
 fn run_render(args: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
+    let limits = Limits {
+        memory: args.memory_limit,
+    };
     let (mut scene, scene_path) = match &args.scene {
-        Some(p) => (load_scene(p)?, p.clone()),
+        Some(p) => (load_scene_within(p, &limits)?, p.clone()),
         None => {
             let p = PathBuf::from(DEFAULT_SCENE_PATH);
             (
-                parse_scene(DEFAULT_SCENE, &p).context("the built-in scene 3")?,
+                parse_scene_within(DEFAULT_SCENE, &p, &limits).context("the built-in scene 3")?,
                 p,
             )
         }
     };
     apply_overrides(&mut scene, &args)?;
+    if args.tile_rows == 0 {
+        return Err(anyhow!("--tile-rows must be at least 1"));
+    }
+    let workers = match args.threads {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
+    limits
+        .check(&Estimate::render(&scene, workers, args.tile_rows))
+        .map_err(|m| anyhow!("{}: {m}", scene_path.display()))?;
     let output = match &args.output {
         Some(o) => o.clone(),
         None => default_output(&scene_path),
@@ -406,9 +422,6 @@ fn run_render(args: RenderArgs) -> Result<()> {
                 .ok_or_else(|| anyhow!("--simd {lanes}: a packet has 1, 4, 8 or 16 lanes"))?,
         ),
     };
-    if args.tile_rows == 0 {
-        return Err(anyhow!("--tile-rows must be at least 1"));
-    }
     let load = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
@@ -521,6 +534,9 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
     for (what, v) in [("width", args.width), ("height", height)] {
         RenderSettings::check_side(what, v).map_err(|m| anyhow!("--{what}: {m}"))?;
     }
+    Limits::default()
+        .check(&Estimate::image(args.width, height))
+        .map_err(|m| anyhow!("{m}"))?;
     let fb = Sky::default().render(mapping, args.width, height);
     write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
 }

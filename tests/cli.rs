@@ -192,7 +192,7 @@ fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
 fn missing_scene_file_and_bad_flags_fail_cleanly() {
     let dir = scratch("flags");
     let s3 = scene("scene3.toml");
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 13] = [
         (
             &["render", &s3, "--simd", "5"],
             "--simd 5: a packet has 1, 4, 8 or 16 lanes",
@@ -211,8 +211,26 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
         ),
         (&["render", &s3, "--bogus"], "unexpected argument '--bogus'"),
         (
-            &["render", &s3, "--width", "16384", "--height", "16384"],
-            "16384×16384 is 268435456 pixels; at most 67108864 are allowed",
+            &["render", &s3, "--width", "100000", "--height", "100000"],
+            "scene3.toml: the render needs an estimated 223.6 GiB of memory (image 223.5 GiB)",
+        ),
+        (
+            &[
+                "render",
+                &s3,
+                "--sampler",
+                "random",
+                "--spp",
+                "1000",
+                "--memory-limit",
+                "100M",
+            ],
+            "191.4 MiB of memory (samples 175.8 MiB, ray queues 8.5 MiB, image 7.0 MiB), \
+             more than the limit of 100.0 MiB",
+        ),
+        (
+            &["render", &s3, "--memory-limit", "8X"],
+            "`8X`: unknown unit `X` (use K, M, G or T)",
         ),
         (
             &["render", "nowhere.toml"],
@@ -221,11 +239,11 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
         (&["render", &s3, "-o", "x.jpg"], "unknown image format"),
         (
             &["render", &s3, "--width", "0"],
-            "--width: image width 0 is out of range",
+            "--width: image width must be at least 1 pixel",
         ),
         (
-            &["render", &s3, "--spp", "100000"],
-            "--spp: sample count 100000 is out of range",
+            &["render", &s3, "--spp", "0"],
+            "--spp: sample count must be at least 1 per pixel",
         ),
         (
             &["render", &s3, "--sampler", "rgss", "--spp", "7"],
@@ -332,7 +350,7 @@ fn sampler_flags_are_checked_where_they_apply() {
                 "--height",
                 "120",
             ],
-            "could need up to",
+            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB)",
         ),
     ];
     for (flags, what) in cases {

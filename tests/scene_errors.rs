@@ -117,27 +117,61 @@ fn unknown_material() {
 }
 
 #[test]
-fn absurd_resolution_or_sample_count() {
-    let src = format!("[render]\nwidth = 100000\n{CAMERA}");
+fn absurd_resolution_or_sample_count_is_refused_with_the_estimated_memory() {
+    // Refused at the [render] table, with the estimate and what makes it up.
+    let src = format!("[render]\nwidth = 100000\nheight = 100000\n{CAMERA}");
     assert_error(
         &src,
-        2,
-        9,
-        "image width 100000 is out of range: it must be 1 to 16384",
+        1,
+        1,
+        "the render needs an estimated 223.5 GiB of memory (image 223.5 GiB), more than \
+         the limit of 8.0 GiB; make it smaller, or raise the limit with --memory-limit",
     );
     let src = format!("[render]\nheight = 0\n{CAMERA}");
-    assert_error(&src, 2, 10, "image height 0 is out of range");
+    assert_error(&src, 2, 10, "image height must be at least 1 pixel");
     let src = format!("[render]\nsampler = \"random\"\nspp = 1000000\n{CAMERA}");
-    assert_error(
-        &src,
-        3,
-        7,
-        "sample count 1000000 is out of range: it must be 1 to 4096",
-    );
+    let (message, location) = error_of(&src);
+    assert_eq!(location, Some((1, 1)), "{message}");
+    assert!(message.contains("samples 171.7 GiB"), "{message}");
     // Larger than u32: the TOML integer does not fit.
     let src = format!("[render]\nwidth = 99999999999\n{CAMERA}");
     let (message, location) = error_of(&src);
     assert_eq!(location, Some((2, 9)), "{message}");
+}
+
+#[test]
+fn a_raised_memory_limit_admits_what_the_default_refuses() {
+    use raypack::budget::Limits;
+    use raypack::scene::parse_scene_within;
+    // 10⁶ samples per pixel for a tile of 4 rows of 64 pixels per worker: ≥ 9 GiB.
+    let src =
+        format!("[render]\nwidth = 64\nheight = 64\nsampler = \"random\"\nspp = 1000000\n{CAMERA}");
+    let path = Path::new("big.toml");
+    assert!(parse_scene_within(&src, path, &Limits::default()).is_err());
+    let raised = Limits { memory: 1 << 40 };
+    assert!(parse_scene_within(&src, path, &raised).is_ok());
+}
+
+#[test]
+fn a_scene_file_too_large_to_parse_is_refused_before_it_is_read() {
+    use raypack::budget::Limits;
+    use raypack::scene::load_scene_within;
+    // A sparse file as large as a text of 10⁸ triangles (≈ 60 bytes each) is refused from
+    // its size alone: nothing is read.
+    let dir = std::env::temp_dir().join(format!("raypack-huge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("huge.toml");
+    let file = std::fs::File::create(&path).unwrap();
+    file.set_len(6_000_000_000).unwrap();
+    let e = load_scene_within(&path, &Limits::default())
+        .unwrap_err()
+        .to_string();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(
+        e.contains("huge.toml: the scene file needs an estimated 268.2 GiB of memory")
+            && e.contains("(the file is 5.6 GiB)"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -72,8 +72,18 @@ impl Width {
     }
 }
 
-/// Traces one batch of camera samples with packets of `width` rays, returning each
-/// sample's radiance.
+/// Camera samples traced together, at most: the queues of a batch are reused from batch
+/// to batch, so this bounds their memory whatever the samples per pixel; and it is many
+/// packets, so packets stay full.
+pub const BATCH: usize = 1024;
+
+/// Bytes a queued ray takes in the ray queues (with its hit), and a feeler in the
+/// shadow queue (with its shading point's share of the light queue): for
+/// [`crate::budget`].
+pub use queue::{FEELER_BYTES, RAY_BYTES};
+
+/// Traces camera samples with packets of `width` rays, [`BATCH`] samples at a time,
+/// returning each sample's radiance.
 pub fn trace_samples(
     scene: &Scene,
     soa: &Soa,
@@ -82,12 +92,18 @@ pub fn trace_samples(
     counts: &mut RayCounts,
     stats: &mut PassStats,
 ) -> Vec<Rgb> {
-    WORKSPACE.with_borrow_mut(|w| match width {
-        Width::W1 => trace::<f32>(w, scene, soa, samples, counts, stats),
-        Width::W4 => trace::<f32x4>(w, scene, soa, samples, counts, stats),
-        Width::W8 => trace::<f32x8>(w, scene, soa, samples, counts, stats),
-        Width::W16 => trace::<f32x16>(w, scene, soa, samples, counts, stats),
-    })
+    let mut radiance = Vec::with_capacity(samples.len());
+    WORKSPACE.with_borrow_mut(|w| {
+        for batch in samples.chunks(BATCH) {
+            radiance.extend(match width {
+                Width::W1 => trace::<f32>(w, scene, soa, batch, counts, stats),
+                Width::W4 => trace::<f32x4>(w, scene, soa, batch, counts, stats),
+                Width::W8 => trace::<f32x8>(w, scene, soa, batch, counts, stats),
+                Width::W16 => trace::<f32x16>(w, scene, soa, batch, counts, stats),
+            });
+        }
+    });
+    radiance
 }
 
 /// Times `f` into `pass`, which processed `rays` rays (the sampler's steps in

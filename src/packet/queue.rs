@@ -4,9 +4,23 @@
 //! live rays, so they are always compact: after a bounce the survivors are packed densely
 //! and every packet but the last is full.
 
+use std::mem::size_of;
+
 use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Rgb};
 use crate::whitted::{LitPoint, PathRay};
+
+/// Bytes of a ray in a [`RayQueue`] and its nearest hit.
+pub const RAY_BYTES: usize =
+    size_of::<Queued>() + 6 * size_of::<f32>() + size_of::<Option<crate::scene::Hit>>();
+/// Bytes of a feeler in a [`ShadowQueue`] with its occlusion flag, and of a shading
+/// point in a [`LitQueue`] (counted per feeler, as an upper bound).
+pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
+    + size_of::<Rgb>()
+    + size_of::<bool>()
+    + 22 * size_of::<f32>()
+    + size_of::<u32>()
+    + size_of::<Rgb>();
 
 /// Origins and directions, one array per coordinate.
 #[derive(Clone, Debug, Default)]

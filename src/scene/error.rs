@@ -7,6 +7,9 @@ use std::path::Path;
 pub enum SceneError {
     #[error("{path}: cannot read the scene file: {error}")]
     Read { path: String, error: std::io::Error },
+    /// The file is too large to parse within the memory limit.
+    #[error("{path}: {message}")]
+    TooLarge { path: String, message: String },
     #[error("{path}:{line}:{column}: {message}\n{snippet}")]
     Invalid {
         path: String,
@@ -46,7 +49,7 @@ impl SceneError {
     pub fn location(&self) -> Option<(usize, usize)> {
         match self {
             SceneError::Invalid { line, column, .. } => Some((*line, *column)),
-            SceneError::Read { .. } => None,
+            SceneError::Read { .. } | SceneError::TooLarge { .. } => None,
         }
     }
 }

@@ -18,10 +18,12 @@ use super::desc::{
 use super::error::SceneError;
 use super::model::{Object, Objects, RenderSettings, Scene, ToneMap};
 use crate::background::{Background, Mapping};
+use crate::budget::{Bytes, Estimate, Limits};
 use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
 use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3};
+use crate::render::Threads;
 use crate::sampler::{Sampler, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
 use crate::shading::{Material, MaterialId};
@@ -29,17 +31,43 @@ use crate::texture::{Encoding, ImageMap, ImageTexture, Texture, Wrap};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
-/// Reads and validates the scene file at `path`.
+/// Reads and validates the scene file at `path` within the default [`Limits`].
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let source = std::fs::read_to_string(path).map_err(|error| SceneError::Read {
-        path: path.display().to_string(),
-        error,
-    })?;
-    parse_scene(&source, path)
+    load_scene_within(path, &Limits::default())
 }
 
-/// Validates the scene text `source`; `path` names it in messages.
+/// Reads and validates the scene file at `path`, refusing a file or a render estimated to
+/// need more memory than `limits` allow (before reading the file, and before anything of
+/// the render is allocated).
+pub fn load_scene_within(path: &Path, limits: &Limits) -> Result<Scene> {
+    let read_error = |error| SceneError::Read {
+        path: path.display().to_string(),
+        error,
+    };
+    let bytes = std::fs::metadata(path).map_err(read_error)?.len();
+    check_file_size(bytes, path, limits)?;
+    let source = std::fs::read_to_string(path).map_err(read_error)?;
+    parse_scene_within(&source, path, limits)
+}
+
+/// Validates the scene text `source` within the default [`Limits`]; `path` names it in
+/// messages.
 pub fn parse_scene(source: &str, path: &Path) -> Result<Scene> {
+    parse_scene_within(source, path, &Limits::default())
+}
+
+fn check_file_size(bytes: u64, path: &Path, limits: &Limits) -> Result<()> {
+    limits
+        .check(&Estimate::scene_file(bytes))
+        .map_err(|message| SceneError::TooLarge {
+            path: path.display().to_string(),
+            message: format!("{message} (the file is {})", Bytes(bytes)),
+        })
+}
+
+/// [`parse_scene`] within `limits`.
+pub fn parse_scene_within(source: &str, path: &Path, limits: &Limits) -> Result<Scene> {
+    check_file_size(source.len() as u64, path, limits)?;
     let toml_error = |e: toml::de::Error, prefix: &str| {
         let span = e.span().unwrap_or(0..0);
         SceneError::at(
@@ -57,6 +85,7 @@ pub fn parse_scene(source: &str, path: &Path) -> Result<Scene> {
     Loader {
         path,
         source,
+        limits: *limits,
         materials: Vec::new(),
         material_ids: HashMap::new(),
         default_material: None,
@@ -69,6 +98,7 @@ pub fn parse_scene(source: &str, path: &Path) -> Result<Scene> {
 struct Loader<'a> {
     path: &'a Path,
     source: &'a str,
+    limits: Limits,
     materials: Vec<Material>,
     material_ids: HashMap<String, MaterialId>,
     default_material: Option<MaterialId>,
@@ -175,13 +205,6 @@ impl Loader<'_> {
             .map_or(&default_render, |r| r.get_ref());
         let settings = self.render_settings(render)?;
         let camera = self.camera(&desc.camera)?;
-        settings.check_cost(camera.lens.samples).map_err(|msg| {
-            let at = desc
-                .render
-                .as_ref()
-                .map_or(desc.camera.span(), |r| r.span());
-            self.err(at, msg)
-        })?;
         let ambient = self.color(&desc.ambient, Rgb::ZERO, "ambient", None)?;
         let background = self.background(&desc.background)?;
         let lights = desc
@@ -215,7 +238,8 @@ impl Loader<'_> {
         };
         self.children(root, desc.children())?;
 
-        Ok(Scene {
+        let (path, source, limits) = (self.path, self.source, self.limits);
+        let scene = Scene {
             settings,
             camera,
             ambient,
@@ -225,7 +249,16 @@ impl Loader<'_> {
             materials: self.materials,
             textures: self.textures,
             objects: self.objects,
-        })
+        };
+        // What rendering it would take, on the default threads and tiles (the command
+        // line checks again with its own).
+        let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let estimate = Estimate::render(&scene, workers, Threads::TILE_ROWS);
+        limits.check(&estimate).map_err(|msg| {
+            let at = desc.render.as_ref().map_or(0..0, |r| r.span());
+            SceneError::at(path, source, at, msg)
+        })?;
+        Ok(scene)
     }
 
     /// Where relative file names in the scene point from: the scene file's folder.

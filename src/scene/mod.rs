@@ -8,5 +8,5 @@ pub mod load;
 pub mod model;
 
 pub use error::SceneError;
-pub use load::{load_scene, parse_scene};
+pub use load::{load_scene, load_scene_within, parse_scene, parse_scene_within};
 pub use model::{Hit, Kind, Object, ObjectId, Objects, RenderSettings, Scene, ToneMap};

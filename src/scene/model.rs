@@ -203,89 +203,28 @@ pub struct RenderSettings {
 }
 
 impl RenderSettings {
-    /// Images larger than this on a side are refused as a likely typo.
-    pub const MAX_RESOLUTION: u32 = 16_384;
-    /// More camera samples per pixel than this are refused.
+    /// Lens samples per camera sample and glossy samples per reflection are at most this
+    /// (each multiplies the rays a hit spawns). Image size and samples per pixel have no
+    /// fixed bound: what they cost is estimated and checked against the memory limit
+    /// ([`crate::budget`]).
     pub const MAX_SAMPLES: u32 = 4_096;
     /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
     pub const MAX_DEPTH: u32 = 64;
     /// The default [`RenderSettings::bailout`]: a path that can no longer change an 8-bit
     /// pixel of a scene lit in [0, 1] by a whole code value ends.
     pub const BAILOUT: f32 = 1.0 / 255.0;
-    /// Images of more pixels than this (64 Mpx, 768 MB of framebuffer) are refused.
-    pub const MAX_PIXELS: u64 = 1 << 26;
-    /// Renders of more camera rays than this (≈ 6.9 · 10¹⁰) are refused as a likely typo.
-    pub const MAX_CAMERA_RAYS: u64 = 1 << 36;
-
-    /// A whole-image sampling block (quincunx, adaptive) may hold at most this much.
-    pub const MAX_BLOCK_BYTES: u64 = 8 << 30;
-
-    /// Checks what the settings would cost: the image size, the camera rays
-    /// (`width × height ≤ MAX_PIXELS`, `× rays per pixel ≤ MAX_CAMERA_RAYS`) and the
-    /// memory of a whole-image sampling block.
-    pub fn check_cost(&self, lens_samples: u32) -> Result<(), String> {
-        let rays_per_pixel = self.sampler.max_samples_per_pixel() as u64 * lens_samples as u64;
-        Self::check_budget(self.width, self.height, rays_per_pixel)?;
-        let bytes = self
-            .sampler
-            .block_bytes(self.width as u64 * self.height as u64);
-        if bytes > Self::MAX_BLOCK_BYTES {
-            return Err(format!(
-                "the {} sampler shares samples across the whole {}×{} image and could need \
-                 up to {:.1} GiB for them (at most {} GiB); lower the resolution{}",
-                self.sampler.name(),
-                self.width,
-                self.height,
-                bytes as f64 / (1u64 << 30) as f64,
-                Self::MAX_BLOCK_BYTES >> 30,
-                if matches!(self.sampler, Sampler::Adaptive { .. }) {
-                    " or the refinement depth"
-                } else {
-                    ""
-                },
-            ));
-        }
-        Ok(())
-    }
-
-    /// Checks the image size and the camera rays it costs together:
-    /// `width × height ≤ MAX_PIXELS` and `× samples per pixel ≤ MAX_CAMERA_RAYS`.
-    pub fn check_budget(width: u32, height: u32, rays_per_pixel: u64) -> Result<(), String> {
-        let pixels = width as u64 * height as u64;
-        if pixels > Self::MAX_PIXELS {
-            return Err(format!(
-                "{width}×{height} is {pixels} pixels; at most {} are allowed",
-                Self::MAX_PIXELS
-            ));
-        }
-        let rays = pixels.saturating_mul(rays_per_pixel);
-        if rays > Self::MAX_CAMERA_RAYS {
-            return Err(format!(
-                "{width}×{height} pixels × {rays_per_pixel} camera rays each is {rays} rays; \
-                 at most {} are allowed",
-                Self::MAX_CAMERA_RAYS
-            ));
-        }
-        Ok(())
-    }
 
     /// Checks one side of the image (`what` is "width" or "height").
     pub fn check_side(what: &str, pixels: u32) -> Result<(), String> {
-        if pixels == 0 || pixels > Self::MAX_RESOLUTION {
-            return Err(format!(
-                "image {what} {pixels} is out of range: it must be 1 to {}",
-                Self::MAX_RESOLUTION
-            ));
+        if pixels == 0 {
+            return Err(format!("image {what} must be at least 1 pixel"));
         }
         Ok(())
     }
 
     pub fn check_samples(spp: u32) -> Result<(), String> {
-        if spp == 0 || spp > Self::MAX_SAMPLES {
-            return Err(format!(
-                "sample count {spp} is out of range: it must be 1 to {} per pixel",
-                Self::MAX_SAMPLES
-            ));
+        if spp == 0 {
+            return Err("sample count must be at least 1 per pixel".to_string());
         }
         Ok(())
     }

@@ -1,0 +1,243 @@
+//! What a render will cost in memory, estimated before anything is allocated, and the
+//! limit it must stay within. An absurd request — a 100000 × 100000 image, 10⁶ samples
+//! per pixel, a scene file of 10⁸ primitives — is refused up front with the estimate and
+//! its parts, rather than attempted until the machine runs out of memory; a user who
+//! means it raises the limit (`--memory-limit` on the command line).
+//!
+//! The estimate is an upper bound of the large buffers, each from its element's size:
+//! the framebuffer and its encoded copy, the sampler's samples (a tile round per worker,
+//! or the whole-image block of the samplers that share samples), the packet tracer's
+//! queues for one batch and one bounce, and the primitives (scene model and SoA copy).
+
+use std::fmt;
+use std::mem::size_of;
+
+use crate::math::Rgb;
+use crate::packet;
+use crate::sampler::Sample;
+use crate::scene::{Object, Scene};
+
+/// Bytes of memory a scene file's parse takes per byte of text, at most: measured on
+/// this machine as 40 (a 6 MB mesh of 178 802 triangles peaked at 240 MB), rounded up.
+pub const PARSE_BYTES_PER_BYTE: u64 = 48;
+
+/// How much memory a render may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Bytes; renders (and scene files) estimated to need more are refused.
+    pub memory: u64,
+}
+
+impl Limits {
+    /// The default memory limit, 8 GiB: a third of this machine's memory.
+    pub const DEFAULT_MEMORY: u64 = 8 << 30;
+
+    /// Refuses `estimate` if it exceeds the limit, saying what needs the memory.
+    pub fn check(&self, estimate: &Estimate) -> Result<(), String> {
+        if estimate.total() <= self.memory {
+            return Ok(());
+        }
+        Err(format!(
+            "{} needs an estimated {} of memory ({estimate}), more than the limit of {}; \
+             make it smaller, or raise the limit with --memory-limit",
+            estimate.what,
+            Bytes(estimate.total()),
+            Bytes(self.memory)
+        ))
+    }
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits {
+            memory: Self::DEFAULT_MEMORY,
+        }
+    }
+}
+
+/// A memory estimate: what it is of, and its parts.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Estimate {
+    pub what: &'static str,
+    pub parts: Vec<(&'static str, u64)>,
+}
+
+impl Estimate {
+    pub fn total(&self) -> u64 {
+        self.parts.iter().fold(0, |sum, p| sum.saturating_add(p.1))
+    }
+
+    /// Parsing a scene file of `bytes` bytes.
+    pub fn scene_file(bytes: u64) -> Estimate {
+        Estimate {
+            what: "the scene file",
+            parts: vec![("parsing", bytes.saturating_mul(PARSE_BYTES_PER_BYTE))],
+        }
+    }
+
+    /// An image of `width × height` pixels: the float framebuffer and its encoded copy
+    /// (at most float RGB again, for HDR output).
+    pub fn image(width: u32, height: u32) -> Estimate {
+        Estimate {
+            what: "the image",
+            parts: vec![("image", image_bytes(width, height))],
+        }
+    }
+
+    /// Rendering `scene` with `workers` worker threads over tiles of `tile_rows` rows.
+    pub fn render(scene: &Scene, workers: usize, tile_rows: u32) -> Estimate {
+        let s = &scene.settings;
+        let pixels = s.width as u64 * s.height as u64;
+        let per_pixel = s.sampler.max_samples_per_pixel() as u64;
+        let sample = (size_of::<Sample>() + size_of::<Rgb>()) as u64;
+        let rows = tile_rows.clamp(1, s.height);
+        let tiles = s.height.div_ceil(rows) as u64;
+        let workers = (workers as u64).clamp(1, tiles);
+        let tile_samples = (s.width as u64 * rows as u64).saturating_mul(per_pixel);
+        // Samplers that share samples hold the whole image's; the others a tile's round
+        // per worker.
+        let samples = if s.sampler.shares_samples() {
+            s.sampler.block_bytes(pixels)
+        } else {
+            workers.saturating_mul(tile_samples).saturating_mul(sample)
+        };
+        // The packet tracer's queues for one batch and one bounce: every camera ray of
+        // the batch, its glossy reflection rays, and the feelers of each.
+        let batch = tile_samples.min(packet::BATCH as u64);
+        let lens = scene.camera.lens.samples as u64;
+        let glossy = scene.materials.iter().map(|m| m.glossy_samples).max();
+        let feelers = scene.lights.len() as u64
+            + scene
+                .area_lights
+                .iter()
+                .map(|l| l.samples as u64 * l.samples as u64)
+                .sum::<u64>();
+        let rays = lens.saturating_mul(1 + glossy.unwrap_or(0) as u64);
+        let queues = workers
+            .saturating_mul(batch)
+            .saturating_mul(rays)
+            .saturating_mul(packet::RAY_BYTES as u64 + feelers * packet::FEELER_BYTES as u64);
+        let o = &scene.objects;
+        // The scene model's objects and, for the packet tracer, a copy in SoA buffers
+        // (no larger than the objects).
+        let primitives = 2
+            * (o.spheres.len() * size_of::<Object<crate::geometry::Sphere>>()
+                + o.planes.len() * size_of::<Object<crate::geometry::Plane>>()
+                + o.boxes.len() * size_of::<Object<crate::geometry::Cuboid>>()
+                + o.cylinders.len() * size_of::<Object<crate::geometry::Cylinder>>()
+                + o.triangles.len() * size_of::<Object<crate::geometry::Triangle>>())
+                as u64;
+        Estimate {
+            what: "the render",
+            parts: vec![
+                ("image", image_bytes(s.width, s.height)),
+                ("samples", samples),
+                ("ray queues", queues),
+                ("primitives", primitives),
+            ],
+        }
+    }
+}
+
+fn image_bytes(width: u32, height: u32) -> u64 {
+    (width as u64 * height as u64).saturating_mul(2 * size_of::<Rgb>() as u64)
+}
+
+/// The parts, largest first, those under a tenth of a per cent of the total left out.
+impl fmt::Display for Estimate {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = self.parts.clone();
+        parts.sort_by_key(|p| std::cmp::Reverse(p.1));
+        let total = self.total();
+        let shown: Vec<String> = parts
+            .iter()
+            .filter(|p| p.1 > 0 && p.1 >= total / 1000)
+            .map(|(name, bytes)| format!("{name} {}", Bytes(*bytes)))
+            .collect();
+        f.write_str(&shown.join(", "))
+    }
+}
+
+/// A byte count in binary units: `512 B`, `3.2 MiB`, `149.0 GiB`.
+pub struct Bytes(pub u64);
+
+impl fmt::Display for Bytes {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        const UNITS: [&str; 6] = ["KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+        if self.0 < 1024 {
+            return write!(f, "{} B", self.0);
+        }
+        let mut value = self.0 as f64 / 1024.0;
+        let mut unit = 0;
+        while value >= 1024.0 && unit + 1 < UNITS.len() {
+            value /= 1024.0;
+            unit += 1;
+        }
+        write!(f, "{value:.1} {}", UNITS[unit])
+    }
+}
+
+/// Parses a memory size: a number of bytes with an optional binary suffix `K`, `M`, `G`
+/// or `T` (`KiB` … and `KB` … accepted, all meaning powers of 1024): `8G`, `1.5T`, `512MiB`.
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let shift = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 0,
+        "K" | "KB" | "KIB" => 10,
+        "M" | "MB" | "MIB" => 20,
+        "G" | "GB" | "GIB" => 30,
+        "T" | "TB" | "TIB" => 40,
+        _ => {
+            return Err(format!(
+                "`{text}`: unknown unit `{unit}` (use K, M, G or T)"
+            ));
+        }
+    };
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("`{text}` is not a memory size such as 8G or 512M"))?;
+    let bytes = value * (1u64 << shift) as f64;
+    if !(bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(format!("`{text}` is not a usable memory size"));
+    }
+    Ok(bytes as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_in_binary_units() {
+        assert_eq!(parse_bytes("8G"), Ok(8 << 30));
+        assert_eq!(parse_bytes("512MiB"), Ok(512 << 20));
+        assert_eq!(parse_bytes("1.5 T"), Ok(3 << 39));
+        assert_eq!(parse_bytes("4096"), Ok(4096));
+        assert!(parse_bytes("8X").unwrap_err().contains("unknown unit"));
+        assert!(parse_bytes("G").is_err() && parse_bytes("0").is_err());
+    }
+
+    #[test]
+    fn bytes_print_in_the_largest_whole_unit() {
+        assert_eq!(Bytes(512).to_string(), "512 B");
+        assert_eq!(Bytes(3 << 19).to_string(), "1.5 MiB");
+        assert_eq!(Bytes(149 << 30).to_string(), "149.0 GiB");
+    }
+
+    #[test]
+    fn an_estimate_over_the_limit_is_refused_with_its_parts() {
+        let e = Estimate::image(100_000, 100_000);
+        assert_eq!(e.total(), 10_000_000_000 * 24);
+        let msg = Limits::default().check(&e).unwrap_err();
+        assert!(
+            msg.contains("223.5 GiB") && msg.contains("8.0 GiB"),
+            "{msg}"
+        );
+        let raised = Limits { memory: 1 << 40 };
+        assert_eq!(raised.check(&e), Ok(()));
+    }
+}
