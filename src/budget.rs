@@ -12,6 +12,7 @@
 use std::fmt;
 use std::mem::size_of;
 
+use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::math::Rgb;
 use crate::packet;
 use crate::sampler::Sample;
@@ -121,12 +122,11 @@ impl Estimate {
         // The scene model's objects and, for the packet tracer, a copy in SoA buffers
         // (no larger than the objects).
         let primitives = 2
-            * (o.spheres.len() * size_of::<Object<crate::geometry::Sphere>>()
-                + o.planes.len() * size_of::<Object<crate::geometry::Plane>>()
-                + o.boxes.len() * size_of::<Object<crate::geometry::Cuboid>>()
-                + o.cylinders.len() * size_of::<Object<crate::geometry::Cylinder>>()
-                + o.triangles.len() * size_of::<Object<crate::geometry::Triangle>>())
-                as u64;
+            * (o.spheres.len() * size_of::<Object<Sphere>>()
+                + o.planes.len() * size_of::<Object<Plane>>()
+                + o.boxes.len() * size_of::<Object<Cuboid>>()
+                + o.cylinders.len() * size_of::<Object<Cylinder>>()
+                + o.triangles.len() * size_of::<Object<Triangle>>()) as u64;
         Estimate {
             what: "the render",
             parts: vec![
