@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use image::{ImageFormat, Rgb32FImage, RgbImage};
 
-use crate::math::color::srgb_encode;
+use crate::math::color::srgb8;
 use crate::math::{Rgb, luminance};
 use crate::render::Framebuffer;
 use crate::scene::ToneMap;
@@ -62,7 +62,7 @@ pub fn to_srgb8(fb: &Framebuffer, tm: ToneMap) -> RgbImage {
         .pixels
         .iter()
         .flat_map(|&c| tone_map(c, tm).to_array())
-        .map(|x| (srgb_encode(x) * 255.0).round() as u8)
+        .map(srgb8)
         .collect();
     RgbImage::from_raw(fb.width, fb.height, bytes).expect("buffer matches the framebuffer size")
 }

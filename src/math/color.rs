@@ -1,5 +1,7 @@
 //! Colour arithmetic shared by textures and output: luminance and the sRGB transfer.
 
+use std::sync::OnceLock;
+
 use super::Rgb;
 
 /// Luminance of linear Rec. 709 / sRGB primaries.
@@ -16,6 +18,36 @@ pub fn srgb_encode(x: f32) -> f32 {
     }
 }
 
+/// The 8-bit sRGB code of linear `x`: `round(255 · srgb_encode(x))`, saturated to 0..=255
+/// (NaN gives 0). Exactly that value, found without a `powf`: by binary search among the
+/// 255 linear values at which the code steps up, computed once from [`srgb_encode`]
+/// itself (which is monotonic).
+pub fn srgb8(x: f32) -> u8 {
+    static STEPS: OnceLock<[f32; 255]> = OnceLock::new();
+    let steps = STEPS.get_or_init(|| std::array::from_fn(|k| first_with_code(k as u8 + 1)));
+    steps.partition_point(|&step| step <= x) as u8
+}
+
+/// [`srgb8`] by the formula.
+fn srgb8_of(x: f32) -> u8 {
+    (srgb_encode(x) * 255.0).round() as u8
+}
+
+/// The least `x` in [0, 1] whose code is at least `code` (≥ 1), by bisection over the
+/// bit patterns of the floats in [0, 1], which are ordered as the floats are.
+fn first_with_code(code: u8) -> f32 {
+    let (mut lo, mut hi) = (0u32, 1.0f32.to_bits()); // code(lo) < code ≤ code(hi)
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if srgb8_of(f32::from_bits(mid)) >= code {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    f32::from_bits(hi)
+}
+
 /// The inverse of [`srgb_encode`]: encoded [0, 1] (an 8-bit texture's value / 255) to linear.
 pub fn srgb_decode(x: f32) -> f32 {
     if x <= 0.040_45 {
@@ -28,6 +60,39 @@ pub fn srgb_decode(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn srgb8_is_the_formula_exactly() {
+        let mut xs: Vec<f32> = (0..=1.0f32.to_bits())
+            .step_by(4999)
+            .map(f32::from_bits)
+            .collect();
+        // Either side of every step, and outside [0, 1].
+        for k in 1..=255u8 {
+            let step = first_with_code(k);
+            xs.extend([step, f32::from_bits(step.to_bits() - 1)]);
+        }
+        xs.extend([
+            -1.0,
+            -0.0,
+            1.0,
+            1.5,
+            1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ]);
+        for x in xs {
+            assert_eq!(srgb8(x), srgb8_of(x), "x = {x:e}");
+        }
+        // And the code is monotonic, as the search assumes.
+        let mut last = 0;
+        for b in (0..=1.0f32.to_bits()).step_by(997) {
+            let code = srgb8_of(f32::from_bits(b));
+            assert!(code >= last);
+            last = code;
+        }
+    }
 
     #[test]
     fn srgb_transfer_hits_its_known_points_and_inverts() {
