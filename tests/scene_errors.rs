@@ -269,3 +269,29 @@ fn groups_nest_at_most_64_deep() {
         "{message}"
     );
 }
+
+#[test]
+fn radiance_that_could_overflow_to_infinity_is_refused() {
+    // 3e38 ambient plus 3e38 from a light would be an infinite pixel.
+    let src = format!("ambient = 3e38\n{CAMERA}");
+    assert_error(
+        &src,
+        1,
+        11,
+        "ambient must be at most 1000000000 per channel, got [3000",
+    );
+    let src = format!("{CAMERA}[[light]]\nposition = [0, 5, 0]\ncolor = [1, 2e9, 1]\n");
+    assert_error(
+        &src,
+        7,
+        9,
+        "light color must be at most 1000000000 per channel",
+    );
+    let src = format!("{CAMERA}[material.m]\nspecular = 1e10\n");
+    assert_error(
+        &src,
+        6,
+        12,
+        "specular must be at most 1000000000 per channel",
+    );
+}

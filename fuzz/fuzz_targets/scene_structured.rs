@@ -325,6 +325,10 @@ impl Scene {
 
 fuzz_target!(|scene: Scene| {
     let text = scene.toml();
+    // To turn a crashing input into a scene file for tests/fuzz/.
+    if std::env::var_os("RAYPACK_FUZZ_PRINT").is_some() {
+        eprintln!("{text}");
+    }
     let limits = Limits { memory: 256 << 20 };
     let scene = match parse_scene_within(&text, Path::new("fuzz.toml"), &limits) {
         Ok(scene) => scene,

@@ -16,7 +16,7 @@ use super::desc::{
     TriangleDesc, Triple, WrapName,
 };
 use super::error::SceneError;
-use super::model::{Object, Objects, RenderSettings, Scene, ToneMap};
+use super::model::{MAX_RADIANCE, Object, Objects, RenderSettings, Scene, ToneMap};
 use crate::background::{Background, Mapping};
 use crate::budget::{Bytes, Estimate, Limits};
 use crate::camera::{Camera, Lens, Projection};
@@ -161,7 +161,8 @@ impl Loader<'_> {
         }
     }
 
-    /// A colour: finite, no channel negative; `max` bounds each channel where given.
+    /// A colour: finite, no channel negative, each at most `max` where given, else at
+    /// most [`MAX_RADIANCE`].
     fn color(
         &self,
         v: &Option<Spanned<Triple>>,
@@ -177,9 +178,8 @@ impl Loader<'_> {
                 format!("{what} must be finite and not negative, got {c}"),
             ));
         }
-        if let Some(max) = max
-            && c.max_element() > max
-        {
+        let max = max.unwrap_or(MAX_RADIANCE);
+        if c.max_element() > max {
             return Err(self.err(
                 v.span(),
                 format!("{what} must be at most {max} per channel, got {c}"),
@@ -334,12 +334,19 @@ impl Loader<'_> {
                     MappingName::Angular => Mapping::Angular,
                 };
                 let intensity = self.positive_or(&p.intensity, 1.0, "probe intensity")?;
-                Ok(Background::probe(
-                    self.image_map(&p.file, Encoding::Color)?,
-                    mapping,
-                    rotation,
-                    intensity,
-                ))
+                let map = self.image_map(&p.file, Encoding::Color)?;
+                let brightest = intensity * map.max_texel().max_element();
+                if brightest > MAX_RADIANCE {
+                    let at = p.intensity.as_ref().map_or(p.file.span(), |i| i.span());
+                    return Err(self.err(
+                        at,
+                        format!(
+                            "probe intensity {intensity} makes its brightest texel {brightest}; \
+                             at most {MAX_RADIANCE} is allowed"
+                        ),
+                    ));
+                }
+                Ok(Background::probe(map, mapping, rotation, intensity))
             }
         }
     }

@@ -9,4 +9,6 @@ pub mod model;
 
 pub use error::SceneError;
 pub use load::{load_scene, load_scene_within, parse_scene, parse_scene_within};
-pub use model::{Hit, Kind, Object, ObjectId, Objects, RenderSettings, Scene, ToneMap};
+pub use model::{
+    Hit, Kind, MAX_RADIANCE, Object, ObjectId, Objects, RenderSettings, Scene, ToneMap,
+};

@@ -185,6 +185,11 @@ pub enum ToneMap {
     Reinhard { exposure: f32 },
 }
 
+/// The largest radiance or colour channel a scene may give (lights, ambient, background,
+/// texels, specular): sums of such values along a path of any allowed depth stay far
+/// from `f32::MAX`, so no pixel overflows to infinity.
+pub const MAX_RADIANCE: f32 = 1e9;
+
 /// Image size, sampling and recursion; the CLI may override each.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use crate::math::color::srgb_decode;
 use crate::math::{Rgb, Vec2};
+use crate::scene::MAX_RADIANCE;
 
 /// What happens outside [0, 1) along one axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,6 +69,14 @@ impl ImageMap {
             .collect::<Vec<_>>();
         if !texels.iter().all(|t| t.is_finite()) {
             return Err("the image holds values that are not finite numbers".to_string());
+        }
+        if let Some(t) = texels
+            .iter()
+            .find(|t| t.min_element() < 0.0 || t.max_element() > MAX_RADIANCE)
+        {
+            return Err(format!(
+                "the image holds the value {t}; texels must lie in [0, {MAX_RADIANCE}]"
+            ));
         }
         if rgb.width() == 0 || rgb.height() == 0 {
             return Err("the image is empty".to_string());

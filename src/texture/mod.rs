@@ -60,12 +60,11 @@ impl Texture {
             Texture::Solid(c) => c,
             Texture::Checker { size, a, b } => {
                 let cell = (uv / size).floor();
-                // rem_euclid keeps the parity right for negative cells.
-                if (cell.x as i64 + cell.y as i64).rem_euclid(2) == 0 {
-                    a
-                } else {
-                    b
-                }
+                // The parity of each cell index, in floats: exact for every finite index
+                // (rem_euclid keeps it right for negative ones; from 2²⁴ on every float
+                // is even), where converting to an integer and adding could overflow.
+                let odd = |c: f32| c.rem_euclid(2.0) == 1.0;
+                if odd(cell.x) == odd(cell.y) { a } else { b }
             }
             Texture::Image(ref image) => image.eval(uv),
         }
@@ -88,5 +87,11 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(-0.5, 0.5)), Rgb::ZERO);
         assert_eq!(t.eval(Vec2::new(-0.5, -0.5)), Rgb::ONE);
         assert_eq!(t.eval(Vec2::new(-1.5, 0.5)), Rgb::ONE);
+        // Far out the cells stay exact: 2²³ + 1 is odd, 2²⁴ and 10²¹ even (as every
+        // float from 2²⁴ on), with no integer overflow on the way (a fuzzer's find).
+        assert_eq!(t.eval(Vec2::new(8_388_609.0, 0.5)), Rgb::ZERO);
+        assert_eq!(t.eval(Vec2::new(16_777_216.0, -0.5)), Rgb::ZERO);
+        assert_eq!(t.eval(Vec2::new(1e21, 1e21)), Rgb::ONE);
+        assert_eq!(t.eval(Vec2::new(-3e38, 3e38)), Rgb::ONE);
     }
 }
