@@ -612,18 +612,32 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         results.get("per_sampler", "reference", "single", "o3-nounroll"),
         results.get("per_sampler", "reference", "single", "o3"),
     );
+    let o2 = ratio(
+        results.get("per_sampler", "reference", "single", "o3"),
+        results.get("per_sampler", "reference", "single", "o2"),
+    );
     match loop_unroll {
         Some(r) => writeln!(
             md,
-            "Ours: hand-unrolled vector arithmetic is {} than the same kernels written as loops \
-             (looped ÷ unrolled time = {r:.2}).{} Since 2006 compilers have learnt to unroll a \
-             three-iteration loop over a fixed-size array completely, so the way the vector \
-             code is written no longer matters; the speed now comes from the data layout — \
-             structure-of-arrays packets — not from the unrolling.\n",
+            "Ours: hand-unrolled vector arithmetic is {} than the same intersection kernels \
+             written as loops (looped ÷ unrolled time = {r:.2}; only the kernels' arithmetic \
+             switches, shading runs over glam in every variant). {}{}{} Since 2006 compilers \
+             have learnt to unroll a three-iteration loop over a fixed-size array completely; \
+             the large gains now come from the data layout — structure-of-arrays packets — \
+             not from how the vector code is written.\n",
             percent_faster(r),
+            if (r - 1.0).abs() < 0.1 {
+                "The difference is under 10 %, less than half the thesis's 20 %, and of the \
+                 order of what separates two runs on this machine."
+            } else {
+                "The difference is of the order of the thesis's."
+            },
             nounroll.map_or(String::new(), |n| format!(
                 " With LLVM's loop unrolling switched off, scene 3 `single` takes {n:.2}× as \
                  long as at plain opt-level 3."
+            )),
+            o2.map_or(String::new(), |o| format!(
+                " Opt-level 3 takes {o:.2}× as long as opt-level 2."
             )),
         )?,
         None => writeln!(md, "Ours: no `unroll_vs_loop` results yet.\n")?,
