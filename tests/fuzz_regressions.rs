@@ -4,47 +4,9 @@
 //! tracers, or be refused with a message that names the file — the checks of the fuzz
 //! targets, without libFuzzer.
 
-use std::path::Path;
-
-use raypack::budget::{Estimate, Limits};
-use raypack::render::{Threads, Tracer, render};
-use raypack::scene::parse_scene_within;
-
-/// The outcome of one input: `Ok(true)` rendered, `Ok(false)` refused.
-fn check(name: &str, text: &str) -> Result<bool, String> {
-    let limits = Limits { memory: 256 << 20 };
-    let mut scene = match parse_scene_within(text, Path::new(name), &limits) {
-        Err(e) => {
-            let message = e.to_string();
-            return if message.starts_with(name) {
-                Ok(false)
-            } else {
-                Err(format!("the message does not name the file: {message}"))
-            };
-        }
-        Ok(scene) => scene,
-    };
-    let s = &mut scene.settings;
-    s.width = s.width.min(4);
-    s.height = s.height.min(3);
-    if limits
-        .check(&Estimate::render(&scene, 1, Threads::TILE_ROWS))
-        .is_err()
-    {
-        return Ok(false);
-    }
-    for tracer in [Tracer::reference(), Tracer::packet()] {
-        let (image, _) = render(&scene, tracer, Threads::new(1), &|| {}).unwrap();
-        if let Some(c) = image
-            .pixels
-            .iter()
-            .find(|c| !c.is_finite() || c.min_element() < 0.0)
-        {
-            return Err(format!("{}: pixel {c}", tracer.name()));
-        }
-    }
-    Ok(true)
-}
+// The fuzz targets' own check (the fuzz crate is built apart, with a nightly compiler).
+#[path = "../fuzz/src/check.rs"]
+mod check;
 
 #[test]
 fn every_input_the_fuzzer_found_is_handled() {
@@ -64,7 +26,7 @@ fn every_input_the_fuzzer_found_is_handled() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let text = std::fs::read_to_string(path).unwrap();
         // A panic is a failure too: catch it to report every input at once.
-        match std::panic::catch_unwind(|| check(&name, &text)) {
+        match std::panic::catch_unwind(|| check::check(&name, &text, true)) {
             Ok(Ok(_)) => {}
             Ok(Err(e)) => failures.push(format!("{name}: {e}")),
             Err(_) => failures.push(format!("{name}: panicked")),

@@ -9,13 +9,10 @@
 #![no_main]
 
 use std::fmt::Write;
-use std::path::Path;
 
 use libfuzzer_sys::arbitrary::{self, Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use raypack::budget::{Estimate, Limits};
-use raypack::render::{Threads, Tracer, render};
-use raypack::scene::parse_scene_within;
+use raypack::sampler::Sampler;
 
 /// A number for the scene: mostly an extreme or ordinary value, sometimes any f32.
 #[derive(Debug, Clone, Copy)]
@@ -157,19 +154,6 @@ struct Scene {
     objects: Vec<Object>,
 }
 
-const SAMPLERS: [&str; 10] = [
-    "single",
-    "quincunx",
-    "rgss",
-    "rooks8",
-    "grid4",
-    "checker4",
-    "jitter4",
-    "random",
-    "adaptive",
-    "statistical",
-];
-
 impl Scene {
     fn toml(&self) -> String {
         let mut s = String::new();
@@ -182,7 +166,7 @@ impl Scene {
             self.width % 5,
             self.height % 4,
             self.max_depth % 70,
-            SAMPLERS[self.sampler as usize % SAMPLERS.len()]
+            Sampler::NAMES[self.sampler as usize % Sampler::NAMES.len()]
         )
         .unwrap();
         if let Some(b) = self.bailout {
@@ -329,29 +313,7 @@ fuzz_target!(|scene: Scene| {
     if std::env::var_os("RAYPACK_FUZZ_PRINT").is_some() {
         eprintln!("{text}");
     }
-    let limits = Limits { memory: 256 << 20 };
-    let scene = match parse_scene_within(&text, Path::new("fuzz.toml"), &limits) {
-        Ok(scene) => scene,
-        Err(e) => {
-            let message = e.to_string();
-            assert!(message.starts_with("fuzz.toml"), "{message}");
-            return;
-        }
-    };
-    if limits
-        .check(&Estimate::render(&scene, 1, Threads::TILE_ROWS))
-        .is_err()
-    {
-        return;
-    }
-    for tracer in [Tracer::reference(), Tracer::packet()] {
-        let (image, _) = render(&scene, tracer, Threads::new(1), &|| {}).unwrap();
-        for c in &image.pixels {
-            assert!(
-                c.is_finite() && c.min_element() >= 0.0,
-                "{}: pixel {c} of\n{text}",
-                tracer.name()
-            );
-        }
+    if let Err(e) = raypack_fuzz::check("fuzz.toml", &text, true) {
+        panic!("{e} in\n{text}");
     }
 });
