@@ -103,17 +103,29 @@ impl Estimate {
             workers.saturating_mul(tile_samples).saturating_mul(sample)
         };
         // The packet tracer's queues for one batch and one bounce: every camera ray of
-        // the batch, its glossy reflection rays, and the feelers of each.
+        // the batch, the rays it spawns, and the feelers of each.
         let batch = tile_samples.min(packet::BATCH as u64);
         let lens = scene.camera.lens.samples as u64;
-        let glossy = scene.materials.iter().map(|m| m.glossy_samples).max();
+        // A hit spawns one refraction ray and one reflection ray, or a glossy lobe's.
+        let reflections = scene
+            .materials
+            .iter()
+            .map(|m| {
+                if m.roughness > 0.0 {
+                    m.glossy_samples
+                } else {
+                    1
+                }
+            })
+            .max()
+            .unwrap_or(1) as u64;
         let feelers = scene.lights.len() as u64
             + scene
                 .area_lights
                 .iter()
                 .map(|l| l.samples as u64 * l.samples as u64)
                 .sum::<u64>();
-        let rays = lens.saturating_mul(1 + glossy.unwrap_or(0) as u64);
+        let rays = lens.saturating_mul(1 + reflections + 1);
         let queues = workers
             .saturating_mul(batch)
             .saturating_mul(rays)
