@@ -19,9 +19,7 @@ use raypack::packet::Width;
 use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
-use raypack::scene::{
-    RenderSettings, Scene, ToneMap, load_scene, load_scene_within, parse_scene_within,
-};
+use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
 use raypack::stats::{Isa, Seconds, Stats};
 use raypack::{figures, report};
 
@@ -92,6 +90,10 @@ struct AaArgs {
     /// Worker threads; 0 uses one per core.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Refuse scenes and renders estimated to need more memory than this (bytes, or with
+    /// K, M, G or T: powers of 1024).
+    #[arg(long, value_name = "SIZE", default_value = "8G", value_parser = budget::parse_bytes)]
+    memory_limit: u64,
 }
 
 #[derive(clap::Args)]
@@ -108,6 +110,10 @@ struct ProbeArgs {
     /// The mapping: lat-long (equirectangular) or Debevec's angular map.
     #[arg(long, value_enum, default_value_t = MappingArg::Latlong)]
     mapping: MappingArg,
+    /// Refuse scenes and renders estimated to need more memory than this (bytes, or with
+    /// K, M, G or T: powers of 1024).
+    #[arg(long, value_name = "SIZE", default_value = "8G", value_parser = budget::parse_bytes)]
+    memory_limit: u64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -534,9 +540,11 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
     for (what, v) in [("width", args.width), ("height", height)] {
         RenderSettings::check_side(what, v).map_err(|m| anyhow!("--{what}: {m}"))?;
     }
-    Limits::default()
-        .check(&Estimate::image(args.width, height))
-        .map_err(|m| anyhow!("{m}"))?;
+    Limits {
+        memory: args.memory_limit,
+    }
+    .check(&Estimate::image(args.width, height))
+    .map_err(|m| anyhow!("{m}"))?;
     let fb = Sky::default().render(mapping, args.width, height);
     write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
 }
@@ -554,7 +562,10 @@ fn run_samplers(args: SamplersArgs) -> Result<()> {
 }
 
 fn run_aa(args: AaArgs) -> Result<()> {
-    let mut scene = load_scene(&args.scene)?;
+    let limits = Limits {
+        memory: args.memory_limit,
+    };
+    let mut scene = load_scene_within(&args.scene, &limits)?;
     let &[x, y, w, h] = args.crop.as_slice() else {
         return Err(anyhow!("--crop takes four numbers, X,Y,WIDTH,HEIGHT"));
     };
