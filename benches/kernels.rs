@@ -13,7 +13,7 @@ use wide::{f32x4, f32x8, f32x16};
 
 use raypack::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use raypack::math::lanes::{Lanes, Rays, V3};
-use raypack::math::{Mat4, Transform, Vec3};
+use raypack::math::{Mat4, Transform, Vec3, to_glam};
 use raypack::scene::{Object, Objects};
 use raypack::soa::Soa;
 
@@ -66,7 +66,7 @@ fn objects(kind: &str) -> Objects {
         "rotated_box" => {
             o.boxes = grid()
                 .map(|c| {
-                    let m = Mat4::from_translation(c) * Mat4::from_rotation_y(0.6);
+                    let m = Mat4::from_translation(to_glam(c)) * Mat4::from_rotation_y(0.6);
                     let unit = Cuboid::from_center_size(Vec3::ZERO, Vec3::splat(1.4));
                     placed(unit, Transform::from_matrix(m))
                 })

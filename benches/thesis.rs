@@ -3,9 +3,11 @@
 //! - `per_scene`: each shipped scene at 640×480, one sample per pixel, under the reference
 //!   tracer and the packet tracer at its default width (figure B);
 //! - `per_sampler`: scene 3 under every sampler, both tracers (figure A's rows);
-//! - `unroll_vs_loop`: scene 3, `single`: the reference tracer with its intersection
-//!   kernels over loop-written, hand-unrolled and glam vector arithmetic, and the packet
-//!   tracer at W = 1, 4, 8, 16 (figure A's builds, in today's terms);
+//! - `unroll_vs_loop`: scene 3, `single`: the reference tracer over this build's vector
+//!   arithmetic (`reference/glam` by default; `reference/looped` and
+//!   `reference/unrolled` from the builds with the features `vector-looped` and
+//!   `vector-unrolled`, which `reports/build-variants.sh` makes), and the packet tracer
+//!   at W = 1, 4, 8, 16 (figure A's builds, in today's terms);
 //! - `threads`: scene 3 on 1 and 2 threads (and every core the machine has), pinned and
 //!   not.
 //!
@@ -25,7 +27,7 @@ use criterion::{
     criterion_main,
 };
 
-use raypack::math::vector::VectorMath;
+use raypack::math::VECTOR_MATH;
 use raypack::packet::Width;
 use raypack::render::{Threads, Tracer, render};
 use raypack::sampler::{Sampler, SamplerParams};
@@ -100,12 +102,10 @@ fn unroll_vs_loop(c: &mut Criterion) {
     configure(&mut group, 3);
     let scene = scene("scene3");
     group.throughput(Throughput::Elements(rays(&scene)));
-    for math in VectorMath::ALL {
-        let id = BenchmarkId::new("reference", math.name());
-        group.bench_with_input(id, &scene, |b, s| {
-            b.iter(|| render_once(s, Tracer::Reference(math), Threads::new(1)))
-        });
-    }
+    let id = BenchmarkId::new("reference", VECTOR_MATH);
+    group.bench_with_input(id, &scene, |b, s| {
+        b.iter(|| render_once(s, Tracer::Reference, Threads::new(1)))
+    });
     for width in Width::ALL {
         let id = BenchmarkId::new("packet", width.lanes());
         group.bench_with_input(id, &scene, |b, s| {

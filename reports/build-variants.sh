@@ -11,6 +11,15 @@
 #   lto          opt-level 3, -C target-cpu=native, fat LTO, one codegen unit (the
 #                bench profile's own settings)
 #
+# and the loops-versus-unrolling experiment over the whole tracer: the bench profile's
+# build with another vector type as math::Vec3, measured in `unroll_vs_loop` only (its
+# reference row; `cargo bench` itself measures the default, glam):
+#
+#   looped       feature vector-looped: every vector operation a loop over an array
+#   unrolled     feature vector-unrolled: every vector operation written out by hand
+#
+# `vector` stands for these two.
+#
 # The first four build without LTO and with 16 codegen units. RUSTFLAGS overrides
 # .cargo/config.toml, so each variant states its target CPU; each builds into its own
 # target folder (target/variants/NAME) so that none rebuilds another's dependencies, and
@@ -21,11 +30,20 @@
 # Usage: reports/build-variants.sh [VARIANT...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-all=(o2 o3 o3-nounroll o3-native lto)
-chosen=("${@:-${all[@]}}")
+all=(looped unrolled o2 o3 o3-nounroll o3-native lto)
+chosen=()
+for name in "${@:-${all[@]}}"; do
+  if [[ $name == vector ]]; then chosen+=(looped unrolled); else chosen+=("$name"); fi
+done
 export CRITERION_HOME="$PWD/target/criterion"
 for name in "${chosen[@]}"; do
   case $name in
+    looped|unrolled)
+      echo "== $name: the bench profile with feature vector-$name" >&2
+      CARGO_TARGET_DIR="target/variants/$name" \
+        cargo bench --bench thesis --features "vector-$name" -- \
+        --save-baseline "vector-$name" 'unroll_vs_loop/reference'
+      continue ;;
     o2)          flags="-C target-cpu=x86-64"; opt=2; lto=false; cgu=16 ;;
     o3)          flags="-C target-cpu=x86-64"; opt=3; lto=false; cgu=16 ;;
     o3-nounroll) flags="-C target-cpu=x86-64 -C llvm-args=-unroll-threshold=0"; opt=3; lto=false; cgu=16 ;;

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::math::spherical::{angular_from_direction, latlong_from_direction};
-use crate::math::{Mat3, Rgb, Vec3};
+use crate::math::{Mat3, Rgb, Vec3, from_glam, to_glam};
 use crate::texture::{ImageMap, Wrap};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,7 +46,7 @@ impl Background {
                 to_probe,
                 intensity,
             } => {
-                let d = *to_probe * dir;
+                let d = from_glam(*to_probe * to_glam(dir));
                 let texel = match mapping {
                     Mapping::LatLong => {
                         map.bilinear(latlong_from_direction(d), Wrap::Repeat, Wrap::Clamp)

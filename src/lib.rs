@@ -18,6 +18,9 @@
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
 //! | tools | [`probe`], [`figures`], [`report`] | the analytic sky of `raypack probe`; sampler figures; the benchmark report |
 
+// With `math::Vec3 = V3<f32>` the conversions between the two are the identity.
+#![cfg_attr(feature = "vector-unrolled", allow(clippy::useless_conversion))]
+
 pub mod background;
 pub mod budget;
 pub mod camera;

@@ -13,7 +13,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::background::Mapping;
 use raypack::budget::{self, Estimate, Limits};
-use raypack::math::vector::VectorMath;
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::packet::Width;
 use raypack::probe::Sky;
@@ -171,11 +170,6 @@ struct RenderArgs {
     /// build runs in one register (16 with AVX-512, 8 with AVX, else 4).
     #[arg(long, value_name = "LANES")]
     simd: Option<usize>,
-    /// The vector arithmetic of the reference tracer's intersection kernels: loops over
-    /// an array, written out by hand (the default), or glam's SSE vectors (the thesis's
-    /// loop-vs-unrolled experiment; the image is the same).
-    #[arg(long, value_enum, value_name = "MATH")]
-    vector_math: Option<VectorMathArg>,
     /// Image rows per tile, the unit of work a thread takes (the image does not depend on
     /// it).
     #[arg(long, default_value_t = Threads::TILE_ROWS, value_name = "ROWS")]
@@ -199,13 +193,6 @@ enum TracerArg {
     Packet,
     /// The scalar reference tracer: recursive, one ray at a time.
     Reference,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum VectorMathArg {
-    Looped,
-    Unrolled,
-    Glam,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -405,18 +392,8 @@ fn run_render(args: RenderArgs) -> Result<()> {
         None => default_output(&scene_path),
     };
     FileFormat::from_path(&output)?; // refuse a bad name before rendering, not after
-    let math = match args.vector_math {
-        Some(VectorMathArg::Looped) => VectorMath::Looped,
-        Some(VectorMathArg::Glam) => VectorMath::Glam,
-        Some(VectorMathArg::Unrolled) | None => VectorMath::Unrolled,
-    };
-    if args.vector_math.is_some() && !matches!(args.tracer, TracerArg::Reference) {
-        return Err(anyhow!(
-            "--vector-math chooses the reference tracer's arithmetic; add --tracer reference"
-        ));
-    }
     let tracer = match (args.tracer, args.simd) {
-        (TracerArg::Reference, None) => Tracer::Reference(math),
+        (TracerArg::Reference, None) => Tracer::Reference,
         (TracerArg::Reference, Some(_)) => {
             return Err(anyhow!(
                 "--simd: the reference tracer has no packets; use --tracer packet"
@@ -489,6 +466,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
             },
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
             simd_width: tracer.simd_width(),
+            vector_math: raypack::math::VECTOR_MATH,
             isa: Isa::detect(),
             passes: matches!(tracer, Tracer::Packet(_)).then_some(passes),
         };
@@ -653,10 +631,11 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
     )?;
     writeln!(
         out,
-        "simd: {} lanes; build uses {}; CPU offers {}",
+        "simd: {} lanes; build uses {}; CPU offers {}; vector math: {}",
         s.simd_width,
         s.isa.build.join(" "),
-        s.isa.cpu.join(" ")
+        s.isa.cpu.join(" "),
+        s.vector_math
     )?;
     if let Some(p) = &s.passes {
         let passes = [

@@ -5,30 +5,20 @@
 //! step itself is [`whitted`]'s, shared with the packet tracer; this file only decides
 //! the order — depth first, each feeler and secondary ray traced the moment it appears.
 //!
-//! The traversal is generic over the vector type `V` of the intersection kernels, so the
-//! same tracer runs over loop-written, hand-unrolled or glam vector arithmetic
-//! ([`VectorMath`], the thesis's experiment).
-
-use std::marker::PhantomData;
+//! Its arithmetic is the build's [`crate::math::Vec3`]: loop-written, hand-unrolled or
+//! glam's ([`crate::math::vector`], the thesis's experiment).
 
 use crate::geometry::Shape;
-use crate::math::lanes::V3;
-use crate::math::vector::{Looped, Vector, VectorMath};
 use crate::math::{Ray, Rgb, SampleRng, Vec2};
 use crate::scene::{Hit, Kind, Object, Objects, Scene};
 use crate::stats::RayCounts;
 use crate::whitted::{self, Bounce, PathRay, Sink};
 
 /// Tests `ray` against every object of one kind, keeping the nearest hit in `best`.
-fn closest_of<S: Shape, V: Vector<f32>>(
-    objects: &[Object<S>],
-    kind: Kind,
-    ray: &Ray,
-    best: &mut Option<Hit>,
-) {
+fn closest_of<S: Shape>(objects: &[Object<S>], kind: Kind, ray: &Ray, best: &mut Option<Hit>) {
     for (index, o) in objects.iter().enumerate() {
         let t_max = best.map_or(f32::INFINITY, |h| h.t);
-        if let Some(t) = o.intersect_in::<V>(ray, t_max) {
+        if let Some(t) = o.intersect(ray, t_max) {
             *best = Some(Hit {
                 t,
                 kind,
@@ -39,47 +29,44 @@ fn closest_of<S: Shape, V: Vector<f32>>(
 }
 
 /// The nearest hit of `ray`, if any.
-pub fn closest_hit<V: Vector<f32>>(objects: &Objects, ray: &Ray) -> Option<Hit> {
+pub fn closest_hit(objects: &Objects, ray: &Ray) -> Option<Hit> {
     let mut best = None;
-    closest_of::<_, V>(&objects.spheres, Kind::Sphere, ray, &mut best);
-    closest_of::<_, V>(&objects.planes, Kind::Plane, ray, &mut best);
-    closest_of::<_, V>(&objects.boxes, Kind::Box, ray, &mut best);
-    closest_of::<_, V>(&objects.cylinders, Kind::Cylinder, ray, &mut best);
-    closest_of::<_, V>(&objects.triangles, Kind::Triangle, ray, &mut best);
+    closest_of(&objects.spheres, Kind::Sphere, ray, &mut best);
+    closest_of(&objects.planes, Kind::Plane, ray, &mut best);
+    closest_of(&objects.boxes, Kind::Box, ray, &mut best);
+    closest_of(&objects.cylinders, Kind::Cylinder, ray, &mut best);
+    closest_of(&objects.triangles, Kind::Triangle, ray, &mut best);
     best
 }
 
 /// Whether anything lies on `ray` before `t_max` (opaque shadows, as in the thesis).
-pub fn occluded<V: Vector<f32>>(objects: &Objects, ray: &Ray, t_max: f32) -> bool {
-    fn any<S: Shape, V: Vector<f32>>(objects: &[Object<S>], ray: &Ray, t_max: f32) -> bool {
-        objects
-            .iter()
-            .any(|o| o.intersect_in::<V>(ray, t_max).is_some())
+pub fn occluded(objects: &Objects, ray: &Ray, t_max: f32) -> bool {
+    fn any<S: Shape>(objects: &[Object<S>], ray: &Ray, t_max: f32) -> bool {
+        objects.iter().any(|o| o.intersect(ray, t_max).is_some())
     }
-    any::<_, V>(&objects.spheres, ray, t_max)
-        || any::<_, V>(&objects.planes, ray, t_max)
-        || any::<_, V>(&objects.boxes, ray, t_max)
-        || any::<_, V>(&objects.cylinders, ray, t_max)
-        || any::<_, V>(&objects.triangles, ray, t_max)
+    any(&objects.spheres, ray, t_max)
+        || any(&objects.planes, ray, t_max)
+        || any(&objects.boxes, ray, t_max)
+        || any(&objects.cylinders, ray, t_max)
+        || any(&objects.triangles, ray, t_max)
 }
 
 /// The sink of the recursive tracer: feelers are tested and secondary rays traced on the
 /// spot, their radiance summed into `color`.
-struct Recurse<'a, V> {
+struct Recurse<'a> {
     scene: &'a Scene,
     counts: &'a mut RayCounts,
     color: Rgb,
-    vector: PhantomData<V>,
 }
 
-impl<V: Vector<f32>> Sink for Recurse<'_, V> {
+impl Sink for Recurse<'_> {
     fn radiance(&mut self, radiance: Rgb) {
         self.color += radiance;
     }
 
     fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {
         self.counts.shadow += 1;
-        if !occluded::<V>(&self.scene.objects, &ray, distance) {
+        if !occluded(&self.scene.objects, &ray, distance) {
             self.color += radiance();
         }
     }
@@ -89,20 +76,19 @@ impl<V: Vector<f32>> Sink for Recurse<'_, V> {
             Bounce::Reflection => self.counts.reflection += 1,
             Bounce::Refraction => self.counts.refraction += 1,
         }
-        self.color += weight * trace::<V>(self.scene, &path, self.counts);
+        self.color += weight * trace(self.scene, &path, self.counts);
     }
 }
 
 /// The radiance arriving along `path`.
-fn trace<V: Vector<f32>>(scene: &Scene, path: &PathRay, counts: &mut RayCounts) -> Rgb {
-    let Some(hit) = closest_hit::<V>(&scene.objects, &path.ray) else {
+fn trace(scene: &Scene, path: &PathRay, counts: &mut RayCounts) -> Rgb {
+    let Some(hit) = closest_hit(&scene.objects, &path.ray) else {
         return whitted::miss(scene, &path.ray);
     };
-    let mut sink = Recurse::<V> {
+    let mut sink = Recurse {
         scene,
         counts,
         color: Rgb::ZERO,
-        vector: PhantomData,
     };
     whitted::shade(scene, path, hit, &mut sink);
     sink.color
@@ -111,34 +97,10 @@ fn trace<V: Vector<f32>>(scene: &Scene, path: &PathRay, counts: &mut RayCounts) 
 /// The radiance of one camera sample at `film` (pixel units, y down): the mean over the
 /// lens samples (one for a pinhole), each a ray from a point on the lens.
 pub fn render_sample(scene: &Scene, film: Vec2, rng: SampleRng, counts: &mut RayCounts) -> Rgb {
-    render_sample_in::<V3<f32>>(scene, film, rng, counts)
-}
-
-/// [`render_sample`] with the intersection kernels' vector arithmetic done by `math`.
-pub fn render_sample_with(
-    math: VectorMath,
-    scene: &Scene,
-    film: Vec2,
-    rng: SampleRng,
-    counts: &mut RayCounts,
-) -> Rgb {
-    match math {
-        VectorMath::Looped => render_sample_in::<Looped<f32>>(scene, film, rng, counts),
-        VectorMath::Unrolled => render_sample_in::<V3<f32>>(scene, film, rng, counts),
-        VectorMath::Glam => render_sample_in::<glam::Vec3A>(scene, film, rng, counts),
-    }
-}
-
-fn render_sample_in<V: Vector<f32>>(
-    scene: &Scene,
-    film: Vec2,
-    rng: SampleRng,
-    counts: &mut RayCounts,
-) -> Rgb {
     let mut sum = Rgb::ZERO;
     whitted::camera_rays(scene, film, rng, |path, weight| {
         counts.primary += 1;
-        sum += weight * trace::<V>(scene, &path, counts);
+        sum += weight * trace(scene, &path, counts);
     });
     sum
 }

@@ -9,7 +9,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use crate::math::Rgb;
-use crate::math::vector::VectorMath;
 use crate::packet::{self, Width, timed};
 use crate::reference;
 use crate::sampler::{Block, BlockSampler, Sample};
@@ -42,17 +41,16 @@ impl Framebuffer {
 /// Which tracer renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tracer {
-    /// The scalar reference tracer, one ray at a time, its intersection kernels over this
-    /// vector arithmetic.
-    Reference(VectorMath),
+    /// The scalar reference tracer, one ray at a time.
+    Reference,
     /// The packet tracer, packets of this many rays.
     Packet(Width),
 }
 
 impl Tracer {
-    /// The reference tracer over hand-unrolled vectors (its default).
+    /// The reference tracer.
     pub fn reference() -> Tracer {
-        Tracer::Reference(VectorMath::Unrolled)
+        Tracer::Reference
     }
 
     /// The packet tracer at the width this build runs natively.
@@ -62,7 +60,7 @@ impl Tracer {
 
     pub fn name(&self) -> &'static str {
         match self {
-            Tracer::Reference(_) => "reference",
+            Tracer::Reference => "reference",
             Tracer::Packet(_) => "packet",
         }
     }
@@ -70,7 +68,7 @@ impl Tracer {
     /// Rays per packet; 1 for the reference tracer.
     pub fn simd_width(&self) -> usize {
         match self {
-            Tracer::Reference(_) => 1,
+            Tracer::Reference => 1,
             Tracer::Packet(w) => w.lanes(),
         }
     }
@@ -151,9 +149,9 @@ impl Shader<'_> {
             (Tracer::Packet(width), Some(soa)) => {
                 packet::trace_samples(self.scene, soa, width, samples, counts, passes)
             }
-            (Tracer::Reference(math), _) => samples
+            (Tracer::Reference, _) => samples
                 .iter()
-                .map(|s| reference::render_sample_with(math, self.scene, s.film, s.rng, counts))
+                .map(|s| reference::render_sample(self.scene, s.film, s.rng, counts))
                 .collect(),
             (Tracer::Packet(_), None) => unreachable!("the packet tracer's buffers are built"),
         }

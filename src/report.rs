@@ -511,6 +511,28 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             base,
             results.get("unroll_vs_loop", "reference", "unrolled", "new"),
         );
+        writeln!(
+            md,
+            "\nEach reference row is the whole tracer — camera, intersection, shading, \
+             textures — built over one vector type (`math::Vec3`): `glam` by default, \
+             `looped` and `unrolled` with the features `vector-looped` and `vector-unrolled`."
+        )?;
+        let feature_rows = ["looped", "unrolled"]
+            .into_iter()
+            .filter(|m| {
+                results
+                    .get("unroll_vs_loop", "reference", m, "new")
+                    .is_none()
+            })
+            .collect::<Vec<_>>();
+        if !feature_rows.is_empty() {
+            writeln!(
+                md,
+                "Not measured yet: {} — `cargo bench` measures only its own build's; \
+                 `reports/build-variants.sh vector` measures the others.",
+                feature_rows.join(", ")
+            )?;
+        }
         writeln!(md)?;
         let svg = out.join("unroll-vs-loop.svg");
         bar_chart(
@@ -619,9 +641,10 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
     match loop_unroll {
         Some(r) => writeln!(
             md,
-            "Ours: hand-unrolled vector arithmetic is {} than the same intersection kernels \
-             written as loops (looped ÷ unrolled time = {r:.2}; only the kernels' arithmetic \
-             switches, shading runs over glam in every variant). {}{}{} Since 2006 compilers \
+            "Ours: the reference tracer over hand-unrolled vector arithmetic is {} than the \
+             same tracer over vector arithmetic written as loops (looped ÷ unrolled time = \
+             {r:.2}; the whole tracer switches, camera, intersection, shading and textures). \
+             {}{}{} Since 2006 compilers \
              have learnt to unroll a three-iteration loop over a fixed-size array completely; \
              the large gains now come from the data layout — structure-of-arrays packets — \
              not from how the vector code is written.\n",

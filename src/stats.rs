@@ -54,6 +54,8 @@ pub struct Stats {
     pub mrays_per_s: f64,
     /// Rays per packet (1 for the reference tracer).
     pub simd_width: usize,
+    /// The vector arithmetic this build computes with ([`crate::math::VECTOR_MATH`]).
+    pub vector_math: &'static str,
     pub isa: Isa,
     /// The packet tracer's passes; absent for the reference tracer.
     pub passes: Option<PassStats>,

@@ -274,33 +274,40 @@ fn beer_law_through_nested_media() {
     );
 }
 
+/// FNV-1a over the bits of every channel of every pixel.
+fn fingerprint(fb: &Framebuffer) -> u64 {
+    fb.pixels
+        .iter()
+        .flat_map(|p| p.to_array())
+        .flat_map(|c| c.to_bits().to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+}
+
+/// Every build's vector arithmetic (the features `vector-looped` and `vector-unrolled`,
+/// and glam's by default) computes glam's formulas in glam's order, so every build must
+/// render these bits; `.ci/run` runs this test in all three. The fingerprints are of the
+/// default build: after a change that is meant to change images, run the test with
+/// `RAYPACK_BLESS=1` in the default build to print the new ones.
 #[test]
-fn the_reference_tracer_gives_the_same_image_over_every_vector_type() {
-    use raypack::math::vector::VectorMath;
-    for path in ["scenes/scene3.toml", "scenes/scene5.toml"] {
-        let scene = small(path, 64, 48);
-        let image = |math| {
-            render(&scene, Tracer::Reference(math), Threads::new(0), &|| {})
-                .unwrap()
-                .0
-        };
-        let unrolled = image(VectorMath::Unrolled);
-        assert!(
-            image(VectorMath::Looped) == unrolled,
-            "{path}: loops changed the image"
-        );
-        // glam's cross product may round a last bit differently, which may move a few
-        // silhouette pixels: at most 0.1 % may differ by more than 1e-3.
-        let glam = image(VectorMath::Glam);
-        let off = glam
-            .pixels
-            .iter()
-            .zip(&unrolled.pixels)
-            .filter(|(a, b)| (**a - **b).abs().max_element() > 1e-3)
-            .count();
-        assert!(
-            off <= glam.pixels.len() / 1000,
-            "{path}: glam moved {off} pixels"
-        );
+fn every_vector_type_renders_the_same_bits() {
+    let golden = [
+        ("scenes/scene3.toml", 0x9ebe_ad29_f3af_b843_u64),
+        ("scenes/scene5.toml", 0xf6c8_0e63_86db_3d2c_u64),
+    ];
+    let bless = std::env::var_os("RAYPACK_BLESS").is_some();
+    for (path, expected) in golden {
+        let got = fingerprint(&render_reference(&small(path, 64, 48)));
+        if bless {
+            println!("(\"{path}\", {got:#018x}_u64),");
+        } else {
+            assert_eq!(
+                got,
+                expected,
+                "{path}: {} arithmetic rendered other bits ({got:#018x})",
+                raypack::math::VECTOR_MATH
+            );
+        }
     }
 }

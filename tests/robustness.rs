@@ -9,7 +9,7 @@ use wide::f32x8;
 
 use raypack::geometry::Triangle;
 use raypack::math::lanes::{Rays, V3};
-use raypack::math::{Mat4, Ray, Vec3, luminance};
+use raypack::math::{Mat4, Ray, Vec3, from_glam, luminance, to_glam};
 use raypack::reference;
 use raypack::render::{Framebuffer, Threads, Tracer, render};
 use raypack::scene::{Objects, Scene, load_scene};
@@ -97,10 +97,13 @@ fn icosahedron() -> Mesh {
             unit.push(Vec3::new(b, 0.0, a));
         }
     }
-    let place = Mat4::from_translation(Vec3::new(3.7, -1.3, -12.1))
-        * Mat4::from_axis_angle(Vec3::new(0.3, 0.9, -0.2).normalize(), 0.77)
-        * Mat4::from_scale(Vec3::splat(1.7));
-    let vertices: Vec<Vec3> = unit.iter().map(|&v| place.transform_point3(v)).collect();
+    let place = Mat4::from_translation(glam::Vec3::new(3.7, -1.3, -12.1))
+        * Mat4::from_axis_angle(glam::Vec3::new(0.3, 0.9, -0.2).normalize(), 0.77)
+        * Mat4::from_scale(glam::Vec3::splat(1.7));
+    let vertices: Vec<Vec3> = unit
+        .iter()
+        .map(|&v| from_glam(place.transform_point3(to_glam(v))))
+        .collect();
     let adjacent = |i: usize, j: usize| ((unit[i] - unit[j]).length() - 2.0).abs() < 1e-3;
     let mut edges = Vec::new();
     let mut objects = Vec::new();
@@ -127,7 +130,7 @@ fn icosahedron() -> Mesh {
         triangles: objects,
         vertices,
         edges,
-        centre: place.transform_point3(Vec3::ZERO),
+        centre: from_glam(place.transform_point3(glam::Vec3::ZERO)),
     }
 }
 
@@ -168,7 +171,7 @@ fn rays_through_shared_edges_and_vertices_never_slip_through() {
     }
     let mut misses = 0;
     for ray in &rays {
-        misses += reference::closest_hit::<V3<f32>>(&objects, ray).is_none() as usize;
+        misses += reference::closest_hit(&objects, ray).is_none() as usize;
         let packet = Rays::<V3<f32x8>>::from_ray(ray);
         let closest = soa.closest(&packet, f32x8::splat(f32::INFINITY));
         misses += (closest.t.to_array()[0] == f32::INFINITY) as usize;

@@ -3,7 +3,7 @@
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{Lanes, Rays};
-use crate::math::vector::{Vector, from_vec3, ray_in};
+use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,13 +53,8 @@ pub fn hit<L: Lanes, V: Vector<L>>(min: V, max: V, rays: &Rays<V>, t_max: L) -> 
 }
 
 impl Shape for Cuboid {
-    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let t = hit(
-            from_vec3::<V>(self.min),
-            from_vec3::<V>(self.max),
-            &ray_in::<V>(ray),
-            t_max,
-        );
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let t = hit(self.min, self.max, &ray_in(ray), t_max);
         (t < MISS).then_some(t)
     }
 

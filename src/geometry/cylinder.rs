@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{Lanes, Rays};
-use crate::math::vector::{Vector, from_vec3, ray_in};
+use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,13 +67,13 @@ pub fn hit<L: Lanes, V: Vector<L>>(
 }
 
 impl Shape for Cylinder {
-    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let t = hit(
-            from_vec3::<V>(self.center),
+            self.center,
             self.radius * self.radius,
             self.half_height,
             self.open,
-            &ray_in::<V>(ray),
+            &ray_in(ray),
             t_max,
         );
         (t < MISS).then_some(t)

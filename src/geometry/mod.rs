@@ -18,8 +18,6 @@ pub use plane::Plane;
 pub use sphere::Sphere;
 pub use triangle::Triangle;
 
-use crate::math::lanes::V3;
-use crate::math::vector::Vector;
 use crate::math::{Ray, Vec2, Vec3};
 
 /// What a `hit` kernel returns in a lane whose ray misses.
@@ -54,14 +52,9 @@ impl Tangents {
 /// What every primitive offers the tracers.
 pub trait Shape {
     /// The smallest `t` with `0 < t < t_max` where `ray` meets the surface, if any.
-    /// `ray.dir` need not be unit length.
-    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        self.intersect_in::<V3<f32>>(ray, t_max)
-    }
-
-    /// [`Shape::intersect`] with the kernel's vector arithmetic done by `V` (see
-    /// [`crate::math::vector`]).
-    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32>;
+    /// `ray.dir` need not be unit length. The kernel is the packets' own, run on one
+    /// lane over the build's [`Vec3`].
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32>;
 
     /// The surface at `p`, a point on it (as returned by [`Shape::intersect`]).
     fn surface(&self, p: Vec3) -> Surface;

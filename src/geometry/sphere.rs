@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{LaneMask, Lanes, Rays};
 use crate::math::spherical::latlong_from_direction;
-use crate::math::vector::{Vector, from_vec3, ray_in};
+use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,13 +42,8 @@ pub fn hit<L: Lanes, V: Vector<L>>(center: V, r2: L, rays: &Rays<V>, t_max: L) -
 }
 
 impl Shape for Sphere {
-    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let t = hit(
-            from_vec3::<V>(self.center),
-            self.radius * self.radius,
-            &ray_in::<V>(ray),
-            t_max,
-        );
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let t = hit(self.center, self.radius * self.radius, &ray_in(ray), t_max);
         (t < MISS).then_some(t)
     }
 

@@ -4,7 +4,7 @@
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{LaneMask, Lanes, Rays};
-use crate::math::vector::{Vector, from_vec3, ray_in};
+use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,14 +83,8 @@ pub fn hit<L: Lanes, V: Vector<L>>(v0: V, v1: V, v2: V, rays: &Rays<V>, t_max: L
 }
 
 impl Shape for Triangle {
-    fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        let t = hit(
-            from_vec3::<V>(self.v0),
-            from_vec3::<V>(self.v1),
-            from_vec3::<V>(self.v2),
-            &ray_in::<V>(ray),
-            t_max,
-        );
+    fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let t = hit(self.v0, self.v1, self.v2, &ray_in(ray), t_max);
         (t < MISS).then_some(t)
     }
 

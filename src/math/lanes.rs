@@ -261,7 +261,7 @@ wide_lanes!(f32x8, 8);
 wide_lanes!(f32x16, 16);
 
 /// A 3-vector of lanes: x, y and z each hold one coordinate of every lane's vector.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct V3<L> {
     pub x: L,
     pub y: L,
@@ -276,7 +276,7 @@ impl<L: Lanes> V3<L> {
 
     /// The same vector in every lane.
     #[inline(always)]
-    pub fn splat(v: Vec3) -> V3<L> {
+    pub fn broadcast(v: Vec3) -> V3<L> {
         V3::new(L::splat(v.x), L::splat(v.y), L::splat(v.z))
     }
 
@@ -338,6 +338,7 @@ impl<L: Lanes> Mul for V3<L> {
     }
 }
 
+#[cfg(not(feature = "vector-unrolled"))]
 impl From<V3<f32>> for Vec3 {
     #[inline(always)]
     fn from(v: V3<f32>) -> Vec3 {
@@ -361,6 +362,7 @@ impl<L: Lanes> Sub for V3<L> {
     }
 }
 
+#[cfg(not(feature = "vector-unrolled"))]
 impl From<Vec3> for V3<f32> {
     #[inline(always)]
     fn from(v: Vec3) -> V3<f32> {
@@ -390,8 +392,8 @@ impl<L: Lanes> Rays<V3<L>> {
     /// The same ray in every lane.
     pub fn from_ray(r: &Ray) -> Rays<V3<L>> {
         Rays {
-            origin: V3::splat(r.origin),
-            dir: V3::splat(r.dir),
+            origin: V3::broadcast(r.origin),
+            dir: V3::broadcast(r.dir),
         }
     }
 }
@@ -452,9 +454,9 @@ mod tests {
 
     #[test]
     fn affine_maps_rays_to_the_bits_glam_gives() {
-        let m = Mat4::from_translation(Vec3::new(0.3, -2.0, 7.5))
+        let m = Mat4::from_translation(glam::Vec3::new(0.3, -2.0, 7.5))
             * Mat4::from_rotation_y(0.7)
-            * Mat4::from_scale(Vec3::new(1.3, 0.4, 2.1));
+            * Mat4::from_scale(glam::Vec3::new(1.3, 0.4, 2.1));
         let t = Transform::from_matrix(m).unwrap();
         let ray = Ray::new(
             Vec3::new(0.1, 0.2, -3.3),

@@ -1,6 +1,6 @@
 //! The ray `r(t) = o + t d` (SPEC.md §4).
 
-use glam::Vec3;
+use super::Vec3;
 
 /// A ray. `dir` is unit length for rays made in world space; a ray carried into an
 /// object's space keeps its unnormalised direction so that `t` is the same in both spaces.

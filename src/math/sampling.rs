@@ -3,7 +3,7 @@
 
 use std::f32::consts::PI;
 
-use glam::{Vec2, Vec3};
+use super::{Vec2, Vec3};
 
 /// Shirley and Chiu's concentric map of the unit square onto the unit disc: uniform,
 /// and continuous, so jittered points stay stratified.

@@ -9,7 +9,7 @@
 
 use std::f32::consts::PI;
 
-use glam::{Vec2, Vec3};
+use super::{Vec2, Vec3};
 
 /// Lat-long (u, v) of the unit direction `d`.
 pub fn latlong_from_direction(d: Vec3) -> Vec2 {

@@ -1,7 +1,8 @@
 //! Affine object-to-world transforms in homogeneous notation (SPEC.md §4): points have
-//! w = 1, directions w = 0, normals transform by the inverse transpose.
+//! w = 1, directions w = 0, normals transform by the inverse transpose. The matrices are
+//! glam's in every build; vectors cross over to glam's type and back at this boundary.
 
-use glam::{Mat4, Vec3};
+use super::{Mat4, Vec3, from_glam, to_glam};
 
 use super::Ray;
 
@@ -58,19 +59,24 @@ impl Transform {
     /// valid in world space too.
     pub fn ray_to_object(&self, ray: &Ray) -> Ray {
         Ray::new(
-            self.to_object.transform_point3(ray.origin),
-            self.to_object.transform_vector3(ray.dir),
+            from_glam(self.to_object.transform_point3(to_glam(ray.origin))),
+            from_glam(self.to_object.transform_vector3(to_glam(ray.dir))),
         )
     }
 
     pub fn point_to_world(&self, p: Vec3) -> Vec3 {
-        self.to_world.transform_point3(p)
+        from_glam(self.to_world.transform_point3(to_glam(p)))
+    }
+
+    /// A direction (a tangent) in world space.
+    pub fn vector_to_world(&self, v: Vec3) -> Vec3 {
+        from_glam(self.to_world.transform_vector3(to_glam(v)))
     }
 
     /// A normal in world space, unit length: the inverse transpose keeps it perpendicular
     /// to the surface under non-uniform scale.
     pub fn normal_to_world(&self, n: Vec3) -> Vec3 {
-        self.to_object.transpose().transform_vector3(n).normalize()
+        from_glam(self.to_object.transpose().transform_vector3(to_glam(n))).normalize()
     }
 }
 
@@ -81,34 +87,36 @@ mod tests {
 
     #[test]
     fn singular_matrices_are_refused() {
-        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0))).is_none());
-        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(f32::NAN))).is_none());
-        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(2.0))).is_some());
+        assert!(Transform::from_matrix(Mat4::from_scale(glam::Vec3::new(1.0, 0.0, 1.0))).is_none());
+        assert!(Transform::from_matrix(Mat4::from_scale(glam::Vec3::splat(f32::NAN))).is_none());
+        assert!(Transform::from_matrix(Mat4::from_scale(glam::Vec3::splat(2.0))).is_some());
         // Two nearly parallel axes flatten space, whatever the scale.
         let sheared = Mat4::from_cols(Vec4::X, Vec4::new(1.0, 1e-9, 0.0, 0.0), Vec4::Z, Vec4::W);
         assert!(Transform::from_matrix(sheared).is_none());
         // Small is not singular: a millimetre-scale object keeps its transform.
-        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::splat(1e-4))).is_some());
+        assert!(Transform::from_matrix(Mat4::from_scale(glam::Vec3::splat(1e-4))).is_some());
     }
 
     #[test]
     fn normals_stay_perpendicular_under_non_uniform_scale() {
-        let t = Transform::from_matrix(Mat4::from_scale(Vec3::new(4.0, 1.0, 1.0))).unwrap();
+        let t = Transform::from_matrix(Mat4::from_scale(glam::Vec3::new(4.0, 1.0, 1.0))).unwrap();
         // Surface of the unit sphere at 45° in x-y; its tangent maps by the matrix itself.
         let p = Vec3::new(1.0, 1.0, 0.0).normalize();
         let tangent = Vec3::new(-1.0, 1.0, 0.0);
         let n_world = t.normal_to_world(p);
-        let tangent_world = t.to_world.transform_vector3(tangent);
+        let tangent_world = t.vector_to_world(tangent);
         assert!(n_world.dot(tangent_world).abs() < 1e-6);
     }
 
     #[test]
     fn composition_applies_the_outer_transform_last() {
-        let inner = Transform::from_matrix(Mat4::from_scale(Vec3::splat(2.0))).unwrap();
-        let outer = Transform::from_matrix(Mat4::from_translation(Vec3::X)).unwrap();
+        let inner = Transform::from_matrix(Mat4::from_scale(glam::Vec3::splat(2.0))).unwrap();
+        let outer = Transform::from_matrix(Mat4::from_translation(glam::Vec3::X)).unwrap();
         let both = inner.then(&outer);
         assert_eq!(both.point_to_world(Vec3::ONE), Vec3::new(3.0, 2.0, 2.0));
-        let back = both.to_object.transform_point3(Vec3::new(3.0, 2.0, 2.0));
-        assert!((back - Vec3::ONE).length() < 1e-6);
+        let back = both
+            .to_object
+            .transform_point3(glam::Vec3::new(3.0, 2.0, 2.0));
+        assert!((back - glam::Vec3::ONE).length() < 1e-6);
     }
 }

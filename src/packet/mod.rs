@@ -264,7 +264,7 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
     lit.resize(padded);
     let mut feelers = 0;
     for light in &scene.lights {
-        let (x, color) = (V3::splat(light.position), V3::splat(light.color));
+        let (x, color) = (V3::broadcast(light.position), V3::broadcast(light.color));
         for start in (0..padded).step_by(L::WIDTH) {
             let lanes = |field| LitQueue::lanes::<L>(field, start);
             let (l, distance) = whitted::light_geometry(lanes(&lit.p), x);

@@ -22,7 +22,7 @@ use crate::budget::{Bytes, Estimate, Limits};
 use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
-use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3};
+use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3, to_glam};
 use crate::render::Threads;
 use crate::sampler::{Sampler, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
@@ -681,8 +681,8 @@ impl Loader<'_> {
                 return Err(self.err(steps.span(), "transform values must be finite numbers"));
             }
             let s = match step {
-                TransformStep::Scale(Triple(v)) => Mat4::from_scale(Vec3::from(*v)),
-                TransformStep::Translate(v) => Mat4::from_translation(Vec3::from(*v)),
+                TransformStep::Scale(Triple(v)) => Mat4::from_scale(glam::Vec3::from(*v)),
+                TransformStep::Translate(v) => Mat4::from_translation(glam::Vec3::from(*v)),
                 TransformStep::Rotate { axis, degrees } => {
                     let axis = Vec3::from(*axis);
                     if !axis.is_finite() || axis.length_squared() < 1e-12 {
@@ -690,7 +690,7 @@ impl Loader<'_> {
                             self.err(steps.span(), "rotation axis must be a non-zero vector")
                         );
                     }
-                    Mat4::from_axis_angle(axis.normalize(), degrees.to_radians())
+                    Mat4::from_axis_angle(to_glam(axis.normalize()), degrees.to_radians())
                 }
                 TransformStep::Matrix(rows) => {
                     if rows[3] != [0.0, 0.0, 0.0, 1.0] {

@@ -5,8 +5,6 @@ use crate::background::Background;
 use crate::camera::Camera;
 use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Tangents, Triangle};
 use crate::light::{AreaLight, PointLight};
-use crate::math::lanes::V3;
-use crate::math::vector::Vector;
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::shading::{Material, MaterialId};
@@ -39,15 +37,9 @@ impl<S: Shape> Object<S> {
     /// space, where `t` means the same as in world space.
     #[inline(always)] // the innermost call of every traversal loop
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
-        self.intersect_in::<V3<f32>>(ray, t_max)
-    }
-
-    /// [`Object::intersect`] with the kernel's vector arithmetic done by `V`.
-    #[inline(always)]
-    pub fn intersect_in<V: Vector<f32>>(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         match &self.transform {
-            None => self.shape.intersect_in::<V>(ray, t_max),
-            Some(xf) => self.shape.intersect_in::<V>(&xf.ray_to_object(ray), t_max),
+            None => self.shape.intersect(ray, t_max),
+            Some(xf) => self.shape.intersect(&xf.ray_to_object(ray), t_max),
         }
     }
 
@@ -86,8 +78,8 @@ impl<S: Shape> Object<S> {
             Some(xf) => {
                 let Tangents { dpdu, dpdv } = self.shape.tangents(xf.ray_to_object(ray).at(t));
                 Tangents {
-                    dpdu: xf.to_world.transform_vector3(dpdu),
-                    dpdv: xf.to_world.transform_vector3(dpdv),
+                    dpdu: xf.vector_to_world(dpdu),
+                    dpdv: xf.vector_to_world(dpdv),
                 }
             }
         }
@@ -290,7 +282,7 @@ mod tests {
             center: Vec3::ZERO,
             radius: 1.0,
         };
-        let o = placed(unit, Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0)));
+        let o = placed(unit, Mat4::from_scale(glam::Vec3::new(2.0, 1.0, 1.0)));
         let ray = Ray::new(Vec3::new(-5.0, 0.0, 0.0), Vec3::X);
         assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 3.0).abs() < 1e-5);
         // The point (√2, √0.5, 0) lies on the ellipsoid; its normal is ∝ (x/4, y, 0).
@@ -306,7 +298,7 @@ mod tests {
     #[test]
     fn a_rotated_translated_box_keeps_its_faces() {
         let cube = Cuboid::from_center_size(Vec3::ZERO, Vec3::ONE);
-        let m = Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0))
+        let m = Mat4::from_translation(glam::Vec3::new(0.0, 0.0, -3.0))
             * Mat4::from_rotation_y(45f32.to_radians());
         let o = placed(cube, m);
         // Looking down −z at the box's vertical edge, which now points at the viewer.
@@ -326,7 +318,7 @@ mod tests {
     #[test]
     fn a_transformed_triangle_and_cylinder_hit_where_expected() {
         let tri = Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y);
-        let o = placed(tri, Mat4::from_translation(Vec3::new(0.0, 0.0, -2.0)));
+        let o = placed(tri, Mat4::from_translation(glam::Vec3::new(0.0, 0.0, -2.0)));
         let ray = Ray::new(Vec3::new(0.2, 0.2, 0.0), -Vec3::Z);
         assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 2.0).abs() < 1e-6);
         let cyl = Cylinder {
@@ -336,8 +328,8 @@ mod tests {
             open: false,
         };
         // Lying along x (rotated 90° about z), stretched to 4 m long.
-        let m =
-            Mat4::from_rotation_z(90f32.to_radians()) * Mat4::from_scale(Vec3::new(0.5, 4.0, 0.5));
+        let m = Mat4::from_rotation_z(90f32.to_radians())
+            * Mat4::from_scale(glam::Vec3::new(0.5, 4.0, 0.5));
         let o = placed(cyl, m);
         let ray = Ray::new(Vec3::new(1.9, 0.0, 5.0), -Vec3::Z);
         assert!((o.intersect(&ray, f32::INFINITY).unwrap() - 4.5).abs() < 1e-5);

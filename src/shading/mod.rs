@@ -44,9 +44,9 @@ pub fn blinn_lanes<L: Lanes>(
     let sum = l + v;
     let rcp = L::splat(1.0) / sum.length();
     let unit = rcp.lt(L::splat(f32::INFINITY)) & rcp.gt(zero);
-    let h = V3::select(unit, sum.scale(rcp), V3::splat(Vec3::ZERO));
+    let h = V3::select(unit, sum.scale(rcp), V3::broadcast(Vec3::ZERO));
     let highlight = specular.scale(power(n.dot(h).max(zero), shininess)) * light;
-    V3::select(n.dot(l).gt(zero), highlight, V3::splat(Vec3::ZERO))
+    V3::select(n.dot(l).gt(zero), highlight, V3::broadcast(Vec3::ZERO))
 }
 
 /// `x^e` for `x ∈ [0, 1]`, lane-wise: by binary exponentiation (the same steps in every
