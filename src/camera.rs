@@ -30,10 +30,21 @@ impl Lens {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
-    /// Rays from the eye point through the image plane; `fov` is vertical, in degrees.
-    Perspective { fov_degrees: f32 },
+    /// Rays from the eye point through the image plane, which spans ±`half_height` (the
+    /// tangent of half the vertical field of view) at unit distance; see
+    /// [`Projection::perspective`].
+    Perspective { half_height: f32 },
     /// Parallel rays along the view direction through a window `view_height` metres tall.
     Orthographic { view_height: f32 },
+}
+
+impl Projection {
+    /// The perspective projection of a vertical field of view of `fov_degrees`.
+    pub fn perspective(fov_degrees: f32) -> Projection {
+        Projection::Perspective {
+            half_height: (0.5 * fov_degrees.to_radians()).tan(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,8 +83,7 @@ impl Camera {
         let sx = (2.0 * film.x / width as f32 - 1.0) * aspect;
         let sy = 1.0 - 2.0 * film.y / height as f32;
         match self.projection {
-            Projection::Perspective { fov_degrees } => {
-                let half = (0.5 * fov_degrees.to_radians()).tan();
+            Projection::Perspective { half_height: half } => {
                 let dir = self.forward + half * (sx * self.right + sy * self.up);
                 Ray::new(self.position, dir.normalize())
             }
@@ -106,13 +116,12 @@ impl Camera {
     pub fn project(&self, p: Vec3, width: u32, height: u32) -> Option<Vec2> {
         let aspect = width as f32 / height as f32;
         let (sx, sy) = match self.projection {
-            Projection::Perspective { fov_degrees } => {
+            Projection::Perspective { half_height: half } => {
                 let d = p - self.position;
                 let depth = d.dot(self.forward);
                 if depth <= 0.0 {
                     return None;
                 }
-                let half = (0.5 * fov_degrees.to_radians()).tan();
                 (
                     d.dot(self.right) / (depth * half),
                     d.dot(self.up) / (depth * half),
@@ -141,14 +150,14 @@ mod tests {
 
     #[test]
     fn centre_ray_looks_at_the_target() {
-        let cam = camera(Projection::Perspective { fov_degrees: 50.0 });
+        let cam = camera(Projection::perspective(50.0));
         let ray = cam.generate_ray(Vec2::new(320.0, 240.0), 640, 480);
         assert!((ray.dir - -Vec3::Z).length() < 1e-6);
     }
 
     #[test]
     fn top_edge_is_half_the_vertical_fov_up() {
-        let cam = camera(Projection::Perspective { fov_degrees: 60.0 });
+        let cam = camera(Projection::perspective(60.0));
         let ray = cam.generate_ray(Vec2::new(320.0, 0.0), 640, 480);
         let angle = ray.dir.dot(Vec3::Y).asin().to_degrees();
         assert!((angle - 30.0).abs() < 1e-4, "{angle}");
@@ -160,7 +169,7 @@ mod tests {
     #[test]
     fn projection_inverts_ray_generation() {
         for projection in [
-            Projection::Perspective { fov_degrees: 50.0 },
+            Projection::perspective(50.0),
             Projection::Orthographic { view_height: 3.0 },
         ] {
             let cam = Camera::look_at(projection, Vec3::new(1.0, 2.0, 6.0), Vec3::ZERO, Vec3::Y);
@@ -173,7 +182,7 @@ mod tests {
 
     #[test]
     fn lens_rays_meet_on_the_focal_plane() {
-        let mut cam = camera(Projection::Perspective { fov_degrees: 50.0 });
+        let mut cam = camera(Projection::perspective(50.0));
         let film = Vec2::new(100.0, 300.0);
         let pinhole = cam.generate_ray(film, 640, 480);
         assert_eq!(

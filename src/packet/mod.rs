@@ -248,7 +248,6 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hi
         soa.closest(&rays, t_max)
             .write(&mut hits[start..start + L::WIDTH]);
     }
-    queue.rays.truncate(len);
     hits.truncate(len);
     Occupancy {
         active: len as u64,
@@ -261,14 +260,14 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hi
 fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue) -> u64 {
     let len = lit.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    lit.resize(padded);
+    lit.columns.pad(padded);
     let mut feelers = 0;
     for light in &scene.lights {
         let (x, color) = (V3::broadcast(light.position), V3::broadcast(light.color));
         for start in (0..padded).step_by(L::WIDTH) {
-            let lanes = |field| LitQueue::lanes::<L>(field, start);
-            let (l, distance) = whitted::light_geometry(lanes(&lit.p), x);
-            let ns = lanes(&lit.ns);
+            let lanes = |field| lit.columns.vectors::<L>(field, start);
+            let (l, distance) = whitted::light_geometry(lanes(LitQueue::P), x);
+            let ns = lanes(LitQueue::NS);
             let used = lanes_used::<L>(start, len);
             let active = first_lanes::<L>(used, 1.0, 0.0).gt(L::splat(0.0));
             let facing = (ns.dot(l).gt(L::splat(0.0)) & active).bits();
@@ -278,12 +277,12 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             let radiance = whitted::light_radiance(
                 ns,
                 l,
-                lanes(&lit.v),
-                lanes(&lit.diffuse),
-                lanes(&lit.specular),
-                L::load(&lit.shininess[start..]),
+                lanes(LitQueue::V),
+                lanes(LitQueue::DIFFUSE),
+                lanes(LitQueue::SPECULAR),
+                lit.columns.lanes(LitQueue::SHININESS, start),
                 color,
-                lanes(&lit.absorbed),
+                lanes(LitQueue::ABSORBED),
             );
             let [d, lx, ly, lz, rx, ry, rz] =
                 [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
@@ -293,7 +292,8 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
                 });
             for lane in (0..used).filter(|lane| facing & (1 << lane) != 0) {
                 let i = start + lane;
-                let origin = Vec3::new(lit.origin[0][i], lit.origin[1][i], lit.origin[2][i]);
+                let o = |c| lit.columns.get(LitQueue::ORIGIN + c, i);
+                let origin = Vec3::new(o(0), o(1), o(2));
                 let ray = Ray::new(origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
                 let r = lit.weight[i] * Rgb::new(rx[lane], ry[lane], rz[lane]);
                 shadows.push(&ray, d[lane], lit.slot[i], r);
@@ -301,7 +301,6 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             }
         }
     }
-    lit.resize(len);
     feelers
 }
 
@@ -310,19 +309,17 @@ fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<boo
     let len = shadows.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
     shadows.rays.pad(padded);
-    shadows.t_max.resize(padded, 0.0);
+    shadows.t_max.pad(padded);
     blocked.clear();
     for start in (0..padded).step_by(L::WIDTH) {
         let rays = shadows.rays.packet::<L>(start);
-        let t_max = L::load(&shadows.t_max[start..]);
+        let t_max = shadows.t_max.lanes(0, start);
         // Lanes without a feeler count as blocked already, so they never hold a packet up.
         let used = lanes_used::<L>(start, len);
         let empty = first_lanes::<L>(used, 0.0, 1.0).gt(L::splat(0.0));
         let bits = soa.occluded(&rays, t_max, empty).bits();
         blocked.extend((0..used).map(|lane| bits & (1 << lane) != 0));
     }
-    shadows.rays.truncate(len);
-    shadows.t_max.truncate(len);
     Occupancy {
         active: len as u64,
         issued: padded as u64,

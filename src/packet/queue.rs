@@ -10,10 +10,10 @@ use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Rgb};
 use crate::whitted::{LitPoint, PathRay};
 
-/// Bytes of a ray in a [`RayQueue`] and its nearest hit.
+/// Bytes of a ray in a `RayQueue` and its nearest hit.
 pub const RAY_BYTES: usize =
     size_of::<Queued>() + 6 * size_of::<f32>() + size_of::<Option<crate::scene::Hit>>();
-/// Bytes of a feeler in a [`ShadowQueue`] with its occlusion flag, and of a shading
+/// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
 /// point in a [`LitQueue`] (counted per feeler, as an upper bound).
 pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
     + size_of::<Rgb>()
@@ -22,71 +22,130 @@ pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
     + size_of::<u32>()
     + size_of::<Rgb>();
 
-/// Origins and directions, one array per coordinate.
-#[derive(Clone, Debug, Default)]
-pub struct RayArrays {
-    pub ox: Vec<f32>,
-    pub oy: Vec<f32>,
-    pub oz: Vec<f32>,
-    pub dx: Vec<f32>,
-    pub dy: Vec<f32>,
-    pub dz: Vec<f32>,
+/// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
+/// column is one array (what a packet loads with one instruction), laid out one after
+/// another in a single allocation; a push is one store per column and one length check,
+/// where `N` separate `Vec`s would check and update `N` lengths. Every column has a
+/// packet of padding beyond the length, which [`Columns::pad`] zeroes.
+#[derive(Clone, Debug)]
+pub struct Columns<const N: usize> {
+    data: Vec<f32>,
+    /// Rows each column has room for, padding included.
+    stride: usize,
+    len: usize,
 }
 
+impl<const N: usize> Default for Columns<N> {
+    fn default() -> Self {
+        Columns {
+            data: Vec::new(),
+            stride: 0,
+            len: 0,
+        }
+    }
+}
+
+/// Rows of padding behind every column: one packet of the widest lane type.
+const PADDING: usize = 16;
+
+impl<const N: usize> Columns<N> {
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    #[inline(always)]
+    pub fn push(&mut self, row: [f32; N]) {
+        if self.len + PADDING >= self.stride {
+            self.grow();
+        }
+        let i = self.len;
+        for (column, x) in self.data.chunks_exact_mut(self.stride).zip(row) {
+            column[i] = x;
+        }
+        self.len += 1;
+    }
+
+    /// Doubles the room of every column, keeping the rows.
+    #[cold]
+    fn grow(&mut self) {
+        // Not a multiple of 4 KiB: columns that far apart would share cache sets, and
+        // the 22 written together would evict each other.
+        let stride = (2 * self.stride).max(1024) + PADDING;
+        let mut data = vec![0.0; N * stride];
+        for c in 0..N {
+            data[c * stride..][..self.len]
+                .copy_from_slice(&self.data[c * self.stride..][..self.len]);
+        }
+        (self.data, self.stride) = (data, stride);
+    }
+
+    /// Zeroes the rows from the length up to `len` (at most a packet beyond it), so a
+    /// last, partial packet loads zeros in its unused lanes.
+    pub fn pad(&mut self, len: usize) {
+        debug_assert!(len <= self.len + PADDING);
+        if self.stride == 0 {
+            self.grow();
+        }
+        for c in 0..N {
+            self.data[c * self.stride..][self.len..len].fill(0.0);
+        }
+    }
+
+    /// Column `c`, with its padding.
+    #[inline(always)]
+    pub fn column(&self, c: usize) -> &[f32] {
+        &self.data[c * self.stride..][..self.stride]
+    }
+
+    /// Element `i` of column `c`.
+    #[inline(always)]
+    pub fn get(&self, c: usize, i: usize) -> f32 {
+        self.column(c)[i]
+    }
+
+    /// Lanes `start .. start + L::WIDTH` of column `c`.
+    #[inline(always)]
+    pub fn lanes<L: Lanes>(&self, c: usize, start: usize) -> L {
+        L::load(&self.column(c)[start..])
+    }
+
+    /// Lanes `start .. start + L::WIDTH` of columns `c .. c + 3`, as vectors.
+    #[inline(always)]
+    pub fn vectors<L: Lanes>(&self, c: usize, start: usize) -> V3<L> {
+        V3::new(
+            self.lanes(c, start),
+            self.lanes(c + 1, start),
+            self.lanes(c + 2, start),
+        )
+    }
+}
+
+/// Origins and directions: the columns `ox, oy, oz, dx, dy, dz`.
+#[derive(Clone, Debug, Default)]
+pub struct RayArrays(Columns<6>);
+
 impl RayArrays {
+    #[inline(always)]
     fn push(&mut self, r: &Ray) {
-        self.ox.push(r.origin.x);
-        self.oy.push(r.origin.y);
-        self.oz.push(r.origin.z);
-        self.dx.push(r.dir.x);
-        self.dy.push(r.dir.y);
-        self.dz.push(r.dir.z);
+        let (o, d) = (r.origin, r.dir);
+        self.0.push([o.x, o.y, o.z, d.x, d.y, d.z]);
     }
 
     fn clear(&mut self) {
-        for a in self.arrays_mut() {
-            a.clear();
-        }
+        self.0.clear();
     }
 
-    fn arrays_mut(&mut self) -> [&mut Vec<f32>; 6] {
-        [
-            &mut self.ox,
-            &mut self.oy,
-            &mut self.oz,
-            &mut self.dx,
-            &mut self.dy,
-            &mut self.dz,
-        ]
-    }
-
-    /// Pads every array with zeros to `len` (a whole number of packets).
+    /// Zeroes the rays from the length up to `len` (a whole number of packets).
     pub fn pad(&mut self, len: usize) {
-        for a in self.arrays_mut() {
-            a.resize(len, 0.0);
-        }
-    }
-
-    pub fn truncate(&mut self, len: usize) {
-        for a in self.arrays_mut() {
-            a.truncate(len);
-        }
+        self.0.pad(len);
     }
 
     /// The packet of rays `start .. start + L::WIDTH`.
     #[inline(always)]
     pub fn packet<L: Lanes>(&self, start: usize) -> Rays<V3<L>> {
         Rays {
-            origin: V3::new(
-                L::load(&self.ox[start..]),
-                L::load(&self.oy[start..]),
-                L::load(&self.oz[start..]),
-            ),
-            dir: V3::new(
-                L::load(&self.dx[start..]),
-                L::load(&self.dy[start..]),
-                L::load(&self.dz[start..]),
-            ),
+            origin: self.0.vectors(0, start),
+            dir: self.0.vectors(3, start),
         }
     }
 }
@@ -134,15 +193,17 @@ impl RayQueue {
 #[derive(Clone, Debug, Default)]
 pub struct ShadowQueue {
     pub rays: RayArrays,
-    pub t_max: Vec<f32>,
+    /// The distance of each feeler's light: `t_max` of its occlusion test.
+    pub t_max: Columns<1>,
     pub slot: Vec<u32>,
     pub radiance: Vec<Rgb>,
 }
 
 impl ShadowQueue {
+    #[inline(always)]
     pub fn push(&mut self, ray: &Ray, distance: f32, slot: u32, radiance: Rgb) {
         self.rays.push(ray);
-        self.t_max.push(distance);
+        self.t_max.push([distance]);
         self.slot.push(slot);
         self.radiance.push(radiance);
     }
@@ -160,38 +221,61 @@ impl ShadowQueue {
 }
 
 /// Shading points waiting for their point lights: what [`crate::whitted::LitPoint`] holds,
-/// one array per coordinate, with the sample each adds to and the weight it adds with.
+/// one column per coordinate (at the offsets below), with the sample each adds to and the
+/// weight it adds with.
 #[derive(Clone, Debug, Default)]
 pub struct LitQueue {
-    pub p: [Vec<f32>; 3],
-    pub origin: [Vec<f32>; 3],
-    pub ns: [Vec<f32>; 3],
-    pub v: [Vec<f32>; 3],
-    pub diffuse: [Vec<f32>; 3],
-    pub specular: [Vec<f32>; 3],
-    pub absorbed: [Vec<f32>; 3],
-    pub shininess: Vec<f32>,
+    pub columns: Columns<22>,
     pub slot: Vec<u32>,
     pub weight: Vec<Rgb>,
 }
 
 impl LitQueue {
+    /// The first column of each field; the vectors take three.
+    pub const P: usize = 0;
+    pub const ORIGIN: usize = 3;
+    pub const NS: usize = 6;
+    pub const V: usize = 9;
+    pub const DIFFUSE: usize = 12;
+    pub const SPECULAR: usize = 15;
+    pub const ABSORBED: usize = 18;
+    pub const SHININESS: usize = 21;
+
+    #[inline(always)]
     pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
-        let vectors = [
-            (&mut self.p, at.p),
-            (&mut self.origin, at.origin),
-            (&mut self.ns, at.ns),
-            (&mut self.v, at.v),
-            (&mut self.diffuse, at.diffuse),
-            (&mut self.specular, at.specular),
-            (&mut self.absorbed, at.absorbed),
+        let [p, o, n, v, d, s, a] = [
+            at.p,
+            at.origin,
+            at.ns,
+            at.v,
+            at.diffuse,
+            at.specular,
+            at.absorbed,
         ];
-        for (arrays, value) in vectors {
-            for (a, x) in arrays.iter_mut().zip(value.to_array()) {
-                a.push(x);
-            }
-        }
-        self.shininess.push(at.shininess);
+        self.columns.push([
+            p.x,
+            p.y,
+            p.z,
+            o.x,
+            o.y,
+            o.z,
+            n.x,
+            n.y,
+            n.z,
+            v.x,
+            v.y,
+            v.z,
+            d.x,
+            d.y,
+            d.z,
+            s.x,
+            s.y,
+            s.z,
+            a.x,
+            a.y,
+            a.z,
+            at.shininess,
+        ]);
         self.slot.push(slot);
         self.weight.push(weight);
     }
@@ -200,38 +284,9 @@ impl LitQueue {
         self.slot.len()
     }
 
-    /// Pads the lane arrays with zeros to `len` (a whole number of packets), or cuts them
-    /// back.
-    pub fn resize(&mut self, len: usize) {
-        for arrays in [
-            &mut self.p,
-            &mut self.origin,
-            &mut self.ns,
-            &mut self.v,
-            &mut self.diffuse,
-            &mut self.specular,
-            &mut self.absorbed,
-        ] {
-            for a in arrays {
-                a.resize(len, 0.0);
-            }
-        }
-        self.shininess.resize(len, 0.0);
-    }
-
     pub fn clear(&mut self) {
-        self.resize(0);
+        self.columns.clear();
         self.slot.clear();
         self.weight.clear();
-    }
-
-    /// Lanes `start .. start + L::WIDTH` of a vector field.
-    #[inline(always)]
-    pub fn lanes<L: Lanes>(field: &[Vec<f32>; 3], start: usize) -> V3<L> {
-        V3::new(
-            L::load(&field[0][start..]),
-            L::load(&field[1][start..]),
-            L::load(&field[2][start..]),
-        )
     }
 }

@@ -491,7 +491,7 @@ impl Loader<'_> {
                         format!("fov must lie strictly between 0 and 180 degrees, got {fov}"),
                     ));
                 }
-                Projection::Perspective { fov_degrees: fov }
+                Projection::perspective(fov)
             }
             ProjectionName::Orthographic => {
                 if let Some(f) = &c.fov {
