@@ -121,12 +121,14 @@ fn lanes_used<L: Lanes>(start: usize, len: usize) -> usize {
     (len - start).min(L::WIDTH)
 }
 
-/// `value` in the first `active` lanes, `rest` in the others.
+/// The mask of the first `active` lanes. By comparing lane numbers, not by loading lanes
+/// just written one by one, which would stall the load until those stores retire.
 #[inline(always)]
-fn first_lanes<L: Lanes>(active: usize, value: f32, rest: f32) -> L {
-    let mut a = [rest; 16];
-    a[..active].fill(value);
-    L::load(&a)
+fn first_lanes<L: Lanes>(active: usize) -> L::Mask {
+    const LANE: [f32; 16] = [
+        0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
+    ];
+    L::load(&LANE).lt(L::splat(active as f32))
 }
 
 /// The queues a batch flows through, kept per thread from batch to batch so that their
@@ -244,7 +246,8 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hi
     for start in (0..padded).step_by(L::WIDTH) {
         let rays = queue.rays.packet::<L>(start);
         // Lanes without a ray search up to t = 0, where nothing can be hit.
-        let t_max = first_lanes::<L>(lanes_used::<L>(start, len), f32::INFINITY, 0.0);
+        let used = first_lanes::<L>(lanes_used::<L>(start, len));
+        let t_max = L::select(used, L::splat(f32::INFINITY), L::splat(0.0));
         soa.closest(&rays, t_max)
             .write(&mut hits[start..start + L::WIDTH]);
     }
@@ -269,7 +272,7 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             let (l, distance) = whitted::light_geometry(lanes(LitQueue::P), x);
             let ns = lanes(LitQueue::NS);
             let used = lanes_used::<L>(start, len);
-            let active = first_lanes::<L>(used, 1.0, 0.0).gt(L::splat(0.0));
+            let active = first_lanes::<L>(used);
             let facing = (ns.dot(l).gt(L::splat(0.0)) & active).bits();
             if facing == 0 {
                 continue;
@@ -316,7 +319,7 @@ fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<boo
         let t_max = shadows.t_max.lanes(0, start);
         // Lanes without a feeler count as blocked already, so they never hold a packet up.
         let used = lanes_used::<L>(start, len);
-        let empty = first_lanes::<L>(used, 0.0, 1.0).gt(L::splat(0.0));
+        let empty = !first_lanes::<L>(used);
         let bits = soa.occluded(&rays, t_max, empty).bits();
         blocked.extend((0..used).map(|lane| bits & (1 << lane) != 0));
     }

@@ -58,9 +58,9 @@ impl<const N: usize> Columns<N> {
         if self.len + PADDING >= self.stride {
             self.grow();
         }
-        let i = self.len;
-        for (column, x) in self.data.chunks_exact_mut(self.stride).zip(row) {
-            column[i] = x;
+        let (row_start, stride) = (&mut self.data[self.len..], self.stride);
+        for (c, x) in row.into_iter().enumerate() {
+            row_start[c * stride] = x;
         }
         self.len += 1;
     }
