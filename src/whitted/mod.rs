@@ -182,29 +182,34 @@ pub fn miss(scene: &Scene, ray: &Ray) -> Rgb {
     scene.background.radiance(ray.dir)
 }
 
-/// Where a new ray leaving the surface at `p` towards the side of `n` starts (SPEC.md §4,
-/// "shadow acne"): `p` moved off the surface by a fixed number of units in the last
-/// place of each coordinate, so by an amount that grows with the point's distance from
-/// the origin exactly as its rounding error does — Wächter and Binder's offset (Ray
-/// Tracing Gems, ch. 6). Coordinates within 1/32 of zero, whose ulps are too fine, move
-/// by a small fixed distance instead.
-pub fn offset_origin(p: Vec3, n: Vec3) -> Vec3 {
+/// Where new rays leaving the surface at `p` start (SPEC.md §4, "shadow acne"): towards
+/// the side of `n`, and towards the other side. `p` moves off the surface by a fixed
+/// number of units in the last place of each coordinate, so by an amount that grows with
+/// the point's distance from the origin exactly as its rounding error does — Wächter and
+/// Binder's offset (Ray Tracing Gems, ch. 6). Coordinates within 1/32 of zero, whose ulps
+/// are too fine, move by a small fixed distance instead. The two sides move by opposite
+/// amounts, computed once.
+pub fn offset_origins(p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     const ORIGIN: f32 = 1.0 / 32.0;
     const FLOAT_SCALE: f32 = 1.0 / 65536.0;
     const INT_SCALE: f32 = 256.0;
     let coordinate = |p: f32, n: f32| {
         if p.abs() < ORIGIN {
-            return p + FLOAT_SCALE * n;
+            let d = FLOAT_SCALE * n;
+            return (p + d, p - d);
         }
         let ulps = (INT_SCALE * n) as i32;
         let ulps = if p < 0.0 { -ulps } else { ulps };
-        f32::from_bits((p.to_bits() as i32).wrapping_add(ulps) as u32)
+        let bits = p.to_bits() as i32;
+        let moved = |ulps: i32| f32::from_bits(bits.wrapping_add(ulps) as u32);
+        (moved(ulps), moved(-ulps))
     };
-    Vec3::new(
+    let (x, y, z) = (
         coordinate(p.x, n.x),
         coordinate(p.y, n.y),
         coordinate(p.z, n.z),
-    )
+    );
+    (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
 }
 
 /// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
@@ -266,7 +271,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
         };
     let v = -ray.dir;
     // Rays leaving on the ray's side start at `above`, those going through at `below`.
-    let (above, below) = (offset_origin(p, n), offset_origin(p, -n));
+    let (above, below) = offset_origins(p, n);
     let lit = LitPoint {
         p,
         origin: above,
