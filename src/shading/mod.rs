@@ -31,6 +31,7 @@ pub fn lambert_lanes<L: Lanes>(n: V3<L>, l: V3<L>, diffuse: V3<L>, light: V3<L>)
 }
 
 /// [`blinn`] on lanes. `h` is `l + v` normalised, or zero where that has no length.
+/// Zero, without the power, when every lane's specular colour is zero.
 #[inline(always)]
 pub fn blinn_lanes<L: Lanes>(
     n: V3<L>,
@@ -41,6 +42,10 @@ pub fn blinn_lanes<L: Lanes>(
     light: V3<L>,
 ) -> V3<L> {
     let zero = L::splat(0.0);
+    // A material without a highlight (the common matte surface) skips the power.
+    if L::all(specular.x.eq(zero) & specular.y.eq(zero) & specular.z.eq(zero)) {
+        return V3::broadcast(Vec3::ZERO);
+    }
     let sum = l + v;
     let rcp = L::splat(1.0) / sum.length();
     let unit = rcp.lt(L::splat(f32::INFINITY)) & rcp.gt(zero);
