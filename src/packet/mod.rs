@@ -293,7 +293,12 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
                     v.store(&mut a);
                     a
                 });
-            for lane in (0..used).filter(|lane| facing & (1 << lane) != 0) {
+            // One trip per facing lane, by its bit: a test of every lane's bit would be a
+            // branch the predictor cannot learn.
+            let mut bits = facing;
+            while bits != 0 {
+                let lane = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
                 let i = start + lane;
                 let o = |c| lit.columns.get(LitQueue::ORIGIN + c, i);
                 let origin = Vec3::new(o(0), o(1), o(2));
