@@ -49,7 +49,7 @@ for name in "${chosen[@]}"; do
     o3-nounroll) flags="-C target-cpu=x86-64 -C llvm-args=-unroll-threshold=0"; opt=3; lto=false; cgu=16 ;;
     o3-native)   flags="-C target-cpu=native"; opt=3; lto=false; cgu=16 ;;
     lto)         flags="-C target-cpu=native"; opt=3; lto=fat; cgu=1 ;;
-    *) echo "unknown variant '$name' (known: ${all[*]})" >&2; exit 1 ;;
+    *) echo "unknown variant '$name' (known: vector ${all[*]})" >&2; exit 1 ;;
   esac
   echo "== $name: RUSTFLAGS='$flags', opt-level $opt, lto $lto, codegen-units $cgu" >&2
   RUSTFLAGS="$flags" \

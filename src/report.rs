@@ -487,15 +487,27 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "cargo bench --bench thesis -- unroll_vs_loop",
         &mut md,
     )? {
+        // The reference rows of the feature builds are read from the baselines that only
+        // `reports/build-variants.sh` writes, so that no older `new` result of the same name
+        // passes for them.
+        let get = |f: &str, p: &str| match (f, p) {
+            ("reference", "looped" | "unrolled") => {
+                results.get("unroll_vs_loop", f, p, &format!("vector-{p}"))
+            }
+            _ => results.get("unroll_vs_loop", f, p, "new"),
+        };
+        let (base_name, base) = match get("reference", "looped") {
+            Some(e) => ("looped", Some(e)),
+            None => ("glam", get("reference", "glam")),
+        };
         writeln!(
             md,
-            "| variant | ms | Mrays/s | speed ÷ reference (looped) |\n|---|---|---|---|"
+            "| variant | ms | Mrays/s | speed ÷ reference ({base_name}) |\n|---|---|---|---|"
         )?;
-        let base = results.get("unroll_vs_loop", "reference", "looped", "new");
         let mut labels = vec![];
         let mut values = vec![];
         for (f, p) in &variants {
-            let e = results.get("unroll_vs_loop", f, p, "new");
+            let e = get(f, p);
             let label = variant_label(f, p);
             writeln!(
                 md,
@@ -507,10 +519,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             labels.push(label);
             values.push(e.and_then(|e| e.mega_per_s()));
         }
-        loop_unroll = ratio(
-            base,
-            results.get("unroll_vs_loop", "reference", "unrolled", "new"),
-        );
+        loop_unroll = ratio(get("reference", "looped"), get("reference", "unrolled"));
         writeln!(
             md,
             "\nEach reference row is the whole tracer — camera, intersection, shading, \
@@ -519,11 +528,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         )?;
         let feature_rows = ["looped", "unrolled"]
             .into_iter()
-            .filter(|m| {
-                results
-                    .get("unroll_vs_loop", "reference", m, "new")
-                    .is_none()
-            })
+            .filter(|m| get("reference", m).is_none())
             .collect::<Vec<_>>();
         if !feature_rows.is_empty() {
             writeln!(
@@ -641,7 +646,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
     match loop_unroll {
         Some(r) => writeln!(
             md,
-            "Ours: the reference tracer over hand-unrolled vector arithmetic is {} than the \
+            "Ours: the reference tracer over hand-unrolled vector arithmetic is {} the \
              same tracer over vector arithmetic written as loops (looped ÷ unrolled time = \
              {r:.2}; the whole tracer switches, camera, intersection, shading and textures). \
              {}{}{} Since 2006 compilers \
@@ -696,11 +701,11 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
 fn percent_faster(time_ratio: f64) -> String {
     let p = (time_ratio - 1.0) * 100.0;
     if p.abs() < 2.0 {
-        format!("as fast ({p:+.1} %)")
+        format!("about as fast as ({p:+.1} %)")
     } else if p > 0.0 {
-        format!("{p:.0} % faster")
+        format!("{p:.0} % faster than")
     } else {
-        format!("{:.0} % slower", -p)
+        format!("{:.0} % slower than", -p)
     }
 }
 

@@ -66,6 +66,7 @@ fn stats_json_has_the_documented_keys() {
     // The packet tracer (the default) reports its passes and lane occupancy.
     assert_eq!(v["tracer"], "packet");
     assert!([1, 4, 8, 16].contains(&v["simd_width"].as_u64().unwrap()));
+    assert_eq!(v["vector_math"], raypack::math::VECTOR_MATH);
     assert!(v["isa"]["cpu"].is_array() && v["isa"]["build"].is_array());
     let passes = &v["passes"];
     for pass in [

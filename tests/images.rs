@@ -287,18 +287,56 @@ fn fingerprint(fb: &Framebuffer) -> u64 {
 
 /// Every build's vector arithmetic (the features `vector-looped` and `vector-unrolled`,
 /// and glam's by default) computes glam's formulas in glam's order, so every build must
-/// render these bits; `.ci/run` runs this test in all three. The fingerprints are of the
-/// default build: after a change that is meant to change images, run the test with
-/// `RAYPACK_BLESS=1` in the default build to print the new ones.
+/// render these bits; `.ci/run` runs this test in all three. The fingerprints are the
+/// default build's on the project's machine (libm's `powf`, `tanf` and `expf` round as
+/// this machine's glibc does): after a change that is meant to change images, print the
+/// new ones with `RAYPACK_BLESS=1 cargo test --test images every_vector -- --nocapture`.
+/// Scene 1 crosses glam's matrices (the probe's rotation) and has nested media; scene 5
+/// transforms, boxes, cylinders, a mesh, bump maps and area lights; scene 3 again with
+/// depth of field and glossy mirrors.
 #[test]
 fn every_vector_type_renders_the_same_bits() {
+    let blurred = {
+        let mut scene = small("scenes/scene3.toml", 64, 48);
+        scene.camera.lens = raypack::camera::Lens {
+            aperture: 0.1,
+            focus_distance: 6.0,
+            samples: 2,
+        };
+        for m in scene
+            .materials
+            .iter_mut()
+            .filter(|m| m.reflect.max_element() > 0.0)
+        {
+            (m.roughness, m.glossy_samples) = (0.2, 2);
+        }
+        scene
+    };
     let golden = [
-        ("scenes/scene3.toml", 0x9ebe_ad29_f3af_b843_u64),
-        ("scenes/scene5.toml", 0xf6c8_0e63_86db_3d2c_u64),
+        (
+            "scenes/scene1.toml",
+            small("scenes/scene1.toml", 64, 48),
+            0x18fc_25b8_ac79_e44b_u64,
+        ),
+        (
+            "scenes/scene3.toml",
+            small("scenes/scene3.toml", 64, 48),
+            0x9ebe_ad29_f3af_b843_u64,
+        ),
+        (
+            "scenes/scene5.toml",
+            small("scenes/scene5.toml", 64, 48),
+            0xf6c8_0e63_86db_3d2c_u64,
+        ),
+        (
+            "scene 3, lens and glossy",
+            blurred,
+            0x0aae_41d8_6e46_a357_u64,
+        ),
     ];
     let bless = std::env::var_os("RAYPACK_BLESS").is_some();
-    for (path, expected) in golden {
-        let got = fingerprint(&render_reference(&small(path, 64, 48)));
+    for (path, scene, expected) in golden {
+        let got = fingerprint(&render_reference(&scene));
         if bless {
             println!("(\"{path}\", {got:#018x}_u64),");
         } else {

@@ -76,17 +76,26 @@ fn tables_and_charts_carry_the_numbers_over() {
         99e6,
         1_600_000,
     );
+    // The feature builds' rows are read from their own baselines; a `new` of the same
+    // name (left by an older kind of run) is not taken for them.
     result(
         &root,
         "unroll_vs_loop/reference/looped",
-        "new",
+        "vector-looped",
         100e6,
         1_600_000,
     );
     result(
         &root,
-        "unroll_vs_loop/reference/unrolled",
+        "unroll_vs_loop/reference/looped",
         "new",
+        1e6,
+        1_600_000,
+    );
+    result(
+        &root,
+        "unroll_vs_loop/reference/unrolled",
+        "vector-unrolled",
         80e6,
         1_600_000,
     );
@@ -141,6 +150,33 @@ fn tables_and_charts_carry_the_numbers_over() {
         !out.join("threads.svg").exists(),
         "no chart without results"
     );
+}
+
+#[test]
+fn without_the_feature_builds_the_loop_table_says_what_is_missing() {
+    let dir = scratch("plain-bench");
+    let root = dir.join("criterion");
+    // What a plain `cargo bench` leaves: the default build's reference row and packets.
+    result(
+        &root,
+        "unroll_vs_loop/reference/glam",
+        "new",
+        80e6,
+        1_600_000,
+    );
+    result(&root, "unroll_vs_loop/packet/8", "new", 40e6, 1_600_000);
+    let results = Results::read(&root).unwrap();
+    let out = dir.join("out");
+    write_report(&results, &machine(), &out).unwrap();
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(md.contains("| speed ÷ reference (glam) |"), "{md}");
+    assert!(
+        md.contains("| reference (glam) | 80.00 | 20.0 | 1.00× |"),
+        "{md}"
+    );
+    assert!(md.contains("| packet W=8 | 40.00 | 40.0 | 2.00× |"), "{md}");
+    assert!(md.contains("Not measured yet: looped, unrolled"), "{md}");
+    assert!(md.contains("`reports/build-variants.sh vector`"), "{md}");
 }
 
 #[test]

@@ -480,10 +480,13 @@ macro_rules! scalar_vector {
                 v.to_array()
             }
         }
-        /// As glam prints its vectors: `[x, y, z]`.
+        /// As glam prints its vectors: `[x, y, z]`, each with the format's precision.
         impl fmt::Display for $t {
             fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                write!(f, "[{}, {}, {}]", self.x, self.y, self.z)
+                match f.precision() {
+                    Some(p) => write!(f, "[{:.*}, {:.*}, {:.*}]", p, self.x, p, self.y, p, self.z),
+                    None => write!(f, "[{}, {}, {}]", self.x, self.y, self.z),
+                }
             }
         }
     };

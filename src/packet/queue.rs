@@ -14,19 +14,19 @@ use crate::whitted::{LitPoint, PathRay};
 pub const RAY_BYTES: usize =
     size_of::<Queued>() + 6 * size_of::<f32>() + size_of::<Option<crate::scene::Hit>>();
 /// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
-/// point in a [`LitQueue`] (counted per feeler, as an upper bound).
+/// point in a `LitQueue` (counted per feeler, as an upper bound).
 pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
     + size_of::<Rgb>()
     + size_of::<bool>()
-    + 22 * size_of::<f32>()
+    + LIT_COLUMNS * size_of::<f32>()
     + size_of::<u32>()
     + size_of::<Rgb>();
 
 /// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
 /// column is one array (what a packet loads with one instruction), laid out one after
-/// another in a single allocation; a push is one store per column and one length check,
-/// where `N` separate `Vec`s would check and update `N` lengths. Every column has a
-/// packet of padding beyond the length, which [`Columns::pad`] zeroes.
+/// another in a single allocation; a push is one store per column and one check of the
+/// room left, where `N` separate `Vec`s would check and update `N` lengths. Every column
+/// has a packet of padding beyond the length, which [`Columns::pad`] zeroes.
 #[derive(Clone, Debug)]
 pub struct Columns<const N: usize> {
     data: Vec<f32>,
@@ -49,10 +49,12 @@ impl<const N: usize> Default for Columns<N> {
 const PADDING: usize = 16;
 
 impl<const N: usize> Columns<N> {
+    /// No rows; the room stays allocated for the next batch.
     pub fn clear(&mut self) {
         self.len = 0;
     }
 
+    /// Appends `row`: element `c` to column `c`.
     #[inline(always)]
     pub fn push(&mut self, row: [f32; N]) {
         if self.len + PADDING >= self.stride {
@@ -80,14 +82,16 @@ impl<const N: usize> Columns<N> {
     }
 
     /// Zeroes the rows from the length up to `len` (at most a packet beyond it), so a
-    /// last, partial packet loads zeros in its unused lanes.
+    /// last, partial packet loads zeros in its unused lanes. Panics if `len` is below
+    /// the length or beyond the padding.
     pub fn pad(&mut self, len: usize) {
-        debug_assert!(len <= self.len + PADDING);
+        assert!(len <= self.len + PADDING, "padding beyond one packet");
         if self.stride == 0 {
             self.grow();
         }
-        for c in 0..N {
-            self.data[c * self.stride..][self.len..len].fill(0.0);
+        let (from, stride) = (self.len, self.stride);
+        for column in self.data.chunks_exact_mut(stride) {
+            column[from..len].fill(0.0);
         }
     }
 
@@ -220,12 +224,15 @@ impl ShadowQueue {
     }
 }
 
+/// Columns of a shading point in a [`LitQueue`]: seven vectors and the shininess.
+const LIT_COLUMNS: usize = 22;
+
 /// Shading points waiting for their point lights: what [`crate::whitted::LitPoint`] holds,
 /// one column per coordinate (at the offsets below), with the sample each adds to and the
 /// weight it adds with.
 #[derive(Clone, Debug, Default)]
 pub struct LitQueue {
-    pub columns: Columns<22>,
+    pub columns: Columns<LIT_COLUMNS>,
     pub slot: Vec<u32>,
     pub weight: Vec<Rgb>,
 }
@@ -288,5 +295,47 @@ impl LitQueue {
         self.columns.clear();
         self.slot.clear();
         self.weight.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_keep_their_rows_as_they_grow() {
+        let mut c = Columns::<3>::default();
+        let row = |i: usize| [i as f32, -(i as f32), 0.5 * i as f32];
+        for i in 0..5000 {
+            c.push(row(i));
+        }
+        assert!(c.stride % 1024 != 0, "columns are not 4 KiB apart");
+        for i in (0..5000).step_by(7) {
+            assert_eq!([0, 1, 2].map(|k| c.get(k, i)), row(i));
+        }
+        let v = c.vectors::<wide::f32x8>(0, 4992);
+        assert_eq!(v.y.to_array()[7], -4999.0);
+    }
+
+    #[test]
+    fn padding_zeroes_what_an_earlier_batch_left() {
+        let mut c = Columns::<2>::default();
+        for i in 0..20 {
+            c.push([i as f32 + 1.0, 1.0]);
+        }
+        c.clear();
+        c.push([7.0, 7.0]);
+        c.pad(16);
+        let lanes = c.lanes::<wide::f32x16>(0, 0).to_array();
+        assert_eq!(lanes[0], 7.0);
+        assert!(lanes[1..].iter().all(|&x| x == 0.0), "{lanes:?}");
+        assert_eq!(c.lanes::<wide::f32x16>(1, 0).to_array()[1..], [0.0; 15]);
+    }
+
+    #[test]
+    fn an_empty_queue_pads_to_one_packet() {
+        let mut c = Columns::<1>::default();
+        c.pad(16);
+        assert_eq!(c.lanes::<wide::f32x16>(0, 0).to_array(), [0.0; 16]);
     }
 }

@@ -31,7 +31,7 @@ pub fn lambert_lanes<L: Lanes>(n: V3<L>, l: V3<L>, diffuse: V3<L>, light: V3<L>)
 }
 
 /// [`blinn`] on lanes. `h` is `l + v` normalised, or zero where that has no length.
-/// Zero, without the power, when every lane's specular colour is zero.
+/// Zero where the specular colour is zero (without the power, when it is in every lane).
 #[inline(always)]
 pub fn blinn_lanes<L: Lanes>(
     n: V3<L>,
@@ -42,8 +42,10 @@ pub fn blinn_lanes<L: Lanes>(
     light: V3<L>,
 ) -> V3<L> {
     let zero = L::splat(0.0);
-    // A material without a highlight (the common matte surface) skips the power.
-    if L::all(specular.x.eq(zero) & specular.y.eq(zero) & specular.z.eq(zero)) {
+    // No highlight without a specular colour, whatever the power (even one that
+    // overflowed); packets of matte surfaces only skip it.
+    let matte = specular.x.eq(zero) & specular.y.eq(zero) & specular.z.eq(zero);
+    if L::all(matte) {
         return V3::broadcast(Vec3::ZERO);
     }
     let sum = l + v;
@@ -51,7 +53,11 @@ pub fn blinn_lanes<L: Lanes>(
     let unit = rcp.lt(L::splat(f32::INFINITY)) & rcp.gt(zero);
     let h = V3::select(unit, sum.scale(rcp), V3::broadcast(Vec3::ZERO));
     let highlight = specular.scale(power(n.dot(h).max(zero), shininess)) * light;
-    V3::select(n.dot(l).gt(zero), highlight, V3::broadcast(Vec3::ZERO))
+    V3::select(
+        n.dot(l).gt(zero) & !matte,
+        highlight,
+        V3::broadcast(Vec3::ZERO),
+    )
 }
 
 /// `x^e` for `x ∈ [0, 1]`, lane-wise: by binary exponentiation (the same steps in every

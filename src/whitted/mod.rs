@@ -385,3 +385,15 @@ fn reflection(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every queued ray carries a path ray, so its size is the packet tracer's copying
+    /// per ray ([`Media`] says why its nesting is kept small).
+    #[test]
+    fn a_path_ray_takes_96_bytes() {
+        assert_eq!(std::mem::size_of::<PathRay>(), 96);
+    }
+}
