@@ -7,7 +7,7 @@ use crate::shading::MaterialId;
 
 /// Deeper nesting than this is not tracked (the outermost media are kept). Every queued
 /// ray carries its media, so this is kept small: at 4 a path ray takes 96 bytes, at 8 it
-/// took 136, and copying them was a tenth of the packet tracer's time on scene 3.
+/// took 136, and the packet tracer rendered scene 3 about 6 % slower for the copying.
 const MAX_NESTING: usize = 4;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
