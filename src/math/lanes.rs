@@ -378,16 +378,6 @@ pub struct Rays<V> {
     pub dir: V,
 }
 
-impl From<&Ray> for Rays<V3<f32>> {
-    #[inline(always)]
-    fn from(r: &Ray) -> Rays<V3<f32>> {
-        Rays {
-            origin: r.origin.into(),
-            dir: r.dir.into(),
-        }
-    }
-}
-
 impl<L: Lanes> Rays<V3<L>> {
     /// The same ray in every lane.
     pub fn from_ray(r: &Ray) -> Rays<V3<L>> {

@@ -27,22 +27,12 @@ pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
 /// another in a single allocation; a push is one store per column and one check of the
 /// room left, where `N` separate `Vec`s would check and update `N` lengths. Every column
 /// has a packet of padding beyond the length, which [`Columns::pad`] zeroes.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Columns<const N: usize> {
     data: Vec<f32>,
     /// Rows each column has room for, padding included.
     stride: usize,
     len: usize,
-}
-
-impl<const N: usize> Default for Columns<N> {
-    fn default() -> Self {
-        Columns {
-            data: Vec::new(),
-            stride: 0,
-            len: 0,
-        }
-    }
 }
 
 /// Rows of padding behind every column: one packet of the widest lane type.
