@@ -701,7 +701,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
 fn percent_faster(time_ratio: f64) -> String {
     let p = (time_ratio - 1.0) * 100.0;
     if p.abs() < 2.0 {
-        format!("about as fast as ({p:+.1} %)")
+        "about as fast as".to_string()
     } else if p > 0.0 {
         format!("{p:.0} % faster than")
     } else {
