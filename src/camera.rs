@@ -2,6 +2,7 @@
 //! right = forward × up, vertical field of view, film y pointing down), through a pinhole
 //! or a thin lens (depth of field: rays from points on the lens through the focal plane).
 
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::sampling::concentric_disk;
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -76,22 +77,33 @@ impl Camera {
 
     /// The primary ray through `film`, a point in pixel units on a `width × height` image
     /// ((0,0) is the top-left corner of the top-left pixel, y down). Its direction is
-    /// unit length.
+    /// unit length. It is [`Camera::generate_rays`] of one lane.
     pub fn generate_ray(&self, film: Vec2, width: u32, height: u32) -> Ray {
-        let aspect = width as f32 / height as f32;
+        let rays = self.generate_rays::<f32>(film.x, film.y, width, height);
+        Ray::new(rays.origin.into(), rays.dir.into())
+    }
+
+    /// The primary rays through the film points `(x, y)` of every lane, as
+    /// [`Camera::generate_ray`] makes them: lane for lane the same arithmetic, so the
+    /// same bits whatever the number of lanes.
+    #[inline(always)]
+    pub fn generate_rays<L: Lanes>(&self, x: L, y: L, width: u32, height: u32) -> Rays<V3<L>> {
+        let (w, h) = (width as f32, height as f32);
+        let aspect = L::splat(w / h);
         // The film point on a window [-aspect, aspect] × [-1, 1], y up.
-        let sx = (2.0 * film.x / width as f32 - 1.0) * aspect;
-        let sy = 1.0 - 2.0 * film.y / height as f32;
+        let sx = (L::splat(2.0) * x / L::splat(w) - L::splat(1.0)) * aspect;
+        let sy = L::splat(1.0) - L::splat(2.0) * y / L::splat(h);
+        let window = V3::broadcast(self.right).scale(sx) + V3::broadcast(self.up).scale(sy);
+        let position = V3::broadcast(self.position);
         match self.projection {
-            Projection::Perspective { half_height: half } => {
-                let dir = self.forward + half * (sx * self.right + sy * self.up);
-                Ray::new(self.position, dir.normalize())
-            }
-            Projection::Orthographic { view_height } => {
-                let half = 0.5 * view_height;
-                let origin = self.position + half * (sx * self.right + sy * self.up);
-                Ray::new(origin, self.forward)
-            }
+            Projection::Perspective { half_height: half } => Rays {
+                origin: position,
+                dir: (V3::broadcast(self.forward) + window.scale(L::splat(half))).unit(),
+            },
+            Projection::Orthographic { view_height } => Rays {
+                origin: position + window.scale(L::splat(0.5 * view_height)),
+                dir: V3::broadcast(self.forward),
+            },
         }
     }
 

@@ -312,6 +312,13 @@ impl<L: Lanes> V3<L> {
         V3::new(s * self.x, s * self.y, s * self.z)
     }
 
+    /// The unit vector, as glam's `normalize` makes it: every coordinate times
+    /// `1 / length`.
+    #[inline(always)]
+    pub fn unit(self) -> V3<L> {
+        self.scale(L::splat(1.0) / self.length())
+    }
+
     /// Every coordinate divided by `s`.
     #[inline(always)]
     pub fn over(self, s: L) -> V3<L> {

@@ -170,10 +170,18 @@ fn trace<L: Lanes>(
     lit.clear();
 
     timed(&mut stats.camera, samples.len(), || {
-        for (slot, s) in samples.iter().enumerate() {
-            whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
-                queue.push(path, slot as u32, Rgb::splat(weight));
-            });
+        if scene.camera.lens.is_pinhole() {
+            for (k, chunk) in samples.chunks(L::WIDTH).enumerate() {
+                whitted::pinhole_rays::<L>(scene, chunk, |i, path| {
+                    queue.push(path, (k * L::WIDTH + i) as u32, Rgb::ONE);
+                });
+            }
+        } else {
+            for (slot, s) in samples.iter().enumerate() {
+                whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
+                    queue.push(path, slot as u32, Rgb::splat(weight));
+                });
+            }
         }
     });
     counts.primary += queue.len() as u64;

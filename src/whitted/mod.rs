@@ -13,6 +13,7 @@ pub use media::Media;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
+use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
 use crate::shading::{Material, blinn_lanes, lambert_lanes};
@@ -165,15 +166,48 @@ pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnM
                 .camera
                 .generate_lens_ray(film, lens_rng.next_2d(), s.width, s.height)
         };
-        let path = PathRay {
-            ray,
-            depth: 0,
-            attenuation: Rgb::ONE,
-            split: false,
-            media: Media::default(),
-            rng: lens_rng,
-        };
-        emit(path, weight);
+        emit(camera_path(ray, lens_rng), weight);
+    }
+}
+
+/// [`camera_rays`] of up to `L::WIDTH` samples at once, for a pinhole camera (one ray
+/// per sample, of weight 1): their directions are computed a packet at a time, the same
+/// bits as one by one. `emit` gets each sample's index in `samples` and its ray.
+pub fn pinhole_rays<L: Lanes>(
+    scene: &Scene,
+    samples: &[Sample],
+    mut emit: impl FnMut(usize, PathRay),
+) {
+    debug_assert!(scene.camera.lens.is_pinhole() && samples.len() <= L::WIDTH);
+    let s = &scene.settings;
+    let mut film = [[0.0f32; 16]; 2];
+    for (i, sample) in samples.iter().enumerate() {
+        (film[0][i], film[1][i]) = (sample.film.x, sample.film.y);
+    }
+    let rays = scene
+        .camera
+        .generate_rays(L::load(&film[0]), L::load(&film[1]), s.width, s.height);
+    let mut columns = [[0.0f32; 16]; 6];
+    let (o, d) = (rays.origin, rays.dir);
+    for (column, lanes) in columns.iter_mut().zip([o.x, o.y, o.z, d.x, d.y, d.z]) {
+        lanes.store(column);
+    }
+    for (i, sample) in samples.iter().enumerate() {
+        let c = |k: usize| columns[k][i];
+        let ray = Ray::new(Vec3::new(c(0), c(1), c(2)), Vec3::new(c(3), c(4), c(5)));
+        emit(i, camera_path(ray, sample.rng.fork(stream::LENS)));
+    }
+}
+
+/// The path a camera ray starts, drawing from the lens sample's stream `rng`.
+fn camera_path(ray: Ray, rng: SampleRng) -> PathRay {
+    PathRay {
+        ray,
+        depth: 0,
+        attenuation: Rgb::ONE,
+        split: false,
+        media: Media::default(),
+        rng,
     }
 }
 
