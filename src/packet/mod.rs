@@ -227,11 +227,7 @@ fn trace<L: Lanes>(
         stats.light.rays += feelers;
         *o_occ += timed(&mut stats.occlude, shadows.len(), || {
             let occupancy = occlude::<L>(soa, shadows, blocked);
-            for (i, &b) in blocked.iter().enumerate() {
-                if !b {
-                    radiance[shadows.slot[i] as usize] += shadows.radiance[i];
-                }
-            }
+            shadows.add_unblocked(blocked, &mut radiance);
             occupancy
         });
 
@@ -295,6 +291,8 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
                 color,
                 lanes(LitQueue::ABSORBED),
             );
+            // The radiance each feeler brings to its sample.
+            let radiance = lanes(LitQueue::WEIGHT) * radiance;
             let [d, lx, ly, lz, rx, ry, rz] =
                 [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
                     let mut a = [0.0; 16];
@@ -308,11 +306,10 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 let i = start + lane;
-                let o = |c| lit.columns.get(LitQueue::ORIGIN + c, i);
-                let origin = Vec3::new(o(0), o(1), o(2));
+                let origin = lit.columns.vector(LitQueue::ORIGIN, i);
                 let ray = Ray::new(origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
-                let r = lit.weight[i] * Rgb::new(rx[lane], ry[lane], rz[lane]);
-                shadows.push(&ray, d[lane], lit.slot[i], r);
+                let r = Rgb::new(rx[lane], ry[lane], rz[lane]);
+                shadows.push(&ray, d[lane], lit.slot(i), r);
                 feelers += 1;
             }
         }
@@ -324,12 +321,10 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
 fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<bool>) -> Occupancy {
     let len = shadows.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    shadows.rays.pad(padded);
-    shadows.t_max.pad(padded);
+    shadows.pad(padded);
     blocked.clear();
     for start in (0..padded).step_by(L::WIDTH) {
-        let rays = shadows.rays.packet::<L>(start);
-        let t_max = shadows.t_max.lanes(0, start);
+        let (rays, t_max) = shadows.packet::<L>(start);
         // Lanes without a feeler count as blocked already, so they never hold a packet up.
         let used = lanes_used::<L>(start, len);
         let empty = !first_lanes::<L>(used);

@@ -7,7 +7,7 @@
 use std::mem::size_of;
 
 use crate::math::lanes::{Lanes, Rays, V3};
-use crate::math::{Ray, Rgb};
+use crate::math::{Ray, Rgb, Vec3};
 use crate::whitted::{LitPoint, PathRay};
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
@@ -15,12 +15,8 @@ pub const RAY_BYTES: usize =
     size_of::<Queued>() + 6 * size_of::<f32>() + size_of::<Option<crate::scene::Hit>>();
 /// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
 /// point in a `LitQueue` (counted per feeler, as an upper bound).
-pub const FEELER_BYTES: usize = 8 * size_of::<f32>()
-    + size_of::<Rgb>()
-    + size_of::<bool>()
-    + LIT_COLUMNS * size_of::<f32>()
-    + size_of::<u32>()
-    + size_of::<Rgb>();
+pub const FEELER_BYTES: usize =
+    (SHADOW_COLUMNS + LIT_COLUMNS) * size_of::<f32>() + size_of::<bool>();
 
 /// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
 /// column is one array (what a packet loads with one instruction), laid out one after
@@ -85,6 +81,10 @@ impl<const N: usize> Columns<N> {
         }
     }
 
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
     /// Column `c`, with its padding.
     #[inline(always)]
     pub fn column(&self, c: usize) -> &[f32] {
@@ -112,6 +112,30 @@ impl<const N: usize> Columns<N> {
             self.lanes(c + 2, start),
         )
     }
+
+    /// Lanes `start .. start + L::WIDTH` of the rays with origins in columns `c .. c + 3`
+    /// and directions in the three after.
+    #[inline(always)]
+    pub fn rays<L: Lanes>(&self, c: usize, start: usize) -> Rays<V3<L>> {
+        Rays {
+            origin: self.vectors(c, start),
+            dir: self.vectors(c + 3, start),
+        }
+    }
+
+    /// Elements `i` of columns `c .. c + 3`, as a vector.
+    #[inline(always)]
+    pub fn vector(&self, c: usize, i: usize) -> Vec3 {
+        Vec3::new(self.get(c, i), self.get(c + 1, i), self.get(c + 2, i))
+    }
+}
+
+/// A camera sample's index in its batch as a column element: exactly, as a whole number
+/// (a batch holds far fewer than 2²⁴ samples).
+#[inline(always)]
+fn slot_to_f32(slot: u32) -> f32 {
+    debug_assert!(slot < 1 << 24);
+    slot as f32
 }
 
 /// Origins and directions: the columns `ox, oy, oz, dx, dy, dz`.
@@ -137,10 +161,7 @@ impl RayArrays {
     /// The packet of rays `start .. start + L::WIDTH`.
     #[inline(always)]
     pub fn packet<L: Lanes>(&self, start: usize) -> Rays<V3<L>> {
-        Rays {
-            origin: self.0.vectors(0, start),
-            dir: self.0.vectors(3, start),
-        }
+        self.0.rays(0, start)
     }
 }
 
@@ -183,48 +204,90 @@ impl RayQueue {
 }
 
 /// Shadow feelers: rays to test for any hit before their distance, each with the
-/// radiance it lets through to its camera sample when nothing is in the way.
+/// radiance it lets through to its camera sample when nothing is in the way — all in one
+/// [`Columns`], so a push checks for room once.
 #[derive(Clone, Debug, Default)]
 pub struct ShadowQueue {
-    pub rays: RayArrays,
-    /// The distance of each feeler's light: `t_max` of its occlusion test.
-    pub t_max: Columns<1>,
-    pub slot: Vec<u32>,
-    pub radiance: Vec<Rgb>,
+    columns: Columns<SHADOW_COLUMNS>,
 }
 
+/// Columns of a feeler in a [`ShadowQueue`].
+const SHADOW_COLUMNS: usize = 11;
+
 impl ShadowQueue {
+    /// The first column of each field: the ray (origin, direction), the distance of its
+    /// light (`t_max` of the occlusion test), the radiance and the sample's slot.
+    const RAY: usize = 0;
+    const T_MAX: usize = 6;
+    const RADIANCE: usize = 7;
+    const SLOT: usize = 10;
+
     #[inline(always)]
     pub fn push(&mut self, ray: &Ray, distance: f32, slot: u32, radiance: Rgb) {
-        self.rays.push(ray);
-        self.t_max.push([distance]);
-        self.slot.push(slot);
-        self.radiance.push(radiance);
+        let (o, d, r) = (ray.origin, ray.dir, radiance);
+        self.columns.push([
+            o.x,
+            o.y,
+            o.z,
+            d.x,
+            d.y,
+            d.z,
+            distance,
+            r.x,
+            r.y,
+            r.z,
+            slot_to_f32(slot),
+        ]);
     }
 
     pub fn len(&self) -> usize {
-        self.slot.len()
+        self.columns.len()
     }
 
     pub fn clear(&mut self) {
-        self.rays.clear();
-        self.t_max.clear();
-        self.slot.clear();
-        self.radiance.clear();
+        self.columns.clear();
+    }
+
+    /// Zeroes the feelers from the length up to `len` (a whole number of packets).
+    pub fn pad(&mut self, len: usize) {
+        self.columns.pad(len);
+    }
+
+    /// The packet of feelers `start .. start + L::WIDTH` and their `t_max`.
+    #[inline(always)]
+    pub fn packet<L: Lanes>(&self, start: usize) -> (Rays<V3<L>>, L) {
+        (
+            self.columns.rays(Self::RAY, start),
+            self.columns.lanes(Self::T_MAX, start),
+        )
+    }
+
+    /// Adds the radiance of every feeler not `blocked` to its sample's.
+    pub fn add_unblocked(&self, blocked: &[bool], radiance: &mut [Rgb]) {
+        let column = |c| &self.columns.column(c)[..self.len()];
+        let (r, g, b) = (
+            column(Self::RADIANCE),
+            column(Self::RADIANCE + 1),
+            column(Self::RADIANCE + 2),
+        );
+        for (i, (&blocked, &slot)) in blocked.iter().zip(column(Self::SLOT)).enumerate() {
+            if !blocked {
+                radiance[slot as usize] += Rgb::new(r[i], g[i], b[i]);
+            }
+        }
     }
 }
 
-/// Columns of a shading point in a [`LitQueue`]: seven vectors and the shininess.
-const LIT_COLUMNS: usize = 22;
+/// Columns of a shading point in a [`LitQueue`]: eight vectors (its path's weight among
+/// them), the shininess and the sample's slot.
+const LIT_COLUMNS: usize = 26;
 
 /// Shading points waiting for their point lights: what [`crate::whitted::LitPoint`] holds,
-/// one column per coordinate (at the offsets below), with the sample each adds to and the
-/// weight it adds with.
+/// with the sample each adds to and the weight it adds with, one column per coordinate
+/// (at the offsets below).
 #[derive(Clone, Debug, Default)]
 pub struct LitQueue {
     pub columns: Columns<LIT_COLUMNS>,
-    pub slot: Vec<u32>,
-    pub weight: Vec<Rgb>,
 }
 
 impl LitQueue {
@@ -236,11 +299,13 @@ impl LitQueue {
     pub const DIFFUSE: usize = 12;
     pub const SPECULAR: usize = 15;
     pub const ABSORBED: usize = 18;
-    pub const SHININESS: usize = 21;
+    pub const WEIGHT: usize = 21;
+    pub const SHININESS: usize = 24;
+    const SLOT: usize = 25;
 
     #[inline(always)]
     pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
-        let [p, o, n, v, d, s, a] = [
+        let [p, o, n, v, d, s, a, w] = [
             at.p,
             at.origin,
             at.ns,
@@ -248,6 +313,7 @@ impl LitQueue {
             at.diffuse,
             at.specular,
             at.absorbed,
+            weight,
         ];
         self.columns.push([
             p.x,
@@ -271,20 +337,26 @@ impl LitQueue {
             a.x,
             a.y,
             a.z,
+            w.x,
+            w.y,
+            w.z,
             at.shininess,
+            slot_to_f32(slot),
         ]);
-        self.slot.push(slot);
-        self.weight.push(weight);
+    }
+
+    /// Point `i`'s sample.
+    #[inline(always)]
+    pub fn slot(&self, i: usize) -> u32 {
+        self.columns.get(Self::SLOT, i) as u32
     }
 
     pub fn len(&self) -> usize {
-        self.slot.len()
+        self.columns.len()
     }
 
     pub fn clear(&mut self) {
         self.columns.clear();
-        self.slot.clear();
-        self.weight.clear();
     }
 }
 
