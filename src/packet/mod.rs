@@ -30,7 +30,7 @@ use std::time::Instant;
 use wide::{f32x4, f32x8, f32x16};
 
 use crate::math::lanes::V3;
-use crate::math::lanes::{LaneMask, Lanes};
+use crate::math::lanes::{LaneMask, Lanes, Rays};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
@@ -293,6 +293,17 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             );
             // The radiance each feeler brings to its sample.
             let radiance = lanes(LitQueue::WEIGHT) * radiance;
+            if facing.count_ones() as usize == L::WIDTH {
+                // Every lane faces the light (the common case): the packet's feelers are
+                // written whole, a column at a time.
+                let rays = Rays {
+                    origin: lanes(LitQueue::ORIGIN),
+                    dir: l,
+                };
+                shadows.push_lanes(rays, distance, lit.slot_lanes(start), radiance);
+                feelers += L::WIDTH as u64;
+                continue;
+            }
             let [d, lx, ly, lz, rx, ry, rz] =
                 [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
                     let mut a = [0.0; 16];

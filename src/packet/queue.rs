@@ -53,6 +53,19 @@ impl<const N: usize> Columns<N> {
         self.len += 1;
     }
 
+    /// Appends `L::WIDTH` rows at once: lane `i` of `rows[c]` to column `c`, row `i`.
+    #[inline(always)]
+    pub fn push_lanes<L: Lanes>(&mut self, rows: [L; N]) {
+        if self.len + L::WIDTH + PADDING >= self.stride {
+            self.grow();
+        }
+        let (len, stride) = (self.len, self.stride);
+        for (c, lanes) in rows.into_iter().enumerate() {
+            lanes.store(&mut self.data[c * stride + len..]);
+        }
+        self.len += L::WIDTH;
+    }
+
     /// Doubles the room of every column, keeping the rows.
     #[cold]
     fn grow(&mut self) {
@@ -184,6 +197,7 @@ pub struct RayQueue {
 }
 
 impl RayQueue {
+    #[inline(always)]
     pub fn push(&mut self, path: PathRay, slot: u32, weight: Rgb) {
         self.rays.push(&path.ray);
         self.paths.push(Queued { path, slot, weight });
@@ -238,6 +252,21 @@ impl ShadowQueue {
             r.z,
             slot_to_f32(slot),
         ]);
+    }
+
+    /// Appends a whole packet of feelers, lane by lane as [`ShadowQueue::push`] would;
+    /// `slot` holds the samples' slots as [`LitQueue::slot_lanes`] gives them.
+    #[inline(always)]
+    pub fn push_lanes<L: Lanes>(
+        &mut self,
+        rays: Rays<V3<L>>,
+        distance: L,
+        slot: L,
+        radiance: V3<L>,
+    ) {
+        let (o, d, r) = (rays.origin, rays.dir, radiance);
+        self.columns
+            .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot]);
     }
 
     pub fn len(&self) -> usize {
@@ -343,6 +372,13 @@ impl LitQueue {
             at.shininess,
             slot_to_f32(slot),
         ]);
+    }
+
+    /// The samples of points `start .. start + L::WIDTH`, in the form
+    /// [`ShadowQueue::push_lanes`] takes them.
+    #[inline(always)]
+    pub fn slot_lanes<L: Lanes>(&self, start: usize) -> L {
+        self.columns.lanes(Self::SLOT, start)
     }
 
     /// Point `i`'s sample.

@@ -132,6 +132,7 @@ impl Objects {
     }
 
     /// The world surface where `ray` meets the object of `hit` (uv only `with_uv`).
+    #[inline(always)]
     pub fn surface(&self, ray: &Ray, hit: Hit, with_uv: bool) -> WorldSurface {
         let (i, t) = (hit.index as usize, hit.t);
         match hit.kind {
