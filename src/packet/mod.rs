@@ -37,7 +37,7 @@ use crate::scene::{Hit, Scene};
 use crate::soa::Soa;
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{LitQueue, RayQueue, ShadowQueue};
+use queue::{Columns, LitQueue, Queued, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -141,6 +141,8 @@ struct Workspace {
     lit: LitQueue,
     hits: Vec<Option<Hit>>,
     blocked: Vec<bool>,
+    /// The film points of a batch's samples.
+    film: Columns<2>,
 }
 
 thread_local! {
@@ -163,6 +165,7 @@ fn trace<L: Lanes>(
         lit,
         hits,
         blocked,
+        film,
     } = w;
     queue.clear();
     next.clear();
@@ -171,11 +174,7 @@ fn trace<L: Lanes>(
 
     timed(&mut stats.camera, samples.len(), || {
         if scene.camera.lens.is_pinhole() {
-            for (k, chunk) in samples.chunks(L::WIDTH).enumerate() {
-                whitted::pinhole_rays::<L>(scene, chunk, |i, path| {
-                    queue.push(path, (k * L::WIDTH + i) as u32, Rgb::ONE);
-                });
-            }
+            pinhole_rays::<L>(scene, samples, film, queue);
         } else {
             for (slot, s) in samples.iter().enumerate() {
                 whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
@@ -238,6 +237,39 @@ fn trace<L: Lanes>(
         primary = false;
     }
     radiance
+}
+
+/// The camera pass for a pinhole camera, in three sweeps over columns: the samples' film
+/// points into `film`; their rays, a packet at a time ([`crate::camera::Camera::generate_rays`]),
+/// into the ray columns of `queue`; then each sample's path ([`whitted::pinhole_path`]).
+/// Each sweep loads only what an earlier one stored long before.
+fn pinhole_rays<L: Lanes>(
+    scene: &Scene,
+    samples: &[Sample],
+    film: &mut Columns<2>,
+    queue: &mut RayQueue,
+) {
+    let (len, s) = (samples.len(), &scene.settings);
+    film.clear();
+    for sample in samples {
+        film.push([sample.film.x, sample.film.y]);
+    }
+    film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
+    for start in (0..len).step_by(L::WIDTH) {
+        let (x, y) = (film.lanes(0, start), film.lanes(1, start));
+        queue
+            .rays
+            .push_lanes(scene.camera.generate_rays::<L>(x, y, s.width, s.height));
+    }
+    queue.rays.truncate(len);
+    for (slot, sample) in samples.iter().enumerate() {
+        let path = whitted::pinhole_path(queue.rays.ray(slot), sample.rng);
+        queue.paths.push(Queued {
+            path,
+            slot: slot as u32,
+            weight: Rgb::ONE,
+        });
+    }
 }
 
 /// The intersection pass: the nearest hit of every ray of `queue` into `hits`.

@@ -66,6 +66,11 @@ impl<const N: usize> Columns<N> {
         self.len += L::WIDTH;
     }
 
+    /// Keeps the first `len` rows (no more than there are).
+    pub fn truncate(&mut self, len: usize) {
+        self.len = self.len.min(len);
+    }
+
     /// Doubles the room of every column, keeping the rows.
     #[cold]
     fn grow(&mut self) {
@@ -164,6 +169,24 @@ impl RayArrays {
 
     fn clear(&mut self) {
         self.0.clear();
+    }
+
+    /// Appends a packet of rays, lane by lane.
+    #[inline(always)]
+    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>) {
+        let (o, d) = (r.origin, r.dir);
+        self.0.push_lanes([o.x, o.y, o.z, d.x, d.y, d.z]);
+    }
+
+    /// Keeps the first `len` rays.
+    pub fn truncate(&mut self, len: usize) {
+        self.0.truncate(len);
+    }
+
+    /// Ray `i`.
+    #[inline(always)]
+    pub fn ray(&self, i: usize) -> Ray {
+        Ray::new(self.0.vector(0, i), self.0.vector(3, i))
     }
 
     /// Zeroes the rays from the length up to `len` (a whole number of packets).

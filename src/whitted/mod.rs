@@ -13,7 +13,6 @@ pub use media::Media;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
-use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
 use crate::shading::{Material, blinn_lanes, lambert_lanes};
@@ -151,52 +150,27 @@ mod stream {
 }
 
 /// The camera rays of one camera sample at `film` (pixel units, y down), each with its
-/// weight in the sample's estimate: one ray for a pinhole, else one per lens sample, the
-/// mean of them.
+/// weight in the sample's estimate: one ray for a pinhole ([`pinhole_path`]), else one
+/// per lens sample, the mean of them.
 pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnMut(PathRay, f32)) {
-    let s = &scene.settings;
-    let lens = &scene.camera.lens;
-    let weight = 1.0 / lens.samples as f32;
-    for j in 0..lens.samples {
+    let (s, camera) = (&scene.settings, &scene.camera);
+    if camera.lens.is_pinhole() {
+        let ray = camera.generate_ray(film, s.width, s.height);
+        return emit(pinhole_path(ray, rng), 1.0);
+    }
+    let weight = 1.0 / camera.lens.samples as f32;
+    for j in 0..camera.lens.samples {
         let mut lens_rng = rng.fork(stream::LENS + j as u64);
-        let ray = if lens.is_pinhole() {
-            scene.camera.generate_ray(film, s.width, s.height)
-        } else {
-            scene
-                .camera
-                .generate_lens_ray(film, lens_rng.next_2d(), s.width, s.height)
-        };
+        let ray = camera.generate_lens_ray(film, lens_rng.next_2d(), s.width, s.height);
         emit(camera_path(ray, lens_rng), weight);
     }
 }
 
-/// [`camera_rays`] of up to `L::WIDTH` samples at once, for a pinhole camera (one ray
-/// per sample, of weight 1): their directions are computed a packet at a time, the same
-/// bits as one by one. `emit` gets each sample's index in `samples` and its ray.
-pub fn pinhole_rays<L: Lanes>(
-    scene: &Scene,
-    samples: &[Sample],
-    mut emit: impl FnMut(usize, PathRay),
-) {
-    debug_assert!(scene.camera.lens.is_pinhole() && samples.len() <= L::WIDTH);
-    let s = &scene.settings;
-    let mut film = [[0.0f32; 16]; 2];
-    for (i, sample) in samples.iter().enumerate() {
-        (film[0][i], film[1][i]) = (sample.film.x, sample.film.y);
-    }
-    let rays = scene
-        .camera
-        .generate_rays(L::load(&film[0]), L::load(&film[1]), s.width, s.height);
-    let mut columns = [[0.0f32; 16]; 6];
-    let (o, d) = (rays.origin, rays.dir);
-    for (column, lanes) in columns.iter_mut().zip([o.x, o.y, o.z, d.x, d.y, d.z]) {
-        lanes.store(column);
-    }
-    for (i, sample) in samples.iter().enumerate() {
-        let c = |k: usize| columns[k][i];
-        let ray = Ray::new(Vec3::new(c(0), c(1), c(2)), Vec3::new(c(3), c(4), c(5)));
-        emit(i, camera_path(ray, sample.rng.fork(stream::LENS)));
-    }
+/// The path of a pinhole camera's one ray for the camera sample of random stream `rng`:
+/// `ray` is [`crate::camera::Camera::generate_ray`]'s (or its lanes', the same bits) and
+/// the ray's weight is 1.
+pub fn pinhole_path(ray: Ray, rng: SampleRng) -> PathRay {
+    camera_path(ray, rng.fork(stream::LENS))
 }
 
 /// The path a camera ray starts, drawing from the lens sample's stream `rng`.
