@@ -403,6 +403,7 @@ impl Sink for QueueSink<'_> {
             .push(&ray, distance, self.slot, self.weight * radiance());
     }
 
+    #[inline(always)]
     fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce) {
         match bounce {
             Bounce::Reflection => self.counts.reflection += 1,

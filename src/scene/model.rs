@@ -45,6 +45,7 @@ impl<S: Shape> Object<S> {
 
     /// The world-space surface where `ray` meets the object at `t`; its uv are (0, 0)
     /// unless `with_uv` asks for them.
+    #[inline(always)]
     pub fn surface(&self, ray: &Ray, t: f32, with_uv: bool) -> WorldSurface {
         let at = |p| match with_uv {
             true => self.shape.surface(p),

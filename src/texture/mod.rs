@@ -63,12 +63,18 @@ impl Texture {
                 // The parity of each cell index, in floats: exact for every finite index
                 // (rem_euclid keeps it right for negative ones; from 2²⁴ on every float
                 // is even), where converting to an integer and adding could overflow.
-                let odd = |c: f32| c.rem_euclid(2.0) == 1.0;
                 if odd(cell.x) == odd(cell.y) { a } else { b }
             }
             Texture::Image(ref image) => image.eval(uv),
         }
     }
+}
+
+/// Whether the whole number `c` is odd: `c.rem_euclid(2.0) == 1.0`, without the call
+/// to libm's `fmodf` that takes; halving, flooring and doubling are exact.
+#[inline(always)]
+fn odd(c: f32) -> bool {
+    c - 2.0 * (0.5 * c).floor() == 1.0
 }
 
 #[cfg(test)]
@@ -93,5 +99,18 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(16_777_216.0, -0.5)), Rgb::ZERO);
         assert_eq!(t.eval(Vec2::new(1e21, 1e21)), Rgb::ONE);
         assert_eq!(t.eval(Vec2::new(-3e38, 3e38)), Rgb::ONE);
+    }
+
+    #[test]
+    fn odd_cells_are_those_of_rem_euclid() {
+        let mut cells: Vec<f32> = (-300..300).map(|i| i as f32).collect();
+        for e in 20..128 {
+            let big = 2f32.powi(e);
+            cells.extend([big - 1.0, big, big + 1.0, -big - 1.0, -big, -big + 1.0]);
+        }
+        cells.extend([-0.0, f32::MAX, f32::MIN, f32::INFINITY, f32::NEG_INFINITY]);
+        for c in cells.into_iter().chain([f32::NAN]) {
+            assert_eq!(odd(c), c.rem_euclid(2.0) == 1.0, "{c}");
+        }
     }
 }
