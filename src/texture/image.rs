@@ -104,6 +104,8 @@ impl ImageMap {
         let index = |i: f32, n: u32, wrap: Wrap| -> u32 {
             let i = i as i64;
             match wrap {
+                // Inside the image already (nearly always): no integer division.
+                Wrap::Repeat if (0..n as i64).contains(&i) => i as u32,
                 Wrap::Repeat => i.rem_euclid(n as i64) as u32,
                 Wrap::Clamp => i.clamp(0, n as i64 - 1) as u32,
             }
