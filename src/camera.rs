@@ -13,7 +13,8 @@ pub struct Lens {
     pub aperture: f32,
     /// Distance of the plane in focus, along the view direction.
     pub focus_distance: f32,
-    /// Lens samples per camera sample (1 for a pinhole).
+    /// Lens samples per camera sample; 1 for a pinhole, whose rays would all be the same
+    /// (the scene loader ensures it, and the tracers shoot a pinhole's one ray).
     pub samples: u32,
 }
 
@@ -76,16 +77,19 @@ impl Camera {
     }
 
     /// The primary ray through `film`, a point in pixel units on a `width × height` image
-    /// ((0,0) is the top-left corner of the top-left pixel, y down). Its direction is
-    /// unit length. It is [`Camera::generate_rays`] of one lane.
+    /// ((0,0) is the top-left corner of the top-left pixel, y down): one lane of
+    /// [`Camera::generate_rays`].
     pub fn generate_ray(&self, film: Vec2, width: u32, height: u32) -> Ray {
         let rays = self.generate_rays::<f32>(film.x, film.y, width, height);
         Ray::new(rays.origin.into(), rays.dir.into())
     }
 
-    /// The primary rays through the film points `(x, y)` of every lane, as
-    /// [`Camera::generate_ray`] makes them: lane for lane the same arithmetic, so the
-    /// same bits whatever the number of lanes.
+    /// The primary rays through the film points `(x, y)` of every lane (pixel units, y
+    /// down). The film point maps to `s = (2x/width − 1)·aspect, t = 1 − 2y/height` on a
+    /// window [−aspect, aspect] × [−1, 1]; a perspective ray leaves the eye along
+    /// `forward + half_height·(s·right + t·up)`, normalised; an orthographic one leaves
+    /// `position + ½·view_height·(s·right + t·up)` along `forward`. Each lane computes
+    /// just this, so the bits are the same whatever the number of lanes.
     #[inline(always)]
     pub fn generate_rays<L: Lanes>(&self, x: L, y: L, width: u32, height: u32) -> Rays<V3<L>> {
         let (w, h) = (width as f32, height as f32);
@@ -216,6 +220,29 @@ mod tests {
             assert!((r.origin - cam.position).length() <= 0.2 + 1e-6);
             let t = (focus - r.origin).dot(r.dir);
             assert!((r.at(t) - focus).length() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn packets_of_rays_have_the_bits_of_single_rays() {
+        use wide::f32x8;
+        let xs: [f32; 8] = std::array::from_fn(|i| 0.37 + 91.3 * i as f32);
+        let ys: [f32; 8] = std::array::from_fn(|i| 479.9 - 57.1 * i as f32);
+        for projection in [
+            Projection::perspective(37.0),
+            Projection::Orthographic { view_height: 2.5 },
+        ] {
+            let cam = Camera::look_at(projection, Vec3::new(1.0, 2.0, 6.0), Vec3::ZERO, Vec3::Y);
+            let rays = cam.generate_rays(f32x8::new(xs), f32x8::new(ys), 640, 480);
+            let lanes = |v: V3<f32x8>| [v.x, v.y, v.z].map(|c| c.to_array());
+            let (o, d) = (lanes(rays.origin), lanes(rays.dir));
+            for i in 0..8 {
+                let one = cam.generate_ray(Vec2::new(xs[i], ys[i]), 640, 480);
+                for c in 0..3 {
+                    assert_eq!(o[c][i].to_bits(), one.origin[c].to_bits(), "{projection:?}");
+                    assert_eq!(d[c][i].to_bits(), one.dir[c].to_bits(), "{projection:?}");
+                }
+            }
         }
     }
 

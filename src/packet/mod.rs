@@ -249,6 +249,8 @@ fn pinhole_rays<L: Lanes>(
     film: &mut Columns<2>,
     queue: &mut RayQueue,
 ) {
+    // Row i of the ray columns is then row i of the paths.
+    debug_assert!(queue.is_empty());
     let (len, s) = (samples.len(), &scene.settings);
     film.clear();
     for sample in samples {
@@ -263,11 +265,11 @@ fn pinhole_rays<L: Lanes>(
     }
     queue.rays.truncate(len);
     for (slot, sample) in samples.iter().enumerate() {
-        let path = whitted::pinhole_path(queue.rays.ray(slot), sample.rng);
+        let (path, weight) = whitted::pinhole_path(queue.rays.ray(slot), sample.rng);
         queue.paths.push(Queued {
             path,
             slot: slot as u32,
-            weight: Rgb::ONE,
+            weight: Rgb::splat(weight),
         });
     }
 }
@@ -309,8 +311,8 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             let ns = lanes(LitQueue::NS);
             let used = lanes_used::<L>(start, len);
             let active = first_lanes::<L>(used);
-            let facing = (ns.dot(l).gt(L::splat(0.0)) & active).bits();
-            if facing == 0 {
+            let facing = ns.dot(l).gt(L::splat(0.0)) & active;
+            if !facing.any() {
                 continue;
             }
             let radiance = whitted::light_radiance(
@@ -325,9 +327,9 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             );
             // The radiance each feeler brings to its sample.
             let radiance = lanes(LitQueue::WEIGHT) * radiance;
-            if facing.count_ones() as usize == L::WIDTH {
-                // Every lane faces the light (the common case): the packet's feelers are
-                // written whole, a column at a time.
+            if L::all(facing) {
+                // Every lane faces the light (the common case; never a partial last
+                // packet): the packet's feelers are written whole, a column at a time.
                 let rays = Rays {
                     origin: lanes(LitQueue::ORIGIN),
                     dir: l,
@@ -344,7 +346,7 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
                 });
             // One trip per facing lane, by its bit: a test of every lane's bit would be a
             // branch the predictor cannot learn.
-            let mut bits = facing;
+            let mut bits = facing.bits();
             while bits != 0 {
                 let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;

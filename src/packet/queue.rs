@@ -1,8 +1,9 @@
-//! The ray queues between the packet tracer's passes, structure-of-arrays: coordinates in
-//! one array each (what the intersection and occlusion passes read, a packet at a time),
-//! and beside them what the shading pass needs per ray. Queues are filled by pushing only
-//! live rays, so they are always compact: after a bounce the survivors are packed densely
-//! and every packet but the last is full.
+//! The queues between the packet tracer's passes, structure-of-arrays: every number a
+//! pass reads a packet at a time in a column of its own ([`Columns`]) — ray coordinates,
+//! and for feelers and shading points every field, the sample's slot included. Only the
+//! ray queue keeps, beside its columns, each ray's path state for the shading pass.
+//! Queues hold live rays only, so they are always compact: after a bounce the survivors
+//! are packed densely and every packet but the last is full.
 
 use std::mem::size_of;
 
@@ -53,7 +54,8 @@ impl<const N: usize> Columns<N> {
         self.len += 1;
     }
 
-    /// Appends `L::WIDTH` rows at once: lane `i` of `rows[c]` to column `c`, row `i`.
+    /// Appends `L::WIDTH` rows at once: lane `i` of `rows[c]` to column `c`, row
+    /// `len + i`.
     #[inline(always)]
     pub fn push_lanes<L: Lanes>(&mut self, rows: [L; N]) {
         if self.len + L::WIDTH + PADDING >= self.stride {
@@ -75,7 +77,7 @@ impl<const N: usize> Columns<N> {
     #[cold]
     fn grow(&mut self) {
         // Not a multiple of 4 KiB: columns that far apart would share cache sets, and
-        // the 22 written together would evict each other.
+        // the columns of a row, written together, would evict each other.
         let stride = (2 * self.stride).max(1024) + PADDING;
         let mut data = vec![0.0; N * stride];
         for c in 0..N {
@@ -148,12 +150,18 @@ impl<const N: usize> Columns<N> {
     }
 }
 
-/// A camera sample's index in its batch as a column element: exactly, as a whole number
-/// (a batch holds far fewer than 2²⁴ samples).
+/// A camera sample's index in its batch as a column element: exactly, as a whole number,
+/// since a batch holds far fewer than 2²⁴ samples.
 #[inline(always)]
 fn slot_to_f32(slot: u32) -> f32 {
-    debug_assert!(slot < 1 << 24);
+    const _: () = assert!(super::BATCH < 1 << 24, "slots are exact in f32");
     slot as f32
+}
+
+/// The slot [`slot_to_f32`] stored.
+#[inline(always)]
+fn slot_from_f32(x: f32) -> usize {
+    x as usize
 }
 
 /// Origins and directions: the columns `ox, oy, oz, dx, dy, dz`.
@@ -324,7 +332,7 @@ impl ShadowQueue {
         );
         for (i, (&blocked, &slot)) in blocked.iter().zip(column(Self::SLOT)).enumerate() {
             if !blocked {
-                radiance[slot as usize] += Rgb::new(r[i], g[i], b[i]);
+                radiance[slot_from_f32(slot)] += Rgb::new(r[i], g[i], b[i]);
             }
         }
     }
@@ -407,7 +415,7 @@ impl LitQueue {
     /// Point `i`'s sample.
     #[inline(always)]
     pub fn slot(&self, i: usize) -> u32 {
-        self.columns.get(Self::SLOT, i) as u32
+        slot_from_f32(self.columns.get(Self::SLOT, i)) as u32
     }
 
     pub fn len(&self) -> usize {
@@ -436,6 +444,49 @@ mod tests {
         }
         let v = c.vectors::<wide::f32x8>(0, 4992);
         assert_eq!(v.y.to_array()[7], -4999.0);
+    }
+
+    #[test]
+    fn packets_of_rows_land_where_rows_would() {
+        let mut packets = Columns::<2>::default();
+        let mut rows = Columns::<2>::default();
+        // Across two growths, then cut back to a partial packet.
+        for k in 0..300 {
+            let a: [f32; 8] = std::array::from_fn(|i| (8 * k + i) as f32);
+            let b = a.map(|x| -x);
+            packets.push_lanes([wide::f32x8::new(a), wide::f32x8::new(b)]);
+            for i in 0..8 {
+                rows.push([a[i], b[i]]);
+            }
+        }
+        packets.truncate(2397);
+        assert_eq!(packets.len(), 2397);
+        for i in (0..2397).step_by(13).chain([2396]) {
+            assert_eq!(
+                [packets.get(0, i), packets.get(1, i)],
+                [rows.get(0, i), rows.get(1, i)]
+            );
+        }
+        packets.pad(2400);
+        assert_eq!(
+            packets.get(1, 2397),
+            0.0,
+            "padding beyond the cut is zeroed"
+        );
+    }
+
+    #[test]
+    fn slots_and_radiance_come_back_from_the_shadow_queue() {
+        let mut shadows = ShadowQueue::default();
+        let ray = Ray::new(Vec3::ZERO, Vec3::Y);
+        for slot in [0, 5, 1023, 5] {
+            shadows.push(&ray, 1.0, slot, Rgb::new(slot as f32, 1.0, 0.5));
+        }
+        let mut radiance = vec![Rgb::ZERO; 1024];
+        shadows.add_unblocked(&[false, false, true, false], &mut radiance);
+        assert_eq!(radiance[0], Rgb::new(0.0, 1.0, 0.5));
+        assert_eq!(radiance[5], Rgb::new(10.0, 2.0, 1.0));
+        assert_eq!(radiance[1023], Rgb::ZERO, "blocked");
     }
 
     #[test]

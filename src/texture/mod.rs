@@ -60,9 +60,8 @@ impl Texture {
             Texture::Solid(c) => c,
             Texture::Checker { size, a, b } => {
                 let cell = (uv / size).floor();
-                // The parity of each cell index, in floats: exact for every finite index
-                // (rem_euclid keeps it right for negative ones; from 2²⁴ on every float
-                // is even), where converting to an integer and adding could overflow.
+                // The parity of each cell index, in floats (see `odd`), where converting to
+                // an integer and adding could overflow.
                 if odd(cell.x) == odd(cell.y) { a } else { b }
             }
             Texture::Image(ref image) => image.eval(uv),
@@ -70,8 +69,11 @@ impl Texture {
     }
 }
 
-/// Whether the whole number `c` is odd: `c.rem_euclid(2.0) == 1.0`, without the call
-/// to libm's `fmodf` that takes; halving, flooring and doubling are exact.
+/// Whether the whole number `c` is odd: `c − 2⌊c/2⌋ = 1`, the same answer as
+/// `c.rem_euclid(2.0) == 1.0` without the call to libm's `fmodf` that takes. It is exact
+/// for every float: negative `c` floors downwards, so the remainder is 0 or 1; for
+/// |c| ≥ 2 the subtraction is exact (Sterbenz); from 2²⁴ on every float is even and the
+/// remainder is 0; infinities and NaN give NaN, so not odd.
 #[inline(always)]
 fn odd(c: f32) -> bool {
     c - 2.0 * (0.5 * c).floor() == 1.0

@@ -155,8 +155,8 @@ mod stream {
 pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnMut(PathRay, f32)) {
     let (s, camera) = (&scene.settings, &scene.camera);
     if camera.lens.is_pinhole() {
-        let ray = camera.generate_ray(film, s.width, s.height);
-        return emit(pinhole_path(ray, rng), 1.0);
+        let (path, weight) = pinhole_path(camera.generate_ray(film, s.width, s.height), rng);
+        return emit(path, weight);
     }
     let weight = 1.0 / camera.lens.samples as f32;
     for j in 0..camera.lens.samples {
@@ -166,11 +166,13 @@ pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnM
     }
 }
 
-/// The path of a pinhole camera's one ray for the camera sample of random stream `rng`:
-/// `ray` is [`crate::camera::Camera::generate_ray`]'s (or its lanes', the same bits) and
-/// the ray's weight is 1.
-pub fn pinhole_path(ray: Ray, rng: SampleRng) -> PathRay {
-    camera_path(ray, rng.fork(stream::LENS))
+/// The path of a pinhole camera's one ray for the camera sample of random stream `rng`,
+/// and its weight in the sample's estimate (all of it): `ray` is
+/// [`crate::camera::Camera::generate_ray`]'s, or its lanes' (the same bits), so a
+/// packet tracer may make the rays of many samples at once and still shoot what
+/// [`camera_rays`] shoots.
+pub fn pinhole_path(ray: Ray, rng: SampleRng) -> (PathRay, f32) {
+    (camera_path(ray, rng.fork(stream::LENS)), 1.0)
 }
 
 /// The path a camera ray starts, drawing from the lens sample's stream `rng`.
