@@ -6,9 +6,10 @@
 //! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
 //!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
 //! 3. **shade** — per ray, [`whitted::shade`]: hit attributes gathered, ambient light added,
-//!    the shading point queued for its point lights, area-light feelers written to the
-//!    shadow queue and reflection/refraction/glossy rays to the next ray queue, each with
-//!    its throughput weight;
+//!    the shading point queued for its point lights, its feelers to the samples of each
+//!    area light written to the shadow queue (their radiance W samples at a time: they
+//!    share the point) and reflection/refraction/glossy rays to the next ray queue, each
+//!    with its throughput weight;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
@@ -25,13 +26,15 @@
 mod queue;
 
 use std::cell::RefCell;
+use std::marker::PhantomData;
 use std::time::Instant;
 
 use wide::{f32x4, f32x8, f32x16};
 
+use crate::light::AreaLight;
 use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
 use crate::soa::Soa;
@@ -205,7 +208,7 @@ fn trace<L: Lanes>(
 
         timed(&mut stats.shade, queue.len(), || {
             for (q, hit) in queue.paths.iter().zip(hits.iter()) {
-                let mut sink = QueueSink {
+                let mut sink = QueueSink::<L> {
                     slot: q.slot,
                     weight: q.weight,
                     radiance: &mut radiance,
@@ -213,6 +216,7 @@ fn trace<L: Lanes>(
                     next,
                     lit,
                     counts: &mut *counts,
+                    lanes: PhantomData,
                 };
                 match hit {
                     None => sink.radiance(whitted::miss(scene, &q.path.ray)),
@@ -384,7 +388,8 @@ fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<boo
 
 /// The shading pass's sink: radiance straight into the sample, feelers and secondary rays
 /// into the queues, each weighted by the path that led here.
-struct QueueSink<'a> {
+/// It lights the samples of an area light `L::WIDTH` at a time.
+struct QueueSink<'a, L> {
     slot: u32,
     weight: Rgb,
     radiance: &'a mut [Rgb],
@@ -392,9 +397,72 @@ struct QueueSink<'a> {
     next: &'a mut RayQueue,
     lit: &'a mut LitQueue,
     counts: &'a mut RayCounts,
+    lanes: PhantomData<L>,
 }
 
-impl Sink for QueueSink<'_> {
+impl<L: Lanes> QueueSink<'_, L> {
+    /// The feelers from `at` to the first `used` of the area light samples in `points`
+    /// (their x, y and z, and 1 where the sample shines on `at`, else 0): the feelers of
+    /// the default [`Sink::area_light`], their radiance computed a packet at a time.
+    fn area_feelers(
+        &mut self,
+        at: &LitPoint,
+        light: &AreaLight,
+        points: &[[f32; 16]; 4],
+        used: usize,
+    ) {
+        let x = V3::new(
+            L::load(&points[0]),
+            L::load(&points[1]),
+            L::load(&points[2]),
+        );
+        let shines = L::load(&points[3]).gt(L::splat(0.0)) & first_lanes::<L>(used);
+        let ns = V3::broadcast(at.ns);
+        let (l, distance) = whitted::light_geometry(V3::broadcast(at.p), x);
+        let facing = !ns.dot(l).le(L::splat(0.0)) & shines;
+        if !facing.any() {
+            return;
+        }
+        let radiance = whitted::light_radiance(
+            ns,
+            l,
+            V3::broadcast(at.v),
+            V3::broadcast(at.diffuse),
+            V3::broadcast(at.specular),
+            L::splat(at.shininess),
+            V3::broadcast(light.sample_color()),
+            V3::broadcast(at.absorbed),
+        );
+        let radiance = V3::broadcast(self.weight) * radiance;
+        let rays = Rays {
+            origin: V3::broadcast(at.origin),
+            dir: l,
+        };
+        let bits = facing.bits();
+        self.counts.shadow += u64::from(bits.count_ones());
+        if L::all(facing) {
+            let slot = ShadowQueue::slot_lanes(self.slot);
+            self.shadows.push_lanes(rays, distance, slot, radiance);
+            return;
+        }
+        let [d, lx, ly, lz, rx, ry, rz] =
+            [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
+                let mut a = [0.0; 16];
+                v.store(&mut a);
+                a
+            });
+        let mut bits = bits;
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let ray = Ray::new(at.origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
+            let r = Rgb::new(rx[lane], ry[lane], rz[lane]);
+            self.shadows.push(&ray, d[lane], self.slot, r);
+        }
+    }
+}
+
+impl<L: Lanes> Sink for QueueSink<'_, L> {
     fn radiance(&mut self, radiance: Rgb) {
         self.radiance[self.slot as usize] += self.weight * radiance;
     }
@@ -412,6 +480,27 @@ impl Sink for QueueSink<'_> {
             Bounce::Refraction => self.counts.refraction += 1,
         }
         self.next.push(path, self.slot, self.weight * weight);
+    }
+
+    /// `L::WIDTH` samples at a time: a shading point has many, and they share all of
+    /// the point's data.
+    fn area_light(&mut self, at: &LitPoint, light: &AreaLight, jitter: SampleRng) {
+        let mut points = [[0.0f32; 16]; 4];
+        let mut used = 0;
+        whitted::area_light_samples(light, jitter, |x| {
+            for (column, c) in points.iter_mut().zip([x.x, x.y, x.z]) {
+                column[used] = c;
+            }
+            points[3][used] = if light.shines_on(x, at.p) { 1.0 } else { 0.0 };
+            used += 1;
+            if used == L::WIDTH {
+                self.area_feelers(at, light, &points, used);
+                used = 0;
+            }
+        });
+        if used > 0 {
+            self.area_feelers(at, light, &points, used);
+        }
     }
 
     /// Queued for the light pass, which lights many points at once.

@@ -286,7 +286,8 @@ impl ShadowQueue {
     }
 
     /// Appends a whole packet of feelers, lane by lane as [`ShadowQueue::push`] would;
-    /// `slot` holds the samples' slots as [`LitQueue::slot_lanes`] gives them.
+    /// `slot` holds the samples' slots as [`LitQueue::slot_lanes`] or
+    /// [`ShadowQueue::slot_lanes`] gives them.
     #[inline(always)]
     pub fn push_lanes<L: Lanes>(
         &mut self,
@@ -298,6 +299,12 @@ impl ShadowQueue {
         let (o, d, r) = (rays.origin, rays.dir, radiance);
         self.columns
             .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot]);
+    }
+
+    /// The sample `slot` in every lane, for [`ShadowQueue::push_lanes`].
+    #[inline(always)]
+    pub fn slot_lanes<L: Lanes>(slot: u32) -> L {
+        L::splat(slot_to_f32(slot))
     }
 
     pub fn len(&self) -> usize {

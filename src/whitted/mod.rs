@@ -10,6 +10,7 @@ pub mod media;
 
 pub use media::Media;
 
+use crate::light::AreaLight;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
@@ -89,6 +90,32 @@ pub trait Sink {
     {
         for light in &scene.lights {
             light_sample(at, light.position, light.color, self);
+        }
+    }
+
+    /// A feeler from `at` to every sample of the area light `light` that shines on it
+    /// ([`area_light_samples`], jittered by `jitter`). By default one [`Sink::feeler`] per
+    /// sample, in order; a sink may instead light many samples at once with
+    /// [`light_geometry`] and [`light_radiance`], skipping the samples [`light_sample`]
+    /// skips: those whose light is behind the surface (`ns·l ≤ 0`).
+    fn area_light(&mut self, at: &LitPoint, light: &AreaLight, jitter: SampleRng)
+    where
+        Self: Sized,
+    {
+        area_light_samples(light, jitter, |x| {
+            if light.shines_on(x, at.p) {
+                light_sample(at, x, light.sample_color(), self);
+            }
+        });
+    }
+}
+
+/// The sample points of `light`, cell by cell (rows of cells in turn), each jittered by
+/// the next two numbers of `jitter`.
+pub fn area_light_samples(light: &AreaLight, mut jitter: SampleRng, mut f: impl FnMut(Vec3)) {
+    for j in 0..light.samples {
+        for i in 0..light.samples {
+            f(light.sample_point(i, j, jitter.next_2d()));
         }
     }
 }
@@ -243,15 +270,7 @@ fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Si
     sink.radiance(at.absorbed * scene.ambient * at.diffuse);
     sink.point_lights(scene, at);
     for (index, light) in scene.area_lights.iter().enumerate() {
-        let mut jitter = rng.fork(stream::AREA_LIGHT + index as u64);
-        for j in 0..light.samples {
-            for i in 0..light.samples {
-                let x = light.sample_point(i, j, jitter.next_2d());
-                if light.shines_on(x, at.p) {
-                    light_sample(at, x, light.sample_color(), sink);
-                }
-            }
-        }
+        sink.area_light(at, light, rng.fork(stream::AREA_LIGHT + index as u64));
     }
 }
 
