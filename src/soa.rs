@@ -3,11 +3,15 @@
 //! (spheres as `cx[] cy[] cz[] r2[]`, triangles as `v0 v1 v2` coordinate arrays, …), so a
 //! traversal loop reads plain floats, chases no pointer and calls no trait object. Each
 //! kind holds its world-space primitives apart from the transformed ones, which keep their
-//! object-space parameters and world-to-object map (also as arrays).
+//! object-space parameters and world-to-object map (also as arrays); consecutive ones
+//! that share a map (a mesh's faces) form a run, into whose space a packet is carried
+//! once.
 //!
 //! Traversal ([`Soa::closest`], [`Soa::occluded`]) runs one packet of rays against every
 //! primitive with the lane-generic `hit` kernels of [`crate::geometry`], the very
 //! functions the reference tracer calls on one lane.
+
+use std::ops::Range;
 
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::geometry::{MISS, Shape, boxes, cylinder, plane, sphere, triangle};
@@ -208,6 +212,9 @@ pub struct KindBuffer<P> {
     pub placed: P,
     pub placed_index: Vec<u32>,
     pub to_object: Affines,
+    /// The placed primitives in runs that share one transform (a mesh's faces, say), so
+    /// that a packet is carried into their space once per run.
+    pub placed_runs: Vec<Range<usize>>,
 }
 
 impl<P: Primitives> KindBuffer<P> {
@@ -220,9 +227,15 @@ impl<P: Primitives> KindBuffer<P> {
                     b.world_index.push(index as u32);
                 }
                 Some(xf) => {
+                    let to_object = Affine::from_mat4(&xf.to_object);
+                    let i = b.placed.len();
+                    match b.placed_runs.last_mut() {
+                        Some(run) if b.to_object.get(run.start) == to_object => run.end = i + 1,
+                        _ => b.placed_runs.push(i..i + 1),
+                    }
                     b.placed.push(&o.shape);
                     b.placed_index.push(index as u32);
-                    b.to_object.push(&Affine::from_mat4(&xf.to_object));
+                    b.to_object.push(&to_object);
                 }
             }
         }
@@ -244,10 +257,12 @@ impl<P: Primitives> KindBuffer<P> {
             let t = self.world.hit(i, rays, closest.t);
             closest.update(t, kind, self.world_index[i]);
         }
-        for i in 0..self.placed.len() {
-            let local = self.to_object.get(i).rays(rays);
-            let t = self.placed.hit(i, &local, closest.t);
-            closest.update(t, kind, self.placed_index[i]);
+        for run in &self.placed_runs {
+            let local = self.to_object.get(run.start).rays(rays);
+            for i in run.clone() {
+                let t = self.placed.hit(i, &local, closest.t);
+                closest.update(t, kind, self.placed_index[i]);
+            }
         }
     }
 
@@ -262,12 +277,17 @@ impl<P: Primitives> KindBuffer<P> {
             }
             *blocked = *blocked | self.world.hit(i, rays, t_max).lt(miss);
         }
-        for i in 0..self.placed.len() {
+        for run in &self.placed_runs {
             if blocked.bits() == full {
                 return;
             }
-            let local = self.to_object.get(i).rays(rays);
-            *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
+            let local = self.to_object.get(run.start).rays(rays);
+            for i in run.clone() {
+                *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
+                if blocked.bits() == full {
+                    return;
+                }
+            }
         }
     }
 }
