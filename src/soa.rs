@@ -402,3 +402,40 @@ impl Soa {
         blocked
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Mat4, Transform, Vec3};
+
+    #[test]
+    fn faces_under_one_transform_form_one_run() {
+        let moved = |x: f32| {
+            let m = Mat4::from_translation(glam::Vec3::new(x, 0.0, 0.0));
+            Some(Transform::from_matrix(m).unwrap())
+        };
+        let face = |k: f32| {
+            Triangle::new(
+                Vec3::new(k, 0.0, -1.0),
+                Vec3::new(k + 1.0, 0.0, -1.0),
+                Vec3::new(k, 1.0, -1.0),
+            )
+        };
+        // Three faces of one mesh, one face elsewhere, then one under the first
+        // transform again: runs are of consecutive faces.
+        let faces = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (0.0, 5.0), (3.0, 0.0)];
+        let objects: Vec<Object<Triangle>> = faces
+            .into_iter()
+            .enumerate()
+            .map(|(id, (k, x))| Object {
+                shape: face(k),
+                transform: moved(x),
+                material: 0,
+                id: id as u32,
+            })
+            .collect();
+        let buffer = KindBuffer::<Triangles>::new(&objects);
+        assert_eq!(buffer.placed_runs, [0..3, 3..4, 4..5]);
+        assert_eq!(buffer.placed_index, [0, 1, 2, 3, 4]);
+    }
+}
