@@ -34,7 +34,7 @@ use wide::{f32x4, f32x8, f32x16};
 use crate::light::AreaLight;
 use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
-use crate::math::{Ray, Rgb, SampleRng, Vec3};
+use crate::math::{Ray, Rgb, SampleRng};
 use crate::sampler::Sample;
 use crate::scene::{Hit, Scene};
 use crate::soa::Soa;
@@ -331,36 +331,11 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             );
             // The radiance each feeler brings to its sample.
             let radiance = lanes(LitQueue::WEIGHT) * radiance;
-            if L::all(facing) {
-                // Every lane faces the light (the common case; never a partial last
-                // packet): the packet's feelers are written whole, a column at a time.
-                let rays = Rays {
-                    origin: lanes(LitQueue::ORIGIN),
-                    dir: l,
-                };
-                shadows.push_lanes(rays, distance, lit.slot_lanes(start), radiance);
-                feelers += L::WIDTH as u64;
-                continue;
-            }
-            let [d, lx, ly, lz, rx, ry, rz] =
-                [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
-                    let mut a = [0.0; 16];
-                    v.store(&mut a);
-                    a
-                });
-            // One trip per facing lane, by its bit: a test of every lane's bit would be a
-            // branch the predictor cannot learn.
-            let mut bits = facing.bits();
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let i = start + lane;
-                let origin = lit.columns.vector(LitQueue::ORIGIN, i);
-                let ray = Ray::new(origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
-                let r = Rgb::new(rx[lane], ry[lane], rz[lane]);
-                shadows.push(&ray, d[lane], lit.slot(i), r);
-                feelers += 1;
-            }
+            let rays = Rays {
+                origin: lanes(LitQueue::ORIGIN),
+                dir: l,
+            };
+            feelers += shadows.push_where(facing, rays, distance, lit.slot_lanes(start), radiance);
         }
     }
     feelers
@@ -438,27 +413,10 @@ impl<L: Lanes> QueueSink<'_, L> {
             origin: V3::broadcast(at.origin),
             dir: l,
         };
-        let bits = facing.bits();
-        self.counts.shadow += u64::from(bits.count_ones());
-        if L::all(facing) {
-            let slot = ShadowQueue::slot_lanes(self.slot);
-            self.shadows.push_lanes(rays, distance, slot, radiance);
-            return;
-        }
-        let [d, lx, ly, lz, rx, ry, rz] =
-            [distance, l.x, l.y, l.z, radiance.x, radiance.y, radiance.z].map(|v| {
-                let mut a = [0.0; 16];
-                v.store(&mut a);
-                a
-            });
-        let mut bits = bits;
-        while bits != 0 {
-            let lane = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            let ray = Ray::new(at.origin, Vec3::new(lx[lane], ly[lane], lz[lane]));
-            let r = Rgb::new(rx[lane], ry[lane], rz[lane]);
-            self.shadows.push(&ray, d[lane], self.slot, r);
-        }
+        let slot = ShadowQueue::slot_lanes(self.slot);
+        self.counts.shadow += self
+            .shadows
+            .push_where(facing, rays, distance, slot, radiance);
     }
 }
 

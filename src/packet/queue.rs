@@ -7,7 +7,7 @@
 
 use std::mem::size_of;
 
-use crate::math::lanes::{Lanes, Rays, V3};
+use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, Vec3};
 use crate::whitted::{LitPoint, PathRay};
 
@@ -285,23 +285,42 @@ impl ShadowQueue {
         ]);
     }
 
-    /// Appends a whole packet of feelers, lane by lane as [`ShadowQueue::push`] would;
-    /// `slot` holds the samples' slots as [`LitQueue::slot_lanes`] or
-    /// [`ShadowQueue::slot_lanes`] gives them.
+    /// Appends the feelers of the lanes set in `keep`, in lane order, as
+    /// [`ShadowQueue::push`] would one by one; returns how many. `slot` holds the samples'
+    /// slots as [`LitQueue::slot_lanes`] or [`ShadowQueue::slot_lanes`] gives them. A
+    /// whole packet is written a column at a time.
     #[inline(always)]
-    pub fn push_lanes<L: Lanes>(
+    pub fn push_where<L: Lanes>(
         &mut self,
+        keep: L::Mask,
         rays: Rays<V3<L>>,
         distance: L,
         slot: L,
         radiance: V3<L>,
-    ) {
+    ) -> u64 {
         let (o, d, r) = (rays.origin, rays.dir, radiance);
-        self.columns
-            .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot]);
+        let columns = [o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot];
+        if L::all(keep) {
+            self.columns.push_lanes(columns);
+            return L::WIDTH as u64;
+        }
+        let lanes = columns.map(|v| {
+            let mut a = [0.0; 16];
+            v.store(&mut a);
+            a
+        });
+        // One trip per kept lane, by its bit: a test of every lane's bit would be a
+        // branch the predictor cannot learn.
+        let mut bits = keep.bits();
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            self.columns.push(lanes.map(|column| column[lane]));
+        }
+        u64::from(keep.bits().count_ones())
     }
 
-    /// The sample `slot` in every lane, for [`ShadowQueue::push_lanes`].
+    /// The sample `slot` in every lane, for [`ShadowQueue::push_where`].
     #[inline(always)]
     pub fn slot_lanes<L: Lanes>(slot: u32) -> L {
         L::splat(slot_to_f32(slot))
@@ -413,16 +432,10 @@ impl LitQueue {
     }
 
     /// The samples of points `start .. start + L::WIDTH`, in the form
-    /// [`ShadowQueue::push_lanes`] takes them.
+    /// [`ShadowQueue::push_where`] takes them.
     #[inline(always)]
     pub fn slot_lanes<L: Lanes>(&self, start: usize) -> L {
         self.columns.lanes(Self::SLOT, start)
-    }
-
-    /// Point `i`'s sample.
-    #[inline(always)]
-    pub fn slot(&self, i: usize) -> u32 {
-        slot_from_f32(self.columns.get(Self::SLOT, i)) as u32
     }
 
     pub fn len(&self) -> usize {
