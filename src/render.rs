@@ -263,7 +263,7 @@ pub fn render_cancellable(
                             sampler.submit(&radiance)
                         });
                     }
-                    pixels.copy_from_slice(&sampler.pixels());
+                    sampler.write_pixels(pixels);
                     (block.y0..block.y1).for_each(|_| on_row());
                     t.2 = block.y1 - block.y0;
                     t

@@ -12,7 +12,7 @@
 use std::collections::HashMap;
 
 use super::Sampler;
-use super::pattern::{fixed_positions, random_position};
+use super::pattern::{fixed_positions, random_position, varies_by_pixel};
 use crate::math::{Rgb, SampleRng, Vec2, luminance};
 
 /// Rows `y0 .. y1` of an image.
@@ -199,14 +199,19 @@ impl BlockSampler {
     }
 
     fn start_fixed(&mut self, sampler: &Sampler) {
+        // Most patterns are the same in every pixel: those are made once.
         let mut positions = Vec::new();
-        let mut per_pixel = 0;
+        let same_everywhere = !varies_by_pixel(sampler);
+        fixed_positions(sampler, 0, self.seed, &mut positions).expect("a fixed pattern");
+        let per_pixel = positions.len();
+        self.samples
+            .reserve(self.width as usize * self.rows() as usize * per_pixel);
         for y in self.block.y0..self.block.y1 {
             for x in 0..self.width {
                 let pixel = self.pixel_index(x, y);
-                fixed_positions(sampler, pixel, self.seed, &mut positions)
-                    .expect("a fixed pattern");
-                per_pixel = positions.len();
+                if !same_everywhere {
+                    fixed_positions(sampler, pixel, self.seed, &mut positions);
+                }
                 for (k, q) in positions.iter().enumerate() {
                     self.push(Vec2::new(x as f32, y as f32) + *q, pixel, k as u64);
                 }
@@ -510,33 +515,47 @@ impl BlockSampler {
 
     /// The block's pixels, row-major, once sampling is done.
     pub fn pixels(&self) -> Vec<Rgb> {
+        let mut out = vec![Rgb::ZERO; (self.width * self.rows()) as usize];
+        self.write_pixels(&mut out);
+        out
+    }
+
+    /// [`BlockSampler::pixels`], written into `out` (one per pixel of the block).
+    pub fn write_pixels(&self, out: &mut [Rgb]) {
         assert!(self.is_done(), "all rounds shaded");
-        let n = (self.width * self.rows()) as usize;
+        assert_eq!(
+            out.len(),
+            (self.width * self.rows()) as usize,
+            "a block of pixels"
+        );
         match self.state {
-            State::Fixed { per_pixel } => self
-                .radiance
-                .chunks(per_pixel)
-                .map(|c| c.iter().sum::<Rgb>() / per_pixel as f32)
-                .collect(),
+            State::Fixed { per_pixel } => {
+                for (p, c) in out.iter_mut().zip(self.radiance.chunks(per_pixel)) {
+                    *p = c.iter().sum::<Rgb>() / per_pixel as f32;
+                }
+            }
             State::Lattice {
                 threshold,
                 depth,
                 scale,
                 ..
-            } => (0..n as u32)
-                .map(|p| {
-                    let (x, y) = (p % self.width, self.block.y0 + p / self.width);
+            } => {
+                for (i, p) in out.iter_mut().enumerate() {
+                    let i = i as u32;
+                    let (x, y) = (i % self.width, self.block.y0 + i / self.width);
                     let sq = Square {
                         x: x * scale,
                         y: y * scale,
                         size: scale,
                         depth: 0,
                     };
-                    self.square_value(sq, threshold, depth)
-                })
-                .collect(),
+                    *p = self.square_value(sq, threshold, depth);
+                }
+            }
             State::Statistical { ref stats, .. } => {
-                stats.iter().map(|s| s.sum / s.n as f32).collect()
+                for (p, s) in out.iter_mut().zip(stats) {
+                    *p = s.sum / s.n as f32;
+                }
             }
         }
     }

@@ -20,6 +20,12 @@ pub fn random_position(pixel: u64, k: u64, seed: u64) -> Vec2 {
     SampleRng::new(pixel, k, seed).next_2d()
 }
 
+/// Whether the fixed pattern of `sampler` differs from pixel to pixel (its positions are
+/// random), so that [`fixed_positions`] must be asked for every pixel, not once.
+pub fn varies_by_pixel(sampler: &Sampler) -> bool {
+    matches!(sampler, Sampler::Jitter4 | Sampler::Random { .. })
+}
+
 /// Writes the positions of a fixed-pattern sampler for pixel `pixel` (row-major index)
 /// into `out`, replacing what it held; `None` for the samplers whose samples are not a
 /// per-pixel pattern (`quincunx`, `adaptive`, `statistical`).
@@ -133,5 +139,24 @@ mod tests {
         }
         assert_eq!(p, positions("jitter4", 3));
         assert_ne!(p, positions("jitter4", 4));
+    }
+
+    /// What lets the block sampler make a pattern once per block: the patterns that
+    /// [`varies_by_pixel`] calls fixed are the same in every pixel under every seed, and
+    /// the others do differ.
+    #[test]
+    fn only_the_random_patterns_vary_by_pixel() {
+        for name in [
+            "single", "rgss", "rooks8", "grid4", "checker4", "jitter4", "random",
+        ] {
+            let s = Sampler::from_name(name, SamplerParams::default()).unwrap();
+            let at = |pixel, seed| {
+                let mut out = Vec::new();
+                fixed_positions(&s, pixel, seed, &mut out).unwrap();
+                out
+            };
+            let same = (0..64).all(|pixel| at(pixel, pixel + 1) == at(0, 0));
+            assert_eq!(same, !varies_by_pixel(&s), "{name}");
+        }
     }
 }
