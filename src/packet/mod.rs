@@ -207,22 +207,8 @@ fn trace<L: Lanes>(
         *i_occ += occupancy;
 
         timed(&mut stats.shade, queue.len(), || {
-            for (q, hit) in queue.paths.iter().zip(hits.iter()) {
-                let mut sink = QueueSink::<L> {
-                    slot: q.slot,
-                    weight: q.weight,
-                    radiance: &mut radiance,
-                    shadows,
-                    next,
-                    lit,
-                    counts: &mut *counts,
-                    lanes: PhantomData,
-                };
-                match hit {
-                    None => sink.radiance(whitted::miss(scene, &q.path.ray)),
-                    Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
-                }
-            }
+            let queues = Queues { shadows, next, lit };
+            shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
         });
 
         let feelers = timed(&mut stats.light, 0, || light::<L>(scene, lit, shadows));
@@ -241,6 +227,45 @@ fn trace<L: Lanes>(
         primary = false;
     }
     radiance
+}
+
+/// The queues the shading pass writes.
+struct Queues<'a> {
+    shadows: &'a mut ShadowQueue,
+    next: &'a mut RayQueue,
+    lit: &'a mut LitQueue,
+}
+
+/// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded
+/// ([`whitted::shade`]) or given the background, into the queues and `radiance`.
+/// Not inlined, so that profiles show the pass as a function of its own (a call per
+/// bounce of a batch costs nothing measurable).
+#[inline(never)]
+fn shade<L: Lanes>(
+    scene: &Scene,
+    queue: &RayQueue,
+    hits: &[Option<Hit>],
+    queues: Queues,
+    radiance: &mut [Rgb],
+    counts: &mut RayCounts,
+) {
+    let Queues { shadows, next, lit } = queues;
+    for (q, hit) in queue.paths.iter().zip(hits) {
+        let mut sink = QueueSink::<L> {
+            slot: q.slot,
+            weight: q.weight,
+            radiance,
+            shadows,
+            next,
+            lit,
+            counts,
+            lanes: PhantomData,
+        };
+        match hit {
+            None => sink.radiance(whitted::miss(scene, &q.path.ray)),
+            Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
+        }
+    }
 }
 
 /// The camera pass for a pinhole camera, in three sweeps over columns: the samples' film
