@@ -1,10 +1,12 @@
 //! Rendering a scene into a framebuffer: tiles of rows in parallel on a rayon pool of the
-//! asked size (optionally pinned to cores with core_affinity), each tile's sampler run
+//! asked size (optionally pinned to cores with core_affinity; built once and kept for the
+//! process), each tile's sampler run
 //! round by round through the chosen tracer, ray counts and pass statistics summed over
 //! tiles. Every sample carries its own random stream, so the image does not depend on the
 //! thread count, the pinning or the tile size.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -104,7 +106,19 @@ impl Threads {
         }
     }
 
-    fn pool(&self) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+    /// The worker pool of this thread count and pinning. Pools are built on first use
+    /// and kept for the life of the process, as pbrt-v4 keeps its one thread pool: a
+    /// render then starts and joins no threads, and the workers' thread-local queues
+    /// (the packet tracer's) stay allocated from render to render.
+    fn pool(&self) -> Result<Arc<rayon::ThreadPool>, rayon::ThreadPoolBuildError> {
+        type Pools = Vec<((usize, bool), Arc<rayon::ThreadPool>)>;
+        static POOLS: Mutex<Pools> = Mutex::new(Vec::new());
+        let key = (self.count, self.pin);
+        // A render that panicked while holding the lock left the list intact.
+        let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, pool)) = pools.iter().find(|(k, _)| *k == key) {
+            return Ok(Arc::clone(pool));
+        }
         let mut builder = rayon::ThreadPoolBuilder::new().num_threads(self.count);
         if self.pin
             && let Some(cores) = core_affinity::get_core_ids().filter(|c| !c.is_empty())
@@ -113,7 +127,9 @@ impl Threads {
                 core_affinity::set_for_current(cores[i % cores.len()]);
             });
         }
-        builder.build()
+        let pool = Arc::new(builder.build()?);
+        pools.push((key, Arc::clone(&pool)));
+        Ok(pool)
     }
 }
 
@@ -282,4 +298,26 @@ pub fn render_cancellable(
         passes,
         complete,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_thread_count_and_pinning_has_one_pool_for_the_process() {
+        let pool = Threads::new(2).pool().unwrap();
+        assert_eq!(pool.current_num_threads(), 2);
+        let other_tiles = Threads {
+            tile_rows: 9,
+            ..Threads::new(2)
+        };
+        assert!(Arc::ptr_eq(&pool, &other_tiles.pool().unwrap()));
+        let pinned = Threads {
+            pin: true,
+            ..Threads::new(2)
+        };
+        assert!(!Arc::ptr_eq(&pool, &pinned.pool().unwrap()));
+        assert_eq!(Threads::new(1).pool().unwrap().current_num_threads(), 1);
+    }
 }
