@@ -335,9 +335,11 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
     for light in &scene.lights {
         let (x, color) = (V3::broadcast(light.position), V3::broadcast(light.color));
         for start in (0..padded).step_by(L::WIDTH) {
-            let lanes = |field| lit.columns.vectors::<L>(field, start);
-            let (l, distance) = whitted::light_geometry(lanes(LitQueue::P), x);
-            let ns = lanes(LitQueue::NS);
+            // Not a closure `|field| …`: that was not inlined, and the copies it returned
+            // the lanes through stalled the loads after it.
+            let c = &lit.columns;
+            let (l, distance) = whitted::light_geometry(c.vectors::<L>(LitQueue::P, start), x);
+            let ns = c.vectors::<L>(LitQueue::NS, start);
             let used = lanes_used::<L>(start, len);
             let active = first_lanes::<L>(used);
             let facing = ns.dot(l).gt(L::splat(0.0)) & active;
@@ -347,17 +349,17 @@ fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue)
             let radiance = whitted::light_radiance(
                 ns,
                 l,
-                lanes(LitQueue::V),
-                lanes(LitQueue::DIFFUSE),
-                lanes(LitQueue::SPECULAR),
-                lit.columns.lanes(LitQueue::SHININESS, start),
+                c.vectors(LitQueue::V, start),
+                c.vectors(LitQueue::DIFFUSE, start),
+                c.vectors(LitQueue::SPECULAR, start),
+                c.lanes(LitQueue::SHININESS, start),
                 color,
-                lanes(LitQueue::ABSORBED),
+                c.vectors(LitQueue::ABSORBED, start),
             );
             // The radiance each feeler brings to its sample.
-            let radiance = lanes(LitQueue::WEIGHT) * radiance;
+            let radiance = c.vectors(LitQueue::WEIGHT, start) * radiance;
             let rays = Rays {
-                origin: lanes(LitQueue::ORIGIN),
+                origin: c.vectors(LitQueue::ORIGIN, start),
                 dir: l,
             };
             feelers += shadows.push_where(facing, rays, distance, lit.slot_lanes(start), radiance);
