@@ -38,8 +38,11 @@ impl Media {
     pub fn left(mut self, object: ObjectId) -> Media {
         let len = self.len as usize;
         if let Some(i) = self.objects[..len].iter().rposition(|&(o, _)| o == object) {
-            self.objects.copy_within(i + 1..len, i);
-            self.len -= 1;
+            // Element by element: `copy_within` called memmove for these few bytes.
+            for k in i..len - 1 {
+                self.objects[k] = self.objects[k + 1];
+            }
+            self.len = len as u8 - 1;
         }
         self
     }
