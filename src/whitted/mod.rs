@@ -10,6 +10,8 @@ pub mod media;
 
 pub use media::Media;
 
+use wide::{f32x4, i32x4};
+
 use crate::light::AreaLight;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
@@ -230,23 +232,29 @@ pub fn offset_origins(p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     const ORIGIN: f32 = 1.0 / 32.0;
     const FLOAT_SCALE: f32 = 1.0 / 65536.0;
     const INT_SCALE: f32 = 256.0;
-    let coordinate = |p: f32, n: f32| {
-        if p.abs() < ORIGIN {
-            let d = FLOAT_SCALE * n;
-            return (p + d, p - d);
-        }
-        let ulps = (INT_SCALE * n) as i32;
-        let ulps = if p < 0.0 { -ulps } else { ulps };
-        let bits = p.to_bits() as i32;
-        let moved = |ulps: i32| f32::from_bits(bits.wrapping_add(ulps) as u32);
-        (moved(ulps), moved(-ulps))
-    };
-    let (x, y, z) = (
-        coordinate(p.x, n.x),
-        coordinate(p.y, n.y),
-        coordinate(p.z, n.z),
+    // The three coordinates at once, in the lanes of one register, without a branch.
+    let (p, n) = (
+        f32x4::new([p.x, p.y, p.z, 0.0]),
+        f32x4::new([n.x, n.y, n.z, 0.0]),
     );
-    (Vec3::new(x.0, y.0, z.0), Vec3::new(x.1, y.1, z.1))
+    let d = f32x4::splat(FLOAT_SCALE) * n;
+    // `as i32`: towards zero, saturating, NaN to 0.
+    let ulps = (f32x4::splat(INT_SCALE) * n).trunc_int();
+    let ulps = i32x4::new(
+        p.simd_lt(f32x4::ZERO)
+            .to_array()
+            .map(|m| m.to_bits() as i32),
+    )
+    .select(-ulps, ulps);
+    let bits = i32x4::new(p.to_array().map(|x| x.to_bits() as i32));
+    let moved = |bits: i32x4| f32x4::new(bits.to_array().map(|b| f32::from_bits(b as u32)));
+    let near = p.abs().simd_lt(f32x4::splat(ORIGIN));
+    let above = near.select(p + d, moved(bits + ulps)).to_array();
+    let below = near.select(p - d, moved(bits - ulps)).to_array();
+    (
+        Vec3::new(above[0], above[1], above[2]),
+        Vec3::new(below[0], below[1], below[2]),
+    )
 }
 
 /// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
@@ -424,5 +432,66 @@ mod tests {
     #[test]
     fn a_path_ray_takes_96_bytes() {
         assert_eq!(std::mem::size_of::<PathRay>(), 96);
+    }
+
+    /// The lane-wise offset against the rule written out one coordinate at a time, bit
+    /// for bit: near the origin and away from it, on both sides of zero, at ±0, for
+    /// normals of every direction, huge and non-finite ones included.
+    #[test]
+    fn offset_origins_moves_each_coordinate_as_the_rule_says() {
+        fn coordinate(p: f32, n: f32) -> (f32, f32) {
+            if p.abs() < 1.0 / 32.0 {
+                let d = n / 65536.0;
+                return (p + d, p - d);
+            }
+            let ulps = (256.0 * n) as i32;
+            let ulps = if p < 0.0 { ulps.wrapping_neg() } else { ulps };
+            let moved = |u: i32| f32::from_bits((p.to_bits() as i32).wrapping_add(u) as u32);
+            (moved(ulps), moved(ulps.wrapping_neg()))
+        }
+        let values = [
+            0.0,
+            -0.0,
+            1e-30,
+            -1e-30,
+            0.03,
+            -0.03,
+            0.0313,
+            -0.0313,
+            0.5,
+            -0.7,
+            1.0,
+            -1.0,
+            3.75,
+            -12.5,
+            1e6,
+            -3e7,
+            1e30,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut rng = crate::math::SampleRng::new(1, 2, 3);
+        let normals: Vec<f32> = (0..64)
+            .map(|_| 2.0 * rng.next_f32() - 1.0)
+            .chain([0.0, -0.0, 1.0, -1.0, 1e9, -1e9, f32::INFINITY, f32::NAN])
+            .collect();
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for &p in &values {
+            for n in normals.windows(3) {
+                let (pv, nv) = (Vec3::new(p, -p, 0.5 * p), Vec3::new(n[0], n[1], n[2]));
+                let (above, below) = offset_origins(pv, nv);
+                let want = [
+                    coordinate(pv.x, nv.x),
+                    coordinate(pv.y, nv.y),
+                    coordinate(pv.z, nv.z),
+                ];
+                let above_want = Vec3::new(want[0].0, want[1].0, want[2].0);
+                let below_want = Vec3::new(want[0].1, want[1].1, want[2].1);
+                assert_eq!(bits(above), bits(above_want), "{pv} {nv}");
+                assert_eq!(bits(below), bits(below_want), "{pv} {nv}");
+            }
+        }
     }
 }
