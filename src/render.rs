@@ -108,13 +108,16 @@ impl Threads {
 
     /// The worker pool of this thread count and pinning. Pools are built on first use
     /// and kept for the life of the process, as pbrt-v4 keeps its one thread pool: a
-    /// render then starts and joins no threads, and the workers' thread-local queues
-    /// (the packet tracer's) stay allocated from render to render.
+    /// render then starts no threads, and the workers' thread-local queues (the packet
+    /// tracer's) stay allocated from render to render, at the largest size a batch has
+    /// needed. So a process holds the threads of every (count, pinning) it has rendered
+    /// with, and renders of the same ones at the same time share their workers.
     fn pool(&self) -> Result<Arc<rayon::ThreadPool>, rayon::ThreadPoolBuildError> {
         type Pools = Vec<((usize, bool), Arc<rayon::ThreadPool>)>;
         static POOLS: Mutex<Pools> = Mutex::new(Vec::new());
         let key = (self.count, self.pin);
-        // A render that panicked while holding the lock left the list intact.
+        // Only a failed build can panic under the lock, and that is before the push: a
+        // poisoned list is still whole.
         let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((_, pool)) = pools.iter().find(|(k, _)| *k == key) {
             return Ok(Arc::clone(pool));
@@ -250,7 +253,7 @@ pub fn render_cancellable(
                     sampler.submit(&radiance)
                 });
             }
-            image.pixels = sampler.pixels();
+            sampler.write_pixels(&mut image.pixels);
             (0..settings.height).for_each(|_| on_row());
             (totals, sampler.is_done())
         } else {

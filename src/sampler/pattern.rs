@@ -21,9 +21,18 @@ pub fn random_position(pixel: u64, k: u64, seed: u64) -> Vec2 {
 }
 
 /// Whether the fixed pattern of `sampler` differs from pixel to pixel (its positions are
-/// random), so that [`fixed_positions`] must be asked for every pixel, not once.
+/// random), so that [`fixed_positions`] must be asked for every pixel, not once; true
+/// also of the samplers that have no fixed pattern.
 pub fn varies_by_pixel(sampler: &Sampler) -> bool {
-    matches!(sampler, Sampler::Jitter4 | Sampler::Random { .. })
+    // Every sampler named, so that a new one has to be placed here.
+    match sampler {
+        Sampler::Jitter4 | Sampler::Random { .. } => true,
+        Sampler::Single | Sampler::Rgss | Sampler::Rooks8 | Sampler::Grid4 | Sampler::Checker4 => {
+            false
+        }
+        // Not fixed patterns: they sample pixel by pixel as they refine.
+        Sampler::Quincunx | Sampler::Adaptive { .. } | Sampler::Statistical { .. } => true,
+    }
 }
 
 /// Writes the positions of a fixed-pattern sampler for pixel `pixel` (row-major index)
@@ -146,10 +155,12 @@ mod tests {
     /// the others do differ.
     #[test]
     fn only_the_random_patterns_vary_by_pixel() {
-        for name in [
-            "single", "rgss", "rooks8", "grid4", "checker4", "jitter4", "random",
-        ] {
+        for name in Sampler::NAMES {
             let s = Sampler::from_name(name, SamplerParams::default()).unwrap();
+            if fixed_positions(&s, 0, 0, &mut Vec::new()).is_none() {
+                assert!(varies_by_pixel(&s), "{name} is not one fixed pattern");
+                continue;
+            }
             let at = |pixel, seed| {
                 let mut out = Vec::new();
                 fixed_positions(&s, pixel, seed, &mut out).unwrap();

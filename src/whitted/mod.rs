@@ -240,14 +240,10 @@ pub fn offset_origins(p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     let d = f32x4::splat(FLOAT_SCALE) * n;
     // `as i32`: towards zero, saturating, NaN to 0.
     let ulps = (f32x4::splat(INT_SCALE) * n).trunc_int();
-    let ulps = i32x4::new(
-        p.simd_lt(f32x4::ZERO)
-            .to_array()
-            .map(|m| m.to_bits() as i32),
-    )
-    .select(-ulps, ulps);
-    let bits = i32x4::new(p.to_array().map(|x| x.to_bits() as i32));
-    let moved = |bits: i32x4| f32x4::new(bits.to_array().map(|b| f32::from_bits(b as u32)));
+    let negative = p.simd_lt(f32x4::ZERO).to_bits().cast_signed();
+    let ulps = negative.select(-ulps, ulps);
+    let bits = p.to_bits().cast_signed();
+    let moved = |bits: i32x4| f32x4::from_bits(bits.cast_unsigned());
     let near = p.abs().simd_lt(f32x4::splat(ORIGIN));
     let above = near.select(p + d, moved(bits + ulps)).to_array();
     let below = near.select(p - d, moved(bits - ulps)).to_array();
@@ -454,6 +450,10 @@ mod tests {
             -0.0,
             1e-30,
             -1e-30,
+            1e-40,
+            -1e-40,
+            0.03125,
+            -0.03125,
             0.03,
             -0.03,
             0.0313,
@@ -468,6 +468,7 @@ mod tests {
             -3e7,
             1e30,
             f32::MAX,
+            f32::MIN,
             f32::INFINITY,
             f32::NEG_INFINITY,
             f32::NAN,
@@ -475,7 +476,8 @@ mod tests {
         let mut rng = crate::math::SampleRng::new(1, 2, 3);
         let normals: Vec<f32> = (0..64)
             .map(|_| 2.0 * rng.next_f32() - 1.0)
-            .chain([0.0, -0.0, 1.0, -1.0, 1e9, -1e9, f32::INFINITY, f32::NAN])
+            .chain([0.0, -0.0, 1.0, -1.0, 1e9, -1e9])
+            .chain([f32::INFINITY, f32::NEG_INFINITY, f32::NAN])
             .collect();
         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
         for &p in &values {
