@@ -1,9 +1,8 @@
 //! Rendering a scene into a framebuffer: tiles of rows in parallel on a rayon pool of the
 //! asked size (optionally pinned to cores with core_affinity; built once and kept for the
-//! process), each tile's sampler run
-//! round by round through the chosen tracer, ray counts and pass statistics summed over
-//! tiles. Every sample carries its own random stream, so the image does not depend on the
-//! thread count, the pinning or the tile size.
+//! process), each tile's sampler run round by round through the chosen tracer, ray counts
+//! and pass statistics summed over tiles. Every sample carries its own random stream, so
+//! the image does not depend on the thread count, the pinning or the tile size.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
