@@ -293,14 +293,18 @@ fn pinhole_rays<L: Lanes>(
             .push_lanes(scene.camera.generate_rays::<L>(x, y, s.width, s.height));
     }
     queue.rays.truncate(len);
-    for (slot, sample) in samples.iter().enumerate() {
-        let (path, weight) = whitted::pinhole_path(queue.rays.ray(slot), sample.rng);
-        queue.paths.push(Queued {
-            path,
-            slot: slot as u32,
-            weight: Rgb::splat(weight),
-        });
-    }
+    // One extend of known length: no check for room per path.
+    let rays = &queue.rays;
+    queue
+        .paths
+        .extend(samples.iter().enumerate().map(|(slot, sample)| {
+            let (path, weight) = whitted::pinhole_path(rays.ray(slot), sample.rng);
+            Queued {
+                path,
+                slot: slot as u32,
+                weight: Rgb::splat(weight),
+            }
+        }));
 }
 
 /// The intersection pass: the nearest hit of every ray of `queue` into `hits`.
