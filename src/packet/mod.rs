@@ -282,9 +282,7 @@ fn pinhole_rays<L: Lanes>(
     debug_assert!(queue.is_empty());
     let (len, s) = (samples.len(), &scene.settings);
     film.clear();
-    for sample in samples {
-        film.push([sample.film.x, sample.film.y]);
-    }
+    film.extend(samples.iter().map(|s| [s.film.x, s.film.y]));
     film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
     for start in (0..len).step_by(L::WIDTH) {
         let (x, y) = (film.lanes(0, start), film.lanes(1, start));

@@ -68,6 +68,23 @@ impl<const N: usize> Columns<N> {
         self.len += L::WIDTH;
     }
 
+    /// Appends `rows`, room made once: each row's stores then go to addresses known
+    /// from a local count, not from the length in memory, which each [`Columns::push`]
+    /// reads back just after the previous push wrote it.
+    pub fn extend(&mut self, rows: impl ExactSizeIterator<Item = [f32; N]>) {
+        let end = self.len + rows.len();
+        while end + PADDING >= self.stride {
+            self.grow();
+        }
+        let (len, stride) = (self.len, self.stride);
+        for (i, row) in rows.enumerate() {
+            for (c, x) in row.into_iter().enumerate() {
+                self.data[c * stride + len + i] = x;
+            }
+        }
+        self.len = end;
+    }
+
     /// Keeps the first `len` rows (no more than there are).
     pub fn truncate(&mut self, len: usize) {
         self.len = self.len.min(len);
@@ -493,6 +510,26 @@ mod tests {
             0.0,
             "padding beyond the cut is zeroed"
         );
+    }
+
+    #[test]
+    fn an_extend_appends_its_rows_across_growths() {
+        let row = |i: usize| [i as f32, -(i as f32)];
+        let mut extended = Columns::<2>::default();
+        // After some pushed rows, then across several growths, then again after a clear.
+        for i in 0..10 {
+            extended.push(row(i));
+        }
+        extended.extend((10..5000).map(row));
+        assert_eq!(extended.len(), 5000);
+        for i in (0..5000).step_by(7).chain([4999]) {
+            assert_eq!([0, 1].map(|c| extended.get(c, i)), row(i));
+        }
+        extended.clear();
+        extended.extend((0..3).map(row));
+        assert_eq!((extended.len(), extended.get(1, 2)), (3, -2.0));
+        extended.pad(16);
+        assert_eq!(extended.get(0, 3), 0.0, "padding beyond the rows is room");
     }
 
     #[test]
