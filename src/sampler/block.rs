@@ -199,24 +199,43 @@ impl BlockSampler {
     }
 
     fn start_fixed(&mut self, sampler: &Sampler) {
-        // Most patterns are the same in every pixel: those are made once.
+        // Most patterns are the same in every pixel: those are made once, and a row's
+        // samples are then one extend of known length (each push would check for room
+        // and go through the vector's length in memory).
         let mut positions = Vec::new();
         let same_everywhere = !varies_by_pixel(sampler);
         fixed_positions(sampler, 0, self.seed, &mut positions).expect("a fixed pattern");
         let per_pixel = positions.len();
+        let (width, seed) = (self.width, self.seed);
         self.samples
-            .reserve(self.width as usize * self.rows() as usize * per_pixel);
+            .reserve(width as usize * self.rows() as usize * per_pixel);
         for y in self.block.y0..self.block.y1 {
-            for x in 0..self.width {
-                let pixel = self.pixel_index(x, y);
-                if !same_everywhere {
-                    fixed_positions(sampler, pixel, self.seed, &mut positions);
-                }
-                for (k, q) in positions.iter().enumerate() {
-                    self.push(Vec2::new(x as f32, y as f32) + *q, pixel, k as u64);
+            let sample = |x: u32, k: usize, q: Vec2| Sample {
+                film: Vec2::new(x as f32, y as f32) + q,
+                rng: SampleRng::new(y as u64 * width as u64 + x as u64, k as u64, seed),
+            };
+            if same_everywhere {
+                let (mut x, mut k) = (0, 0);
+                let row = (0..width as usize * per_pixel).map(|_| {
+                    let s = sample(x, k, positions[k]);
+                    (x, k) = if k + 1 == per_pixel {
+                        (x + 1, 0)
+                    } else {
+                        (x, k + 1)
+                    };
+                    s
+                });
+                self.samples.extend(row);
+            } else {
+                for x in 0..width {
+                    let pixel = y as u64 * width as u64 + x as u64;
+                    fixed_positions(sampler, pixel, seed, &mut positions);
+                    let pixel_samples = positions.iter().enumerate().map(|(k, &q)| sample(x, k, q));
+                    self.samples.extend(pixel_samples);
                 }
             }
         }
+        self.shot += (width as usize * self.rows() as usize * per_pixel) as u64;
         self.state = State::Fixed { per_pixel };
     }
 
@@ -642,6 +661,40 @@ mod tests {
                 }
                 let black = vec![Rgb::ZERO; s.round().len()];
                 s.submit(&black);
+            }
+        }
+    }
+
+    /// A fixed pattern's samples are, pixel by pixel in row order, the pattern's positions
+    /// in the pixel, each with the random stream of its pixel and index (SCENES.md), under
+    /// every fixed sampler.
+    #[test]
+    fn fixed_patterns_shoot_each_pixels_positions_in_order() {
+        let (width, block, seed) = (7, Block { y0: 3, y1: 5 }, 11);
+        for name in Sampler::NAMES {
+            let sampler = sampler(name);
+            let mut positions = Vec::new();
+            if fixed_positions(&sampler, 0, seed, &mut positions).is_none() {
+                continue;
+            }
+            let s = BlockSampler::new(&sampler, width, block, seed);
+            let mut expected = Vec::new();
+            for y in block.y0..block.y1 {
+                for x in 0..width {
+                    let pixel = y as u64 * width as u64 + x as u64;
+                    fixed_positions(&sampler, pixel, seed, &mut positions);
+                    for (k, q) in positions.iter().enumerate() {
+                        let film = Vec2::new(x as f32, y as f32) + *q;
+                        expected.push((film, SampleRng::new(pixel, k as u64, seed)));
+                    }
+                }
+            }
+            assert_eq!(s.round().len(), expected.len(), "{name}");
+            assert_eq!(s.samples_shot(), expected.len() as u64, "{name}");
+            for (got, (film, rng)) in s.round().iter().zip(expected) {
+                assert_eq!(got.film, film, "{name}");
+                let (mut a, mut b) = (got.rng, rng);
+                assert_eq!(a.next_u64(), b.next_u64(), "{name} at {film}");
             }
         }
     }
