@@ -529,7 +529,11 @@ mod tests {
         extended.extend((0..3).map(row));
         assert_eq!((extended.len(), extended.get(1, 2)), (3, -2.0));
         extended.pad(16);
-        assert_eq!(extended.get(0, 3), 0.0, "padding beyond the rows is room");
+        assert_eq!(
+            extended.get(0, 3),
+            0.0,
+            "padding zeroes the row the earlier extend left"
+        );
     }
 
     #[test]
