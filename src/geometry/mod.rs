@@ -18,6 +18,7 @@ pub use plane::Plane;
 pub use sphere::Sphere;
 pub use triangle::Triangle;
 
+use crate::math::lanes::{Lanes, V3};
 use crate::math::{Ray, Vec2, Vec3};
 
 /// What a `hit` kernel returns in a lane whose ray misses.
@@ -68,6 +69,23 @@ pub trait Shape {
     /// ∂p/∂u and ∂p/∂v at the surface point `p`; asked for only where a bump map needs
     /// them, so the common hit does not pay for them.
     fn tangents(&self, p: Vec3) -> Tangents;
+
+    /// [`Shape::surface`] at the points `p` of lanes (without `with_uv`, uv (0, 0), as
+    /// [`Shape::normal`] gives the normal alone), for the shapes whose surface is written
+    /// lane-wise; `None` for the others, which a packet tracer then shades ray by ray.
+    /// A shape that has it computes [`Shape::surface`] with the same functions, so the
+    /// lanes get the bits one ray gets.
+    fn surface_lanes<L: Lanes>(&self, _p: V3<L>, _with_uv: bool) -> Option<LaneSurface<L>> {
+        None
+    }
+}
+
+/// [`Surface`] in lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneSurface<L> {
+    pub normal: V3<L>,
+    pub u: L,
+    pub v: L,
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Infinite planes `n·x + d = 0` (SPEC.md §4), uv in metres along two in-plane axes.
 
-use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{Lanes, Rays};
+use super::{LaneSurface, MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -47,6 +47,12 @@ pub fn hit<L: Lanes, V: Vector<L>>(normal: V, d: L, rays: &Rays<V>, t_max: L) ->
     L::select(found, t, L::splat(MISS))
 }
 
+/// The uv of points `p` on a plane: metres along its in-plane axes.
+#[inline(always)]
+pub fn uv<L: Lanes, V: Vector<L>>(u_axis: V, v_axis: V, p: V) -> (L, L) {
+    (p.dot(u_axis), p.dot(v_axis))
+}
+
 impl Shape for Plane {
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let t = hit(self.normal, self.d, &ray_in(ray), t_max);
@@ -54,10 +60,27 @@ impl Shape for Plane {
     }
 
     fn surface(&self, p: Vec3) -> Surface {
+        let (u, v) = uv(self.u_axis, self.v_axis, p);
         Surface {
             normal: self.normal,
-            uv: Vec2::new(p.dot(self.u_axis), p.dot(self.v_axis)),
+            uv: Vec2::new(u, v),
         }
+    }
+
+    fn normal(&self, _p: Vec3) -> Vec3 {
+        self.normal
+    }
+
+    fn surface_lanes<L: Lanes>(&self, p: V3<L>, with_uv: bool) -> Option<LaneSurface<L>> {
+        let (u, v) = match with_uv {
+            true => uv(V3::broadcast(self.u_axis), V3::broadcast(self.v_axis), p),
+            false => (L::splat(0.0), L::splat(0.0)),
+        };
+        Some(LaneSurface {
+            normal: V3::broadcast(self.normal),
+            u,
+            v,
+        })
     }
 
     fn tangents(&self, _p: Vec3) -> Tangents {

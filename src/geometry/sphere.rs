@@ -2,8 +2,8 @@
 
 use std::f32::consts::PI;
 
-use super::{MISS, Shape, Surface, Tangents};
-use crate::math::lanes::{LaneMask, Lanes, Rays};
+use super::{LaneSurface, MISS, Shape, Surface, Tangents};
+use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
 use crate::math::spherical::latlong_from_direction;
 use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
@@ -41,6 +41,16 @@ pub fn hit<L: Lanes, V: Vector<L>>(center: V, r2: L, rays: &Rays<V>, t_max: L) -
     L::select(found, t, L::splat(MISS))
 }
 
+/// The unit normal `(p − c)/r` at points `p` on the sphere of centre `center` and radius
+/// `radius`, normalised as glam's `normalize` does: each coordinate times `1/|·|`.
+#[inline(always)]
+pub fn normal<L: Lanes, V: Vector<L>>(center: V, radius: L, p: V) -> V {
+    let d = p - center;
+    let q = V::new(d.x() / radius, d.y() / radius, d.z() / radius);
+    let rcp = L::splat(1.0) / q.length_squared().sqrt();
+    V::new(q.x() * rcp, q.y() * rcp, q.z() * rcp)
+}
+
 impl Shape for Sphere {
     fn intersect(&self, ray: &Ray, t_max: f32) -> Option<f32> {
         let t = hit(self.center, self.radius * self.radius, &ray_in(ray), t_max);
@@ -62,12 +72,22 @@ impl Shape for Sphere {
     }
 
     fn normal(&self, p: Vec3) -> Vec3 {
-        ((p - self.center) / self.radius).normalize()
+        normal(self.center, self.radius, p)
+    }
+
+    /// The normal only: the uv of a globe take an arc tangent and cosine lane by lane.
+    fn surface_lanes<L: Lanes>(&self, p: V3<L>, with_uv: bool) -> Option<LaneSurface<L>> {
+        let center = V3::broadcast(self.center);
+        (!with_uv).then(|| LaneSurface {
+            normal: normal(center, L::splat(self.radius), p),
+            u: L::splat(0.0),
+            v: L::splat(0.0),
+        })
     }
 
     /// u turns the longitude φ by 2π, v the polar angle θ (from +y) by π.
     fn tangents(&self, p: Vec3) -> Tangents {
-        let n = ((p - self.center) / self.radius).normalize();
+        let n = self.normal(p);
         let d = n * self.radius;
         let rho = (d.x * d.x + d.z * d.z).sqrt();
         if rho < 1e-6 * self.radius {

@@ -8,9 +8,10 @@
 //! [`Lanes::select`] where scalar code would branch.
 
 use std::fmt::Debug;
+use std::num::Wrapping;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-use wide::{f32x4, f32x8, f32x16};
+use wide::{f32x4, f32x8, f32x16, i32x4, i32x8, i32x16};
 
 use super::{Ray, Vec3};
 
@@ -39,6 +40,8 @@ pub trait Lanes:
     + Neg<Output = Self>
 {
     type Mask: LaneMask;
+    /// Lanes of `i32` with wrapping arithmetic, for stepping floats through their bits.
+    type Int: Copy + Add<Output = Self::Int> + Sub<Output = Self::Int> + Neg<Output = Self::Int>;
     const WIDTH: usize;
 
     fn splat(x: f32) -> Self;
@@ -65,6 +68,15 @@ pub trait Lanes:
     /// ±1 with the sign bit of each lane (so −0 gives −1); NaN lanes give ±1 or NaN.
     fn signum(self) -> Self;
     fn floor(self) -> Self;
+
+    /// Towards zero, as `as i32` converts: saturating, NaN to 0.
+    fn trunc_int(self) -> Self::Int;
+    /// The bits of each lane, as an `i32`.
+    fn to_int_bits(self) -> Self::Int;
+    /// The floats of the bits [`Lanes::to_int_bits`] gave.
+    fn from_int_bits(bits: Self::Int) -> Self;
+    /// `if_true` where `mask` is set, else `if_false`.
+    fn select_int(mask: Self::Mask, if_true: Self::Int, if_false: Self::Int) -> Self::Int;
 
     /// Whether every lane of `mask` is set.
     #[inline(always)]
@@ -98,6 +110,7 @@ impl LaneMask for bool {
 
 impl Lanes for f32 {
     type Mask = bool;
+    type Int = Wrapping<i32>;
     const WIDTH: usize = 1;
 
     #[inline(always)]
@@ -165,13 +178,29 @@ impl Lanes for f32 {
         f32::floor(self)
     }
     #[inline(always)]
+    fn trunc_int(self) -> Wrapping<i32> {
+        Wrapping(self as i32)
+    }
+    #[inline(always)]
+    fn to_int_bits(self) -> Wrapping<i32> {
+        Wrapping(self.to_bits().cast_signed())
+    }
+    #[inline(always)]
+    fn from_int_bits(bits: Wrapping<i32>) -> f32 {
+        f32::from_bits(bits.0.cast_unsigned())
+    }
+    #[inline(always)]
+    fn select_int(mask: bool, if_true: Wrapping<i32>, if_false: Wrapping<i32>) -> Wrapping<i32> {
+        if mask { if_true } else { if_false }
+    }
+    #[inline(always)]
     fn zip_map(self, other: f32, f: impl Fn(f32, f32) -> f32) -> f32 {
         f(self, other)
     }
 }
 
 macro_rules! wide_lanes {
-    ($t:ident, $n:literal) => {
+    ($t:ident, $i:ident, $n:literal) => {
         impl LaneMask for $t {
             #[inline(always)]
             fn bits(self) -> u32 {
@@ -185,6 +214,7 @@ macro_rules! wide_lanes {
 
         impl Lanes for $t {
             type Mask = $t;
+            type Int = $i;
             const WIDTH: usize = $n;
 
             #[inline(always)]
@@ -252,13 +282,29 @@ macro_rules! wide_lanes {
             fn floor(self) -> $t {
                 $t::floor(self)
             }
+            #[inline(always)]
+            fn trunc_int(self) -> $i {
+                $t::trunc_int(self)
+            }
+            #[inline(always)]
+            fn to_int_bits(self) -> $i {
+                self.to_bits().cast_signed()
+            }
+            #[inline(always)]
+            fn from_int_bits(bits: $i) -> $t {
+                $t::from_bits(bits.cast_unsigned())
+            }
+            #[inline(always)]
+            fn select_int(mask: $t, if_true: $i, if_false: $i) -> $i {
+                mask.to_bits().cast_signed().select(if_true, if_false)
+            }
         }
     };
 }
 
-wide_lanes!(f32x4, 4);
-wide_lanes!(f32x8, 8);
-wide_lanes!(f32x16, 16);
+wide_lanes!(f32x4, i32x4, 4);
+wide_lanes!(f32x8, i32x8, 8);
+wide_lanes!(f32x16, i32x16, 16);
 
 /// A 3-vector of lanes: x, y and z each hold one coordinate of every lane's vector.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -386,6 +432,12 @@ pub struct Rays<V> {
 }
 
 impl<L: Lanes> Rays<V3<L>> {
+    /// The points at `t` along the rays: `origin + t·dir`, as [`Ray::at`].
+    #[inline(always)]
+    pub fn at(&self, t: L) -> V3<L> {
+        self.origin + self.dir.scale(t)
+    }
+
     /// The same ray in every lane.
     pub fn from_ray(r: &Ray) -> Rays<V3<L>> {
         Rays {

@@ -5,11 +5,13 @@
 //! 1. **camera** — each sample's camera rays (one per lens sample) into the ray queue;
 //! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
 //!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
-//! 3. **shade** — per ray, [`whitted::shade`]: hit attributes gathered, ambient light added,
-//!    the shading point queued for its point lights, its feelers to the samples of each
-//!    area light written to the shadow queue (their radiance W samples at a time: they
-//!    share the point) and reflection/refraction/glossy rays to the next ray queue, each
-//!    with its throughput weight;
+//! 3. **shade** — a packet at a time, in the steps of [`whitted::shade`]: hit attributes
+//!    gathered, ambient light added, the shading points queued for their point lights,
+//!    their feelers to the samples of each area light written to the shadow queue (their
+//!    radiance W samples at a time: they share the point) and reflection/refraction/glossy
+//!    rays to the next ray queue, each with its throughput weight. Lane-wise up to the
+//!    queued shading points where the packet's rays all hit one object of a lane-wise
+//!    surface (rays side by side mostly do), else ray by ray;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
@@ -34,13 +36,14 @@ use wide::{f32x4, f32x8, f32x16};
 use crate::light::AreaLight;
 use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
-use crate::math::{Ray, Rgb, SampleRng};
+use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
-use crate::scene::{Hit, Scene};
+use crate::scene::{Hit, ObjectId, Scene};
+use crate::shading::MaterialId;
 use crate::soa::Soa;
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{Columns, LitQueue, Queued, RayQueue, ShadowQueue};
+use queue::{Columns, LitLanes, LitQueue, Queued, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,8 +239,15 @@ struct Queues<'a> {
     lit: &'a mut LitQueue,
 }
 
-/// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded
-/// ([`whitted::shade`]) or given the background, into the queues and `radiance`.
+/// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded or given
+/// the background, into the queues and `radiance`, a packet at a time. A packet whose
+/// rays all hit one object with a lane-wise surface and texture (most packets: rays
+/// side by side hit the same surface) is shaded lane-wise in the steps of
+/// [`whitted::shade`]: its hit points ([`hit_points`]), frames ([`whitted::frame`]),
+/// ambient light and shading points at once, then each ray's area lights and bounces
+/// ([`whitted::bounce`]). Any other packet is shaded ray by ray by [`whitted::shade`]
+/// itself. Both give each ray the same bits, and the queues receive what they would
+/// from the rays one by one, in the same order.
 /// Not inlined, so that profiles show the pass as a function of its own (a call per
 /// bounce of a batch costs nothing measurable).
 #[inline(never)]
@@ -250,21 +260,229 @@ fn shade<L: Lanes>(
     counts: &mut RayCounts,
 ) {
     let Queues { shadows, next, lit } = queues;
-    for (q, hit) in queue.paths.iter().zip(hits) {
-        let mut sink = QueueSink::<L> {
-            slot: q.slot,
-            weight: q.weight,
-            radiance,
-            shadows,
-            next,
-            lit,
-            counts,
-            lanes: PhantomData,
+    let len = queue.len();
+    // Lanes beyond a packet's rays keep what an earlier packet left: they are masked.
+    let mut spill = Spill::default();
+    for start in (0..len).step_by(L::WIDTH) {
+        let used = lanes_used::<L>(start, len);
+        let (paths, hits) = (
+            &queue.paths[start..start + used],
+            &hits[start..start + used],
+        );
+        let rays = queue.rays.packet::<L>(start);
+        let Some(h) = hit_points(scene, &rays, paths, hits) else {
+            for (q, hit) in paths.iter().zip(hits) {
+                let mut sink = QueueSink::<L> {
+                    slot: q.slot,
+                    weight: q.weight,
+                    radiance,
+                    shadows,
+                    next,
+                    lit,
+                    counts,
+                    lanes: PhantomData,
+                };
+                match hit {
+                    None => sink.radiance(whitted::miss(scene, &q.path.ray)),
+                    Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
+                }
+            }
+            continue;
         };
-        match hit {
-            None => sink.radiance(whitted::miss(scene, &q.path.ray)),
-            Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
+
+        let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
+        let material = &scene.materials[h.material as usize];
+        spill.store(
+            Spill::AMBIENT,
+            whitted::ambient(h.absorbed, scene.ambient, h.diffuse),
+        );
+        for (i, q) in paths.iter().enumerate() {
+            radiance[q.slot as usize] += q.weight * spill.get(Spill::AMBIENT, i);
         }
+        if !scene.lights.is_empty() {
+            for (i, q) in paths.iter().enumerate() {
+                spill.set(Spill::WEIGHT, i, q.weight);
+                spill.0[Spill::SLOT][i] = queue::slot_to_f32(q.slot);
+            }
+            let at = LitLanes {
+                p: h.p,
+                origin: f.above,
+                ns: f.ns,
+                v: f.v,
+                diffuse: h.diffuse,
+                specular: V3::broadcast(material.specular),
+                shininess: L::splat(material.shininess),
+                absorbed: h.absorbed,
+                weight: spill.vectors(Spill::WEIGHT),
+                slot: L::load(&spill.0[Spill::SLOT]),
+            };
+            lit.push_where(first_lanes::<L>(used), &at);
+        }
+        if scene.area_lights.is_empty() && !material.may_spawn() {
+            continue;
+        }
+
+        // Each ray's area lights and bounces, from its lane of the packet's values.
+        let front = f.front.bits();
+        spill.store(Spill::N, f.n);
+        spill.store(Spill::NS, f.ns);
+        spill.store(Spill::V, f.v);
+        spill.store(Spill::ABOVE, f.above);
+        spill.store(Spill::BELOW, f.below);
+        spill.store(Spill::P, h.p);
+        spill.store(Spill::DIFFUSE, h.diffuse);
+        spill.store(Spill::ABSORBED, h.absorbed);
+        for (i, q) in paths.iter().enumerate() {
+            let mut sink = QueueSink::<L> {
+                slot: q.slot,
+                weight: q.weight,
+                radiance,
+                shadows,
+                next,
+                lit,
+                counts,
+                lanes: PhantomData,
+            };
+            let f = whitted::Frame::<f32> {
+                front: front & (1 << i) != 0,
+                n: spill.get(Spill::N, i).into(),
+                ns: spill.get(Spill::NS, i).into(),
+                v: spill.get(Spill::V, i).into(),
+                above: spill.get(Spill::ABOVE, i).into(),
+                below: spill.get(Spill::BELOW, i).into(),
+            };
+            let absorbed = spill.get(Spill::ABSORBED, i);
+            if !scene.area_lights.is_empty() {
+                let at = LitPoint {
+                    p: spill.get(Spill::P, i),
+                    origin: f.above.into(),
+                    ns: f.ns.into(),
+                    v: f.v.into(),
+                    diffuse: spill.get(Spill::DIFFUSE, i),
+                    specular: material.specular,
+                    shininess: material.shininess,
+                    absorbed,
+                };
+                whitted::area_lights(scene, &at, q.path.rng, &mut sink);
+            }
+            whitted::bounce(
+                scene, &q.path, h.material, h.object, absorbed, &f, &mut sink,
+            );
+        }
+    }
+}
+
+/// What [`whitted::hit_point`] finds, for a packet of rays that hit one object.
+struct HitPoints<L: Lanes> {
+    material: MaterialId,
+    object: ObjectId,
+    p: V3<L>,
+    /// The geometric normal, which is also the shading normal (no bump map).
+    normal: V3<L>,
+    diffuse: V3<L>,
+    absorbed: V3<L>,
+}
+
+/// [`whitted::hit_point`] of every ray of a packet, lane-wise, where all of them hit the
+/// same object (`hits`, the nearest hits of `paths` along `rays`)
+/// and its shape and material have a lane-wise surface and diffuse colour, without a bump
+/// map; else `None`.
+#[inline(always)]
+fn hit_points<L: Lanes>(
+    scene: &Scene,
+    rays: &Rays<V3<L>>,
+    paths: &[Queued],
+    hits: &[Option<Hit>],
+) -> Option<HitPoints<L>> {
+    let first = hits[0]?;
+    let mut t = [0.0; 16];
+    for (t, hit) in t.iter_mut().zip(hits) {
+        let hit = (*hit)?;
+        if (hit.kind, hit.index) != (first.kind, first.index) {
+            return None;
+        }
+        *t = hit.t;
+    }
+    let (material_id, object_id) = scene.objects.material(first);
+    let material = &scene.materials[material_id as usize];
+    if material.bump.is_some() {
+        return None;
+    }
+    let with_uv = material.needs_uv();
+    let t = L::load(&t);
+    let (p, surface) = scene
+        .objects
+        .surface_lanes(first.kind, first.index, rays, t, with_uv)?;
+    let diffuse = scene.diffuse_lanes(material, surface.u, surface.v)?;
+    let absorbed = if paths.iter().all(|q| q.path.media.current().is_none()) {
+        V3::broadcast(Rgb::ONE)
+    } else {
+        let mut absorbed = Spill::default();
+        for (i, (q, hit)) in paths.iter().zip(hits).enumerate() {
+            if let Some(hit) = hit {
+                absorbed.set(0, i, whitted::absorption(scene, &q.path, hit.t));
+            }
+        }
+        absorbed.vectors(0)
+    };
+    Some(HitPoints {
+        material: material_id,
+        object: object_id,
+        p,
+        normal: surface.normal,
+        diffuse,
+        absorbed,
+    })
+}
+
+/// Columns of one packet's values, for moving them between lanes and single rays.
+struct Spill([[f32; 16]; Spill::COLUMNS]);
+
+impl Spill {
+    /// The first column of each value of the shading pass; the vectors take three.
+    const N: usize = 0;
+    const NS: usize = 3;
+    const V: usize = 6;
+    const ABOVE: usize = 9;
+    const BELOW: usize = 12;
+    const P: usize = 15;
+    const DIFFUSE: usize = 18;
+    const ABSORBED: usize = 21;
+    const AMBIENT: usize = 24;
+    const WEIGHT: usize = 27;
+    const SLOT: usize = 30;
+    const COLUMNS: usize = 31;
+
+    #[inline(always)]
+    fn set(&mut self, c: usize, lane: usize, v: Vec3) {
+        (self.0[c][lane], self.0[c + 1][lane], self.0[c + 2][lane]) = (v.x, v.y, v.z);
+    }
+
+    #[inline(always)]
+    fn get(&self, c: usize, lane: usize) -> Vec3 {
+        Vec3::new(self.0[c][lane], self.0[c + 1][lane], self.0[c + 2][lane])
+    }
+
+    #[inline(always)]
+    fn vectors<L: Lanes>(&self, c: usize) -> V3<L> {
+        V3::new(
+            L::load(&self.0[c]),
+            L::load(&self.0[c + 1]),
+            L::load(&self.0[c + 2]),
+        )
+    }
+
+    #[inline(always)]
+    fn store<L: Lanes>(&mut self, c: usize, v: V3<L>) {
+        v.x.store(&mut self.0[c]);
+        v.y.store(&mut self.0[c + 1]);
+        v.z.store(&mut self.0[c + 2]);
+    }
+}
+
+impl Default for Spill {
+    fn default() -> Spill {
+        Spill([[0.0; 16]; Spill::COLUMNS])
     }
 }
 

@@ -48,7 +48,9 @@ impl<const N: usize> Columns<N> {
             self.grow();
         }
         let (row_start, stride) = (&mut self.data[self.len..], self.stride);
-        for (c, x) in row.into_iter().enumerate() {
+        // By reference: moving the array into an iterator copied it through the stack,
+        // and the loads of the copy stalled on the stores just made.
+        for (c, &x) in row.iter().enumerate() {
             row_start[c * stride] = x;
         }
         self.len += 1;
@@ -62,10 +64,34 @@ impl<const N: usize> Columns<N> {
             self.grow();
         }
         let (len, stride) = (self.len, self.stride);
-        for (c, lanes) in rows.into_iter().enumerate() {
+        for (c, lanes) in rows.iter().enumerate() {
             lanes.store(&mut self.data[c * stride + len..]);
         }
         self.len += L::WIDTH;
+    }
+
+    /// Appends the rows of the lanes set in `keep`, in lane order, as [`Columns::push`]
+    /// would one by one; returns how many. A whole packet is written a column at a time.
+    #[inline(always)]
+    pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, rows: [L; N]) -> u64 {
+        if L::all(keep) {
+            self.push_lanes(rows);
+            return L::WIDTH as u64;
+        }
+        let lanes = rows.map(|v| {
+            let mut a = [0.0; 16];
+            v.store(&mut a);
+            a
+        });
+        // One trip per kept lane, by its bit: a test of every lane's bit would be a
+        // branch the predictor cannot learn.
+        let mut bits = keep.bits();
+        while bits != 0 {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            self.push(lanes.map(|column| column[lane]));
+        }
+        u64::from(keep.bits().count_ones())
     }
 
     /// Appends `rows`, room made once: each row's stores then go to addresses known
@@ -78,7 +104,7 @@ impl<const N: usize> Columns<N> {
         }
         let (len, stride) = (self.len, self.stride);
         for (i, row) in rows.enumerate() {
-            for (c, x) in row.into_iter().enumerate() {
+            for (c, &x) in row.iter().enumerate() {
                 self.data[c * stride + len + i] = x;
             }
         }
@@ -170,7 +196,7 @@ impl<const N: usize> Columns<N> {
 /// A camera sample's index in its batch as a column element: exactly, as a whole number,
 /// since a batch holds far fewer than 2²⁴ samples.
 #[inline(always)]
-fn slot_to_f32(slot: u32) -> f32 {
+pub fn slot_to_f32(slot: u32) -> f32 {
     const _: () = assert!(super::BATCH < 1 << 24, "slots are exact in f32");
     slot as f32
 }
@@ -304,8 +330,7 @@ impl ShadowQueue {
 
     /// Appends the feelers of the lanes set in `keep`, in lane order, as
     /// [`ShadowQueue::push`] would one by one; returns how many. `slot` holds the samples'
-    /// slots as [`LitQueue::slot_lanes`] or [`ShadowQueue::slot_lanes`] gives them. A
-    /// whole packet is written a column at a time.
+    /// slots as [`LitQueue::slot_lanes`] or [`ShadowQueue::slot_lanes`] gives them.
     #[inline(always)]
     pub fn push_where<L: Lanes>(
         &mut self,
@@ -316,25 +341,10 @@ impl ShadowQueue {
         radiance: V3<L>,
     ) -> u64 {
         let (o, d, r) = (rays.origin, rays.dir, radiance);
-        let columns = [o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot];
-        if L::all(keep) {
-            self.columns.push_lanes(columns);
-            return L::WIDTH as u64;
-        }
-        let lanes = columns.map(|v| {
-            let mut a = [0.0; 16];
-            v.store(&mut a);
-            a
-        });
-        // One trip per kept lane, by its bit: a test of every lane's bit would be a
-        // branch the predictor cannot learn.
-        let mut bits = keep.bits();
-        while bits != 0 {
-            let lane = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            self.columns.push(lanes.map(|column| column[lane]));
-        }
-        u64::from(keep.bits().count_ones())
+        self.columns.push_where(
+            keep,
+            [o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot],
+        )
     }
 
     /// The sample `slot` in every lane, for [`ShadowQueue::push_where`].
@@ -379,6 +389,23 @@ impl ShadowQueue {
             }
         }
     }
+}
+
+/// Shading points in lanes, as [`LitQueue::push_where`] takes them: what
+/// [`LitPoint`] holds, with each point's path weight and sample slot (as
+/// [`slot_to_f32`] gives it).
+#[derive(Clone, Copy, Debug)]
+pub struct LitLanes<L: Lanes> {
+    pub p: V3<L>,
+    pub origin: V3<L>,
+    pub ns: V3<L>,
+    pub v: V3<L>,
+    pub diffuse: V3<L>,
+    pub specular: V3<L>,
+    pub shininess: L,
+    pub absorbed: V3<L>,
+    pub weight: V3<L>,
+    pub slot: L,
 }
 
 /// Columns of a shading point in a [`LitQueue`]: eight vectors (its path's weight among
@@ -446,6 +473,52 @@ impl LitQueue {
             at.shininess,
             slot_to_f32(slot),
         ]);
+    }
+
+    /// Appends the shading points of the lanes set in `keep`, in lane order.
+    #[inline(always)]
+    pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, at: &LitLanes<L>) {
+        let [p, o, n, v, d, s, a, w] = [
+            at.p,
+            at.origin,
+            at.ns,
+            at.v,
+            at.diffuse,
+            at.specular,
+            at.absorbed,
+            at.weight,
+        ];
+        self.columns.push_where(
+            keep,
+            [
+                p.x,
+                p.y,
+                p.z,
+                o.x,
+                o.y,
+                o.z,
+                n.x,
+                n.y,
+                n.z,
+                v.x,
+                v.y,
+                v.z,
+                d.x,
+                d.y,
+                d.z,
+                s.x,
+                s.y,
+                s.z,
+                a.x,
+                a.y,
+                a.z,
+                w.x,
+                w.y,
+                w.z,
+                at.shininess,
+                at.slot,
+            ],
+        );
     }
 
     /// The samples of points `start .. start + L::WIDTH`, in the form

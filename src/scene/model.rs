@@ -3,8 +3,11 @@
 
 use crate::background::Background;
 use crate::camera::Camera;
-use crate::geometry::{Cuboid, Cylinder, Plane, Shape, Sphere, Surface, Tangents, Triangle};
+use crate::geometry::{
+    Cuboid, Cylinder, LaneSurface, Plane, Shape, Sphere, Surface, Tangents, Triangle,
+};
 use crate::light::{AreaLight, PointLight};
+use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
 use crate::shading::{Material, MaterialId};
@@ -70,6 +73,22 @@ impl<S: Shape> Object<S> {
                 }
             }
         }
+    }
+
+    /// [`Object::surface`] where rays in lanes meet the object at `t`, for an object in
+    /// world space whose shape has a lane-wise surface ([`Shape::surface_lanes`]).
+    #[inline(always)]
+    pub fn surface_lanes<L: Lanes>(
+        &self,
+        rays: &Rays<V3<L>>,
+        t: L,
+        with_uv: bool,
+    ) -> Option<(V3<L>, LaneSurface<L>)> {
+        if self.transform.is_some() {
+            return None;
+        }
+        let point = rays.at(t);
+        Some((point, self.shape.surface_lanes(point, with_uv)?))
     }
 
     /// ∂p/∂u and ∂p/∂v in world space where `ray` meets the object at `t`.
@@ -142,6 +161,27 @@ impl Objects {
             Kind::Box => self.boxes[i].surface(ray, t, with_uv),
             Kind::Cylinder => self.cylinders[i].surface(ray, t, with_uv),
             Kind::Triangle => self.triangles[i].surface(ray, t, with_uv),
+        }
+    }
+
+    /// The world points and surface where rays in lanes meet object `index` of `kind`
+    /// at `t`, if that has a lane-wise surface ([`Object::surface_lanes`]).
+    #[inline(always)]
+    pub fn surface_lanes<L: Lanes>(
+        &self,
+        kind: Kind,
+        index: u32,
+        rays: &Rays<V3<L>>,
+        t: L,
+        with_uv: bool,
+    ) -> Option<(V3<L>, LaneSurface<L>)> {
+        let i = index as usize;
+        match kind {
+            Kind::Sphere => self.spheres[i].surface_lanes(rays, t, with_uv),
+            Kind::Plane => self.planes[i].surface_lanes(rays, t, with_uv),
+            Kind::Box => self.boxes[i].surface_lanes(rays, t, with_uv),
+            Kind::Cylinder => self.cylinders[i].surface_lanes(rays, t, with_uv),
+            Kind::Triangle => self.triangles[i].surface_lanes(rays, t, with_uv),
         }
     }
 
@@ -262,6 +302,16 @@ impl Scene {
             None => material.diffuse,
         }
     }
+
+    /// [`Scene::diffuse`] at texture coordinates in lanes, where the texture has a
+    /// lane-wise form ([`Texture::eval_lanes`]).
+    #[inline(always)]
+    pub fn diffuse_lanes<L: Lanes>(&self, material: &Material, u: L, v: L) -> Option<V3<L>> {
+        match material.texture {
+            Some(t) => self.textures[t as usize].eval_lanes(u, v),
+            None => Some(V3::broadcast(material.diffuse)),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -276,6 +326,102 @@ mod tests {
             material: 0,
             id: 0,
         }
+    }
+
+    /// The lanes of [`Object::surface_lanes`] hold the bits of [`Object::surface`] for
+    /// each ray, with and without uv, at every packet width; transformed objects and a
+    /// globe's uv have no lane-wise surface.
+    #[test]
+    fn lane_surfaces_are_the_surfaces_of_one_ray() {
+        fn check<L: Lanes, S: Shape>(o: &Object<S>, rays: &[Ray]) {
+            for chunk in rays.chunks(L::WIDTH) {
+                let (mut columns, mut t) = ([[0.0f32; 16]; 6], [0.0f32; 16]);
+                for (i, ray) in chunk.iter().enumerate() {
+                    let [ox, oy, oz] = ray.origin.to_array();
+                    let [dx, dy, dz] = ray.dir.to_array();
+                    for (c, x) in [ox, oy, oz, dx, dy, dz].into_iter().enumerate() {
+                        columns[c][i] = x;
+                    }
+                    t[i] = o
+                        .intersect(ray, f32::INFINITY)
+                        .expect("rays aim at the object");
+                }
+                let v = |c: usize| {
+                    V3::new(
+                        L::load(&columns[c]),
+                        L::load(&columns[c + 1]),
+                        L::load(&columns[c + 2]),
+                    )
+                };
+                let rays_in_lanes = Rays {
+                    origin: v(0),
+                    dir: v(3),
+                };
+                for with_uv in [false, true] {
+                    let Some((p, s)) = o.surface_lanes(&rays_in_lanes, L::load(&t), with_uv) else {
+                        continue;
+                    };
+                    let mut out = [[0.0f32; 16]; 8];
+                    for (c, lanes) in [p.x, p.y, p.z, s.normal.x, s.normal.y, s.normal.z, s.u, s.v]
+                        .into_iter()
+                        .enumerate()
+                    {
+                        lanes.store(&mut out[c]);
+                    }
+                    for (i, ray) in chunk.iter().enumerate() {
+                        let one = o.surface(ray, t[i], with_uv);
+                        let [x, y, z] = one.point.to_array();
+                        let [nx, ny, nz] = one.normal.to_array();
+                        let want = [x, y, z, nx, ny, nz, one.uv.x, one.uv.y].map(f32::to_bits);
+                        let got: [u32; 8] = std::array::from_fn(|c| out[c][i].to_bits());
+                        assert_eq!(got, want, "{ray:?}, uv {with_uv}, {} lanes", L::WIDTH);
+                    }
+                }
+            }
+        }
+        let mut rng = crate::math::SampleRng::new(4, 5, 6);
+        let mut aimed = |target: Vec3| -> Vec<Ray> {
+            (0..48)
+                .map(|_| {
+                    let origin = Vec3::new(6.0 * rng.next_f32() - 3.0, 4.0, 7.0 * rng.next_f32());
+                    let jitter = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+                    Ray::new(origin, target + 0.4 * jitter - origin)
+                })
+                .collect()
+        };
+        fn world<S>(shape: S) -> Object<S> {
+            Object {
+                shape,
+                transform: None,
+                material: 0,
+                id: 0,
+            }
+        }
+        let sphere = world(Sphere {
+            center: Vec3::new(0.3, 1.1, -0.7),
+            radius: 1.3,
+        });
+        let plane = world(Plane::new(
+            Vec3::new(0.1, 1.0, 0.2),
+            Vec3::new(0.0, -0.5, 0.0),
+        ));
+        let (at_sphere, at_plane) = (aimed(Vec3::new(0.3, 1.1, -0.7)), aimed(Vec3::ZERO));
+        check::<f32, _>(&sphere, &at_sphere);
+        check::<wide::f32x8, _>(&sphere, &at_sphere);
+        check::<wide::f32x16, _>(&sphere, &at_sphere);
+        check::<f32, _>(&plane, &at_plane);
+        check::<wide::f32x4, _>(&plane, &at_plane);
+        check::<wide::f32x16, _>(&plane, &at_plane);
+        let rays = Rays::<V3<f32>>::from_ray(&at_sphere[0]);
+        assert!(
+            sphere.surface_lanes(&rays, 1.0, true).is_none(),
+            "a globe's uv"
+        );
+        let moved = placed(sphere.shape, Mat4::from_translation(glam::Vec3::X));
+        assert!(
+            moved.surface_lanes(&rays, 1.0, false).is_none(),
+            "a transform"
+        );
     }
 
     #[test]

@@ -65,6 +65,11 @@ impl Material {
         self.transmit > 0.0
     }
 
+    /// Whether a hit on it can spawn secondary rays: it reflects or transmits.
+    pub fn may_spawn(&self) -> bool {
+        self.reflect.max_element() > 0.0 || self.is_transmissive()
+    }
+
     /// Whether shading it looks at texture coordinates (a texture or a bump map does).
     pub fn needs_uv(&self) -> bool {
         self.texture.is_some() || self.bump.is_some()

@@ -10,15 +10,15 @@ pub mod media;
 
 pub use media::Media;
 
-use wide::{f32x4, i32x4};
+use wide::f32x4;
 
 use crate::light::AreaLight;
 use crate::math::lanes::{Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
-use crate::scene::{Hit, Scene};
+use crate::scene::{Hit, ObjectId, Scene};
 use crate::shading::optics::{beer, fresnel, reflect, refract};
-use crate::shading::{Material, blinn_lanes, lambert_lanes};
+use crate::shading::{Material, MaterialId, blinn_lanes, lambert_lanes};
 
 /// A ray of a path: where it goes, how deep in the tree of rays it is, how much of what
 /// it finds reaches the camera, which media it is travelling through and the random
@@ -227,29 +227,53 @@ pub fn miss(scene: &Scene, ray: &Ray) -> Rgb {
 /// the point's distance from the origin exactly as its rounding error does — Wächter and
 /// Binder's offset (Ray Tracing Gems, ch. 6). Coordinates within 1/32 of zero, whose ulps
 /// are too fine, move by a small fixed distance instead. The two sides move by opposite
-/// amounts, computed once.
+/// amounts, computed once, by [`offset_coordinates`] without a branch.
 pub fn offset_origins(p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let (above, below) = offset_points::<f32>(p.into(), n.into());
+    (above.into(), below.into())
+}
+
+/// [`offset_origins`] of points in lanes. One point moves its three coordinates at
+/// once, in the lanes of one register.
+#[inline(always)]
+pub fn offset_points<L: Lanes>(p: V3<L>, n: V3<L>) -> (V3<L>, V3<L>) {
+    if L::WIDTH == 1 {
+        // One point: its three coordinates in the lanes of one register instead.
+        let (mut pa, mut na) = ([0.0; 4], [0.0; 4]);
+        for (i, (pc, nc)) in [(p.x, n.x), (p.y, n.y), (p.z, n.z)].into_iter().enumerate() {
+            pc.store(&mut pa[i..]);
+            nc.store(&mut na[i..]);
+        }
+        let (above, below) = offset_coordinates(f32x4::new(pa), f32x4::new(na));
+        let lanes = |v: f32x4| {
+            let a = v.to_array();
+            V3::new(L::load(&a[0..]), L::load(&a[1..]), L::load(&a[2..]))
+        };
+        return (lanes(above), lanes(below));
+    }
+    let (x, y, z) = (
+        offset_coordinates(p.x, n.x),
+        offset_coordinates(p.y, n.y),
+        offset_coordinates(p.z, n.z),
+    );
+    (V3::new(x.0, y.0, z.0), V3::new(x.1, y.1, z.1))
+}
+
+/// The rule of [`offset_origins`] for one coordinate `p` of a point and `n` of its
+/// normal, lane by lane: `p` moved towards the side of `n`, and away from it.
+#[inline(always)]
+pub fn offset_coordinates<L: Lanes>(p: L, n: L) -> (L, L) {
     const ORIGIN: f32 = 1.0 / 32.0;
     const FLOAT_SCALE: f32 = 1.0 / 65536.0;
     const INT_SCALE: f32 = 256.0;
-    // The three coordinates at once, in the lanes of one register, without a branch.
-    let (p, n) = (
-        f32x4::new([p.x, p.y, p.z, 0.0]),
-        f32x4::new([n.x, n.y, n.z, 0.0]),
-    );
-    let d = f32x4::splat(FLOAT_SCALE) * n;
-    // `as i32`: towards zero, saturating, NaN to 0.
-    let ulps = (f32x4::splat(INT_SCALE) * n).trunc_int();
-    let negative = p.simd_lt(f32x4::ZERO).to_bits().cast_signed();
-    let ulps = negative.select(-ulps, ulps);
-    let bits = p.to_bits().cast_signed();
-    let moved = |bits: i32x4| f32x4::from_bits(bits.cast_unsigned());
-    let near = p.abs().simd_lt(f32x4::splat(ORIGIN));
-    let above = near.select(p + d, moved(bits + ulps)).to_array();
-    let below = near.select(p - d, moved(bits - ulps)).to_array();
+    let d = L::splat(FLOAT_SCALE) * n;
+    let ulps = (L::splat(INT_SCALE) * n).trunc_int();
+    let ulps = L::select_int(p.lt(L::splat(0.0)), -ulps, ulps);
+    let bits = p.to_int_bits();
+    let near = p.abs().lt(L::splat(ORIGIN));
     (
-        Vec3::new(above[0], above[1], above[2]),
-        Vec3::new(below[0], below[1], below[2]),
+        L::select(near, p + d, L::from_int_bits(bits + ulps)),
+        L::select(near, p - d, L::from_int_bits(bits - ulps)),
     )
 }
 
@@ -271,8 +295,20 @@ fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
 /// lights, and each area light as n × n jittered point samples.
 fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
-    sink.radiance(at.absorbed * scene.ambient * at.diffuse);
+    sink.radiance(ambient::<f32>(at.absorbed.into(), scene.ambient, at.diffuse.into()).into());
     sink.point_lights(scene, at);
+    area_lights(scene, at, rng, sink);
+}
+
+/// The ambient term `absorbed ⊗ ambient ⊗ diffuse`, lane by lane.
+#[inline(always)]
+pub fn ambient<L: Lanes>(absorbed: V3<L>, ambient: Rgb, diffuse: V3<L>) -> V3<L> {
+    absorbed * V3::broadcast(ambient) * diffuse
+}
+
+/// The feelers from `at` to the samples of every area light ([`Sink::area_light`]), the
+/// jitter of each drawn from its own fork of the shading point's stream `rng`.
+pub fn area_lights(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
     for (index, light) in scene.area_lights.iter().enumerate() {
         sink.area_light(at, light, rng.fork(stream::AREA_LIGHT + index as u64));
     }
@@ -280,45 +316,136 @@ fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Si
 
 /// The shading function (SPEC.md §2) at `hit`, the nearest hit of `path`: Beer's law over
 /// the segment just travelled, direct light, then mirror or glossy reflection and
-/// refraction (Bec, Fresnel, total internal reflection).
+/// refraction (Bec, Fresnel, total internal reflection). In three steps, which a packet
+/// tracer may take for many rays at once: what is at the hit ([`hit_point`]), the frame
+/// of the ray's side ([`frame`], lane-wise), then light and bounces ([`bounce`]).
 pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
+    let h = hit_point(scene, path, hit);
+    let f = frame::<f32>(
+        h.p.into(),
+        h.normal.into(),
+        h.shading_normal.into(),
+        path.ray.dir.into(),
+    );
+    let material = &scene.materials[h.material as usize];
+    let lit = LitPoint {
+        p: h.p,
+        origin: f.above.into(),
+        ns: f.ns.into(),
+        v: f.v.into(),
+        diffuse: h.diffuse,
+        specular: material.specular,
+        shininess: material.shininess,
+        absorbed: h.absorbed,
+    };
+    direct_light(scene, &lit, path.rng, sink);
+    bounce(scene, path, h.material, h.object, h.absorbed, &f, sink);
+}
+
+/// What is at the nearest hit of a path, whichever side the ray came from.
+#[derive(Clone, Copy, Debug)]
+pub struct HitPoint {
+    pub material: MaterialId,
+    pub object: ObjectId,
+    pub p: Vec3,
+    /// Unit outward geometric normal: it places new ray origins.
+    pub normal: Vec3,
+    /// Unit outward shading normal: the geometric one, or bump-mapped.
+    pub shading_normal: Vec3,
+    pub diffuse: Rgb,
+    /// Beer's law over the segment just travelled, in the medium it travelled through.
+    pub absorbed: Rgb,
+}
+
+/// The surface, material and absorption at `hit`, the nearest hit of `path`.
+#[inline(always)]
+pub fn hit_point(scene: &Scene, path: &PathRay, hit: Hit) -> HitPoint {
     let ray = &path.ray;
     let (material_id, object_id) = scene.objects.material(hit);
     let material = &scene.materials[material_id as usize];
     let surface = scene.objects.surface(ray, hit, material.needs_uv());
-    // Beer's law over the segment just travelled, in the medium it travelled through.
-    let absorbed = match path.media.current() {
-        Some(m) => beer(scene.materials[m as usize].filter, hit.t * ray.dir.length()),
-        None => Rgb::ONE,
+    let absorbed = absorption(scene, path, hit.t);
+    let shading_normal = match &material.bump {
+        None => surface.normal,
+        Some(bump) => bump.shading_normal(&surface, || scene.objects.tangents(ray, hit)),
     };
-    let p = surface.point;
-    // Normals face the side the ray comes from; `front` says whether that is outside.
-    // `n` is geometric (it places new ray origins), `ns` the shading normal (bumped).
-    let front = surface.normal.dot(ray.dir) < 0.0;
-    let side = if front { 1.0 } else { -1.0 };
-    let n = side * surface.normal;
-    let ns = side
-        * match &material.bump {
-            None => surface.normal,
-            Some(bump) => bump.shading_normal(&surface, || scene.objects.tangents(ray, hit)),
-        };
-    let v = -ray.dir;
-    // Rays leaving on the ray's side start at `above`, those going through at `below`.
-    let (above, below) = offset_origins(p, n);
-    let lit = LitPoint {
-        p,
-        origin: above,
-        ns,
-        v,
+    HitPoint {
+        material: material_id,
+        object: object_id,
+        p: surface.point,
+        normal: surface.normal,
+        shading_normal,
         diffuse: scene.diffuse(material, surface.uv),
-        specular: material.specular,
-        shininess: material.shininess,
         absorbed,
-    };
-    direct_light(scene, &lit, path.rng, sink);
+    }
+}
+
+/// Beer's law over the segment of `path` up to `t`, in the medium it travels through.
+#[inline(always)]
+pub fn absorption(scene: &Scene, path: &PathRay, t: f32) -> Rgb {
+    match path.media.current() {
+        Some(m) => beer(
+            scene.materials[m as usize].filter,
+            t * path.ray.dir.length(),
+        ),
+        None => Rgb::ONE,
+    }
+}
+
+/// The shading frame at hit points in lanes, on the side each ray came from.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<L: Lanes> {
+    /// Whether the ray came from outside (the side the outward normal points to).
+    pub front: L::Mask,
+    /// Geometric normal, on the ray's side.
+    pub n: V3<L>,
+    /// Shading normal, on the ray's side.
+    pub ns: V3<L>,
+    /// Towards the viewer.
+    pub v: V3<L>,
+    /// Where rays leaving on the ray's side start ([`offset_origins`]).
+    pub above: V3<L>,
+    /// Where rays going through start.
+    pub below: V3<L>,
+}
+
+/// The frame at points `p` of outward normals `normal` (geometric) and `shading_normal`,
+/// hit by rays of direction `dir`: normals face the side the ray comes from.
+#[inline(always)]
+pub fn frame<L: Lanes>(p: V3<L>, normal: V3<L>, shading_normal: V3<L>, dir: V3<L>) -> Frame<L> {
+    let front = normal.dot(dir).lt(L::splat(0.0));
+    let side = L::select(front, L::splat(1.0), L::splat(-1.0));
+    let n = normal.scale(side);
+    let (above, below) = offset_points(p, n);
+    Frame {
+        front,
+        n,
+        ns: shading_normal.scale(side),
+        v: V3::new(-dir.x, -dir.y, -dir.z),
+        above,
+        below,
+    }
+}
+
+/// The rays `path` spawns at its hit point of frame `f`, below the depth limit:
+/// mirror or glossy reflection and refraction (Bec, Fresnel, total internal reflection).
+/// `material` and `object` are the hit's ([`HitPoint`]), `absorbed` the Beer absorption
+/// that reached it.
+pub fn bounce(
+    scene: &Scene,
+    path: &PathRay,
+    material_id: MaterialId,
+    object_id: ObjectId,
+    absorbed: Rgb,
+    f: &Frame<f32>,
+    sink: &mut impl Sink,
+) {
     if path.depth >= scene.settings.max_depth {
         return;
     }
+    let material = &scene.materials[material_id as usize];
+    let (dir, front) = (path.ray.dir, f.front);
+    let (n, ns, v): (Vec3, Vec3, Vec3) = (f.n.into(), f.ns.into(), f.v.into());
 
     // Split the transmitted weight between reflection and refraction.
     let mut reflect_weight = material.reflect;
@@ -330,7 +457,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
         } else {
             1.0 / material.ior
         };
-        match refract(ray.dir, ns, 1.0 / eta) {
+        match refract(dir, ns, 1.0 / eta) {
             None => reflect_weight += Rgb::splat(material.transmit), // total internal reflection
             Some(t) if material.fresnel => {
                 let f = fresnel(v.dot(ns), eta);
@@ -342,9 +469,18 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     }
 
     if reflect_weight.max_element() > 0.0 {
-        let mirror = reflect(ray.dir, ns);
+        let mirror = reflect(dir, ns);
         let weight = absorbed * reflect_weight;
-        reflection(scene, above, n, mirror, weight, path, material, sink);
+        reflection(
+            scene,
+            f.above.into(),
+            n,
+            mirror,
+            weight,
+            path,
+            material,
+            sink,
+        );
     }
     if let Some((t, weight)) = refraction
         && weight > 0.0
@@ -355,7 +491,7 @@ pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
             path.media.left(object_id)
         };
         let weight = absorbed * weight;
-        let ray = Ray::new(below, t.normalize());
+        let ray = Ray::new(f.below.into(), t.normalize());
         if let Some(refracted) =
             path.spawn(scene, ray, weight, media, path.rng.fork(stream::REFRACT))
         {
@@ -430,9 +566,10 @@ mod tests {
         assert_eq!(std::mem::size_of::<PathRay>(), 96);
     }
 
-    /// The lane-wise offset against the rule written out one coordinate at a time, bit
-    /// for bit: near the origin and away from it, on both sides of zero, at ±0, for
-    /// normals of every direction, huge and non-finite ones included.
+    /// The offset against the rule written out one coordinate at a time, bit for bit,
+    /// for one point and in the lanes of every packet width: near the origin and away
+    /// from it, on both sides of zero, at ±0, for normals of every direction, huge and
+    /// non-finite ones included.
     #[test]
     fn offset_origins_moves_each_coordinate_as_the_rule_says() {
         fn coordinate(p: f32, n: f32) -> (f32, f32) {
@@ -480,6 +617,7 @@ mod tests {
             .chain([f32::INFINITY, f32::NEG_INFINITY, f32::NAN])
             .collect();
         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let mut cases = Vec::new();
         for &p in &values {
             for n in normals.windows(3) {
                 let (pv, nv) = (Vec3::new(p, -p, 0.5 * p), Vec3::new(n[0], n[1], n[2]));
@@ -493,7 +631,39 @@ mod tests {
                 let below_want = Vec3::new(want[0].1, want[1].1, want[2].1);
                 assert_eq!(bits(above), bits(above_want), "{pv} {nv}");
                 assert_eq!(bits(below), bits(below_want), "{pv} {nv}");
+                cases.push([pv, nv, above_want, below_want]);
             }
         }
+        // The same cases in the lanes of every packet width: point, normal, and the
+        // offsets wanted.
+        fn lanes<L: Lanes>(cases: &[[Vec3; 4]]) {
+            for chunk in cases.chunks(L::WIDTH) {
+                // Vector `k` of the chunk's cases, in lanes.
+                let vectors = |k: usize| {
+                    let mut a = [[0.0; 16]; 3];
+                    for (i, case) in chunk.iter().enumerate() {
+                        (a[0][i], a[1][i], a[2][i]) = (case[k].x, case[k].y, case[k].z);
+                    }
+                    V3::new(L::load(&a[0]), L::load(&a[1]), L::load(&a[2]))
+                };
+                let (above, below) = offset_points::<L>(vectors(0), vectors(1));
+                let lane = |v: V3<L>, i: usize| {
+                    let mut a = [[0.0; 16]; 3];
+                    v.x.store(&mut a[0]);
+                    v.y.store(&mut a[1]);
+                    v.z.store(&mut a[2]);
+                    [a[0][i], a[1][i], a[2][i]].map(f32::to_bits)
+                };
+                for (i, [p, n, above_want, below_want]) in chunk.iter().enumerate() {
+                    let what = format!("{p} {n}, {} lanes", L::WIDTH);
+                    let want = |v: &Vec3| v.to_array().map(f32::to_bits);
+                    assert_eq!(lane(above, i), want(above_want), "{what}");
+                    assert_eq!(lane(below, i), want(below_want), "{what}");
+                }
+            }
+        }
+        lanes::<wide::f32x4>(&cases);
+        lanes::<wide::f32x8>(&cases);
+        lanes::<wide::f32x16>(&cases);
     }
 }
