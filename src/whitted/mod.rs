@@ -431,6 +431,7 @@ pub fn frame<L: Lanes>(p: V3<L>, normal: V3<L>, shading_normal: V3<L>, dir: V3<L
 /// mirror or glossy reflection and refraction (Bec, Fresnel, total internal reflection).
 /// `material` and `object` are the hit's ([`HitPoint`]), `absorbed` the Beer absorption
 /// that reached it.
+#[inline(always)]
 pub fn bounce(
     scene: &Scene,
     path: &PathRay,
