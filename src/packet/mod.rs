@@ -245,8 +245,8 @@ struct Queues<'a> {
 /// side by side hit the same surface) is shaded lane-wise in the steps of
 /// [`whitted::shade`]: its hit points ([`hit_points`]), frames ([`whitted::frame`]),
 /// ambient light and shading points at once, then each ray's area lights and bounces
-/// ([`whitted::bounce`]). Any other packet is shaded ray by ray by [`whitted::shade`]
-/// itself. Both give each ray the same bits, and the queues receive what they would
+/// ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
+/// by [`whitted::shade`] itself. Both give each ray the same bits, and the queues receive what they would
 /// from the rays one by one, in the same order.
 /// Not inlined, so that profiles show the pass as a function of its own (a call per
 /// bounce of a batch costs nothing measurable).
@@ -270,7 +270,12 @@ fn shade<L: Lanes>(
             &hits[start..start + used],
         );
         let rays = queue.rays.packet::<L>(start);
-        let Some(h) = hit_points(scene, &rays, paths, hits) else {
+        // One lane gains nothing from the lane-wise steps.
+        let points = match L::WIDTH {
+            1 => None,
+            _ => hit_points(scene, &rays, paths, hits),
+        };
+        let Some(h) = points else {
             for (q, hit) in paths.iter().zip(hits) {
                 let mut sink = QueueSink::<L> {
                     slot: q.slot,
