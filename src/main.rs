@@ -654,6 +654,13 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
                 pass.seconds, pass.rays
             )?;
         }
+        writeln!(
+            out,
+            "shaded lane-wise: {} of {} rays ({:.1} %)",
+            p.shade_lanewise,
+            p.shade.rays,
+            100.0 * p.shade_lanewise as f64 / p.shade.rays.max(1) as f64
+        )?;
         let (i, o) = (&p.intersect_occupancy, &p.occlude_occupancy);
         writeln!(
             out,

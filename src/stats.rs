@@ -170,6 +170,10 @@ pub struct PassStats {
     pub intersect: Pass,
     /// Hit attributes, direct light, feelers and secondary rays written to queues.
     pub shade: Pass,
+    /// Of the rays the shading pass processed, those it shaded lane-wise (packets whose
+    /// rays all hit one object with a lane-wise surface and diffuse colour); the others
+    /// it shaded one at a time.
+    pub shade_lanewise: u64,
     /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
     /// written).
     pub light: Pass,
@@ -188,6 +192,7 @@ impl AddAssign for PassStats {
         self.camera += o.camera;
         self.intersect += o.intersect;
         self.shade += o.shade;
+        self.shade_lanewise += o.shade_lanewise;
         self.light += o.light;
         self.occlude += o.occlude;
         self.reconstruct += o.reconstruct;

@@ -88,6 +88,9 @@ fn stats_json_has_the_documented_keys() {
         traced.iter().sum::<u64>()
     );
     assert_eq!(passes["occlude"]["rays"], r["shadow"]);
+    // Packets of the floor at least are shaded lane-wise (the width is never 1 here).
+    let lanewise = passes["shade_lanewise"].as_u64().unwrap();
+    assert!(lanewise > 0 && lanewise <= passes["shade"]["rays"].as_u64().unwrap());
     for occupancy in ["intersect_occupancy", "occlude_occupancy"] {
         for kind in ["primary", "secondary"] {
             let o = &passes[occupancy][kind];

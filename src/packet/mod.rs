@@ -209,7 +209,7 @@ fn trace<L: Lanes>(
         };
         *i_occ += occupancy;
 
-        timed(&mut stats.shade, queue.len(), || {
+        stats.shade_lanewise += timed(&mut stats.shade, queue.len(), || {
             let queues = Queues { shadows, next, lit };
             shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
         });
@@ -246,10 +246,10 @@ struct Queues<'a> {
 /// [`whitted::shade`]: its hit points ([`hit_points`]), frames ([`whitted::frame`]),
 /// ambient light and shading points at once, then each ray's area lights and bounces
 /// ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
-/// by [`whitted::shade`] itself. Both give each ray the same bits, and the queues receive what they would
-/// from the rays one by one, in the same order.
-/// Not inlined, so that profiles show the pass as a function of its own (a call per
-/// bounce of a batch costs nothing measurable).
+/// by [`whitted::shade`] itself. Both give each ray the same bits, and the queues
+/// receive what they would from the rays one by one, in the same order. Returns how
+/// many rays it shaded lane-wise. Not inlined, so that profiles show the pass as a
+/// function of its own (a call per bounce of a batch costs nothing measurable).
 #[inline(never)]
 fn shade<L: Lanes>(
     scene: &Scene,
@@ -258,9 +258,10 @@ fn shade<L: Lanes>(
     queues: Queues,
     radiance: &mut [Rgb],
     counts: &mut RayCounts,
-) {
+) -> u64 {
     let Queues { shadows, next, lit } = queues;
     let len = queue.len();
+    let mut lanewise = 0;
     // Lanes beyond a packet's rays keep what an earlier packet left: they are masked.
     let mut spill = Spill::default();
     for start in (0..len).step_by(L::WIDTH) {
@@ -294,6 +295,7 @@ fn shade<L: Lanes>(
             }
             continue;
         };
+        lanewise += used as u64;
 
         let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
         let material = &scene.materials[h.material as usize];
@@ -375,6 +377,7 @@ fn shade<L: Lanes>(
             );
         }
     }
+    lanewise
 }
 
 /// What [`whitted::hit_point`] finds, for a packet of rays that hit one object.
