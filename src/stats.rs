@@ -172,7 +172,7 @@ pub struct PassStats {
     pub shade: Pass,
     /// Of the rays the shading pass processed, those it shaded lane-wise (packets whose
     /// rays all hit one object with a lane-wise surface and diffuse colour); the others
-    /// it shaded one at a time.
+    /// it shaded one at a time, as it does every ray at W = 1.
     pub shade_lanewise: u64,
     /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
     /// written).

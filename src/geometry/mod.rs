@@ -72,7 +72,8 @@ pub trait Shape {
 
     /// [`Shape::surface`] at the points `p` of lanes (without `with_uv`, uv (0, 0), as
     /// [`Shape::normal`] gives the normal alone), for the shapes whose surface is written
-    /// lane-wise; `None` for the others, which a packet tracer then shades ray by ray.
+    /// lane-wise (planes; spheres without uv); `None` for the others, which a packet
+    /// tracer then shades ray by ray.
     /// A shape that has it computes [`Shape::surface`] with the same functions, so the
     /// lanes get the bits one ray gets.
     fn surface_lanes<L: Lanes>(&self, _p: V3<L>, _with_uv: bool) -> Option<LaneSurface<L>> {

@@ -10,8 +10,9 @@
 //!    their feelers to the samples of each area light written to the shadow queue (their
 //!    radiance W samples at a time: they share the point) and reflection/refraction/glossy
 //!    rays to the next ray queue, each with its throughput weight. Lane-wise up to the
-//!    queued shading points where the packet's rays all hit one object of a lane-wise
-//!    surface (rays side by side mostly do), else ray by ray;
+//!    queued shading points where the packet's rays all hit one untransformed plane, or
+//!    sphere of an untextured material, without a bump map or image texture (`--stats`
+//!    counts them), else ray by ray, as always at W = 1;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
@@ -241,8 +242,9 @@ struct Queues<'a> {
 
 /// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded or given
 /// the background, into the queues and `radiance`, a packet at a time. A packet whose
-/// rays all hit one object with a lane-wise surface and texture (most packets: rays
-/// side by side hit the same surface) is shaded lane-wise in the steps of
+/// rays all hit one object with a lane-wise surface and texture ([`hit_points`]: one
+/// miss, a second object or a box, cylinder or triangle sends it ray by ray) is shaded
+/// lane-wise in the steps of
 /// [`whitted::shade`]: its hit points ([`hit_points`]), frames ([`whitted::frame`]),
 /// ambient light and shading points at once, then each ray's area lights and bounces
 /// ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
@@ -306,6 +308,7 @@ fn shade<L: Lanes>(
         for (i, q) in paths.iter().enumerate() {
             radiance[q.slot as usize] += q.weight * spill.get(Spill::AMBIENT, i);
         }
+        // As `QueueSink::radiance` and `QueueSink::point_lights` take one ray's.
         if !scene.lights.is_empty() {
             for (i, q) in paths.iter().enumerate() {
                 spill.set(Spill::WEIGHT, i, q.weight);

@@ -48,8 +48,6 @@ impl<const N: usize> Columns<N> {
             self.grow();
         }
         let (row_start, stride) = (&mut self.data[self.len..], self.stride);
-        // By reference: moving the array into an iterator copied it through the stack,
-        // and the loads of the copy stalled on the stores just made.
         for (c, &x) in row.iter().enumerate() {
             row_start[c * stride] = x;
         }
@@ -64,6 +62,9 @@ impl<const N: usize> Columns<N> {
             self.grow();
         }
         let (len, stride) = (self.len, self.stride);
+        // By reference: moving the array into an iterator copied it through the stack,
+        // and the loads of the copy stalled on the stores just made (two thirds of the
+        // lane-wise shading's time, when it pushed 26 columns so).
         for (c, lanes) in rows.iter().enumerate() {
             lanes.store(&mut self.data[c * stride + len..]);
         }

@@ -65,7 +65,8 @@ impl Material {
         self.transmit > 0.0
     }
 
-    /// Whether a hit on it can spawn secondary rays: it reflects or transmits.
+    /// Whether a hit on it can spawn secondary rays: it reflects or transmits (the cases
+    /// in which [`crate::whitted::bounce`] spawns any).
     pub fn may_spawn(&self) -> bool {
         self.reflect.max_element() > 0.0 || self.is_transmissive()
     }

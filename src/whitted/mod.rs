@@ -4,7 +4,10 @@
 //! these to a [`Sink`]: the reference tracer's sink traces feelers and secondary rays at
 //! once, by recursion; the packet tracer's writes them to queues and traces them later,
 //! in batches. The decisions and formulas therefore exist once, and both tracers see the
-//! same random numbers for the same path.
+//! same random numbers for the same path. The packet tracer also takes the steps of
+//! [`shade`] for a whole packet at once (`packet::shade`): it calls the same functions
+//! on lanes and writes the ambient light and shading points to its queues itself, as its
+//! sink would, so a change to [`direct_light`] must be made there too.
 
 pub mod media;
 
@@ -293,7 +296,8 @@ fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
 }
 
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
-/// lights, and each area light as n × n jittered point samples.
+/// lights, and each area light as n × n jittered point samples. The packet tracer's
+/// lane-wise shading (`packet::shade`) takes these steps in the same order.
 fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
     sink.radiance(ambient::<f32>(at.absorbed.into(), scene.ambient, at.diffuse.into()).into());
     sink.point_lights(scene, at);
@@ -316,9 +320,10 @@ pub fn area_lights(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl
 
 /// The shading function (SPEC.md §2) at `hit`, the nearest hit of `path`: Beer's law over
 /// the segment just travelled, direct light, then mirror or glossy reflection and
-/// refraction (Bec, Fresnel, total internal reflection). In three steps, which a packet
-/// tracer may take for many rays at once: what is at the hit ([`hit_point`]), the frame
-/// of the ray's side ([`frame`], lane-wise), then light and bounces ([`bounce`]).
+/// refraction (Bec, Fresnel, total internal reflection). In steps which a packet tracer
+/// may take for many rays at once: what is at the hit ([`hit_point`]), the frame of the
+/// ray's side ([`frame`], written over lanes, here one), the direct light
+/// ([`direct_light`]), then the bounces ([`bounce`]).
 pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     let h = hit_point(scene, path, hit);
     let f = frame::<f32>(
@@ -429,6 +434,8 @@ pub fn frame<L: Lanes>(p: V3<L>, normal: V3<L>, shading_normal: V3<L>, dir: V3<L
 
 /// The rays `path` spawns at its hit point of frame `f`, below the depth limit:
 /// mirror or glossy reflection and refraction (Bec, Fresnel, total internal reflection).
+/// None unless the material reflects or transmits ([`Material::may_spawn`], which must
+/// stay in step with this function).
 /// `material` and `object` are the hit's ([`HitPoint`]), `absorbed` the Beer absorption
 /// that reached it.
 #[inline(always)]
