@@ -686,7 +686,8 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             "Ours: the slowest scene under the reference tracer is {s} ({} ms); rays per \
              second, not scene time, compare the scenes, and the packet tracer's gain is \
              largest where intersection and occlusion dominate (many objects, many shadow \
-             rays) and smallest where per-ray shading does, because shading stays scalar.\n",
+             rays) and smallest where shading does, because most of it is still done one \
+             ray at a time (lane-wise only for packets that hit one plane or sphere).\n",
             ms(Some(e))
         )?,
         None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,

@@ -261,7 +261,7 @@ fn shade<L: Lanes>(
     radiance: &mut [Rgb],
     counts: &mut RayCounts,
 ) -> u64 {
-    let Queues { shadows, next, lit } = queues;
+    let mut queues = queues;
     let len = queue.len();
     let mut lanewise = 0;
     // Lanes beyond a packet's rays keep what an earlier packet left: they are masked.
@@ -280,16 +280,7 @@ fn shade<L: Lanes>(
         };
         let Some(h) = points else {
             for (q, hit) in paths.iter().zip(hits) {
-                let mut sink = QueueSink::<L> {
-                    slot: q.slot,
-                    weight: q.weight,
-                    radiance,
-                    shadows,
-                    next,
-                    lit,
-                    counts,
-                    lanes: PhantomData,
-                };
+                let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
                 match hit {
                     None => sink.radiance(whitted::miss(scene, &q.path.ray)),
                     Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
@@ -326,7 +317,7 @@ fn shade<L: Lanes>(
                 weight: spill.vectors(Spill::WEIGHT),
                 slot: L::load(&spill.0[Spill::SLOT]),
             };
-            lit.push_where(first_lanes::<L>(used), &at);
+            queues.lit.push_where(first_lanes::<L>(used), &at);
         }
         if scene.area_lights.is_empty() && !material.may_spawn() {
             continue;
@@ -343,16 +334,7 @@ fn shade<L: Lanes>(
         spill.store(Spill::DIFFUSE, h.diffuse);
         spill.store(Spill::ABSORBED, h.absorbed);
         for (i, q) in paths.iter().enumerate() {
-            let mut sink = QueueSink::<L> {
-                slot: q.slot,
-                weight: q.weight,
-                radiance,
-                shadows,
-                next,
-                lit,
-                counts,
-                lanes: PhantomData,
-            };
+            let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
             let f = whitted::Frame::<f32> {
                 front: front & (1 << i) != 0,
                 n: spill.get(Spill::N, i).into(),
@@ -633,7 +615,26 @@ struct QueueSink<'a, L> {
     lanes: PhantomData<L>,
 }
 
-impl<L: Lanes> QueueSink<'_, L> {
+impl<'a, L: Lanes> QueueSink<'a, L> {
+    /// The sink of the queued ray `q`, into `queues` and `radiance`.
+    fn new(
+        q: &Queued,
+        queues: &'a mut Queues,
+        radiance: &'a mut [Rgb],
+        counts: &'a mut RayCounts,
+    ) -> QueueSink<'a, L> {
+        QueueSink {
+            slot: q.slot,
+            weight: q.weight,
+            radiance,
+            shadows: &mut *queues.shadows,
+            next: &mut *queues.next,
+            lit: &mut *queues.lit,
+            counts,
+            lanes: PhantomData,
+        }
+    }
+
     /// The feelers from `at` to the first `used` of the area light samples in `points`
     /// (their x, y and z, and 1 where the sample shines on `at`, else 0): the feelers of
     /// the default [`Sink::area_light`], their radiance computed a packet at a time.

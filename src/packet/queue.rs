@@ -311,22 +311,22 @@ impl ShadowQueue {
     const RADIANCE: usize = 7;
     const SLOT: usize = 10;
 
+    /// A feeler's row of columns, or a packet's.
+    #[inline(always)]
+    fn row<L: Lanes>(rays: Rays<V3<L>>, distance: L, slot: L, radiance: V3<L>) -> [L; 11] {
+        let (o, d, r) = (rays.origin, rays.dir, radiance);
+        [o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot]
+    }
+
     #[inline(always)]
     pub fn push(&mut self, ray: &Ray, distance: f32, slot: u32, radiance: Rgb) {
-        let (o, d, r) = (ray.origin, ray.dir, radiance);
-        self.columns.push([
-            o.x,
-            o.y,
-            o.z,
-            d.x,
-            d.y,
-            d.z,
-            distance,
-            r.x,
-            r.y,
-            r.z,
-            slot_to_f32(slot),
-        ]);
+        let ray = Rays {
+            origin: ray.origin.into(),
+            dir: ray.dir.into(),
+        };
+        let slot = slot_to_f32(slot);
+        self.columns
+            .push(Self::row::<f32>(ray, distance, slot, radiance.into()));
     }
 
     /// Appends the feelers of the lanes set in `keep`, in lane order, as
@@ -341,11 +341,8 @@ impl ShadowQueue {
         slot: L,
         radiance: V3<L>,
     ) -> u64 {
-        let (o, d, r) = (rays.origin, rays.dir, radiance);
-        self.columns.push_where(
-            keep,
-            [o.x, o.y, o.z, d.x, d.y, d.z, distance, r.x, r.y, r.z, slot],
-        )
+        self.columns
+            .push_where(keep, Self::row(rays, distance, slot, radiance))
     }
 
     /// The sample `slot` in every lane, for [`ShadowQueue::push_where`].
@@ -434,8 +431,9 @@ impl LitQueue {
     pub const SHININESS: usize = 24;
     const SLOT: usize = 25;
 
+    /// A shading point's row of columns, or a packet's.
     #[inline(always)]
-    pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
+    fn row<L: Lanes>(at: &LitLanes<L>) -> [L; LIT_COLUMNS] {
         let [p, o, n, v, d, s, a, w] = [
             at.p,
             at.origin,
@@ -444,9 +442,9 @@ impl LitQueue {
             at.diffuse,
             at.specular,
             at.absorbed,
-            weight,
+            at.weight,
         ];
-        self.columns.push([
+        [
             p.x,
             p.y,
             p.z,
@@ -472,54 +470,31 @@ impl LitQueue {
             w.y,
             w.z,
             at.shininess,
-            slot_to_f32(slot),
-        ]);
+            at.slot,
+        ]
+    }
+
+    #[inline(always)]
+    pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
+        let at = LitLanes::<f32> {
+            p: at.p.into(),
+            origin: at.origin.into(),
+            ns: at.ns.into(),
+            v: at.v.into(),
+            diffuse: at.diffuse.into(),
+            specular: at.specular.into(),
+            shininess: at.shininess,
+            absorbed: at.absorbed.into(),
+            weight: weight.into(),
+            slot: slot_to_f32(slot),
+        };
+        self.columns.push(Self::row(&at));
     }
 
     /// Appends the shading points of the lanes set in `keep`, in lane order.
     #[inline(always)]
     pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, at: &LitLanes<L>) {
-        let [p, o, n, v, d, s, a, w] = [
-            at.p,
-            at.origin,
-            at.ns,
-            at.v,
-            at.diffuse,
-            at.specular,
-            at.absorbed,
-            at.weight,
-        ];
-        self.columns.push_where(
-            keep,
-            [
-                p.x,
-                p.y,
-                p.z,
-                o.x,
-                o.y,
-                o.z,
-                n.x,
-                n.y,
-                n.z,
-                v.x,
-                v.y,
-                v.z,
-                d.x,
-                d.y,
-                d.z,
-                s.x,
-                s.y,
-                s.z,
-                a.x,
-                a.y,
-                a.z,
-                w.x,
-                w.y,
-                w.z,
-                at.shininess,
-                at.slot,
-            ],
-        );
+        self.columns.push_where(keep, Self::row(at));
     }
 
     /// The samples of points `start .. start + L::WIDTH`, in the form
