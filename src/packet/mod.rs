@@ -244,10 +244,9 @@ struct Queues<'a> {
 /// the background, into the queues and `radiance`, a packet at a time. A packet whose
 /// rays all hit one object with a lane-wise surface and texture ([`hit_points`]: one
 /// miss, a second object or a box, cylinder or triangle sends it ray by ray) is shaded
-/// lane-wise in the steps of
-/// [`whitted::shade`]: its hit points ([`hit_points`]), frames ([`whitted::frame`]),
-/// ambient light and shading points at once, then each ray's area lights and bounces
-/// ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
+/// lane-wise in the steps of [`whitted::shade`]: its hit points, frames
+/// ([`whitted::frame`]), ambient light and shading points at once, then each ray's area
+/// lights and bounces ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
 /// by [`whitted::shade`] itself. Both give each ray the same bits, and the queues
 /// receive what they would from the rays one by one, in the same order. Returns how
 /// many rays it shaded lane-wise. Not inlined, so that profiles show the pass as a
@@ -377,9 +376,9 @@ struct HitPoints<L: Lanes> {
 }
 
 /// [`whitted::hit_point`] of every ray of a packet, lane-wise, where all of them hit the
-/// same object (`hits`, the nearest hits of `paths` along `rays`)
-/// and its shape and material have a lane-wise surface and diffuse colour, without a bump
-/// map; else `None`.
+/// same object (`hits`, the nearest hits of `paths` along `rays`) and its shape and
+/// material have a lane-wise surface and diffuse colour, without a bump map; else
+/// `None`.
 #[inline(always)]
 fn hit_points<L: Lanes>(
     scene: &Scene,
