@@ -230,14 +230,9 @@ pub fn miss(scene: &Scene, ray: &Ray) -> Rgb {
 /// the point's distance from the origin exactly as its rounding error does — Wächter and
 /// Binder's offset (Ray Tracing Gems, ch. 6). Coordinates within 1/32 of zero, whose ulps
 /// are too fine, move by a small fixed distance instead. The two sides move by opposite
-/// amounts, computed once, by [`offset_coordinates`] without a branch.
-pub fn offset_origins(p: Vec3, n: Vec3) -> (Vec3, Vec3) {
-    let (above, below) = offset_points::<f32>(p.into(), n.into());
-    (above.into(), below.into())
-}
-
-/// [`offset_origins`] of points in lanes. One point moves its three coordinates at
-/// once, in the lanes of one register.
+/// amounts, computed once, by [`offset_coordinates`] without a branch; for points in
+/// lanes, or one point (`L = f32`), which moves its three coordinates at once, in the
+/// lanes of one register.
 #[inline(always)]
 pub fn offset_points<L: Lanes>(p: V3<L>, n: V3<L>) -> (V3<L>, V3<L>) {
     if L::WIDTH == 1 {
@@ -262,7 +257,7 @@ pub fn offset_points<L: Lanes>(p: V3<L>, n: V3<L>) -> (V3<L>, V3<L>) {
     (V3::new(x.0, y.0, z.0), V3::new(x.1, y.1, z.1))
 }
 
-/// The rule of [`offset_origins`] for one coordinate `p` of a point and `n` of its
+/// The rule of [`offset_points`] for one coordinate `p` of a point and `n` of its
 /// normal, lane by lane: `p` moved towards the side of `n`, and away from it.
 #[inline(always)]
 pub fn offset_coordinates<L: Lanes>(p: L, n: L) -> (L, L) {
@@ -408,7 +403,7 @@ pub struct Frame<L: Lanes> {
     pub ns: V3<L>,
     /// Towards the viewer.
     pub v: V3<L>,
-    /// Where rays leaving on the ray's side start ([`offset_origins`]).
+    /// Where rays leaving on the ray's side start ([`offset_points`]).
     pub above: V3<L>,
     /// Where rays going through start.
     pub below: V3<L>,
@@ -579,7 +574,7 @@ mod tests {
     /// from it, on both sides of zero, at ±0, for normals of every direction, huge and
     /// non-finite ones included.
     #[test]
-    fn offset_origins_moves_each_coordinate_as_the_rule_says() {
+    fn offset_points_move_each_coordinate_as_the_rule_says() {
         fn coordinate(p: f32, n: f32) -> (f32, f32) {
             if p.abs() < 1.0 / 32.0 {
                 let d = n / 65536.0;
@@ -629,7 +624,8 @@ mod tests {
         for &p in &values {
             for n in normals.windows(3) {
                 let (pv, nv) = (Vec3::new(p, -p, 0.5 * p), Vec3::new(n[0], n[1], n[2]));
-                let (above, below) = offset_origins(pv, nv);
+                let (above, below) = offset_points::<f32>(pv.into(), nv.into());
+                let (above, below): (Vec3, Vec3) = (above.into(), below.into());
                 let want = [
                     coordinate(pv.x, nv.x),
                     coordinate(pv.y, nv.y),
