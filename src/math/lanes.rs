@@ -78,6 +78,11 @@ pub trait Lanes:
     /// `if_true` where `mask` is set, else `if_false`.
     fn select_int(mask: Self::Mask, if_true: Self::Int, if_false: Self::Int) -> Self::Int;
 
+    /// The lanes set in `keep`, moved to the front in lane order; the lanes behind them
+    /// are unspecified. One instruction (`vcompressps`) in a build for AVX-512, else lane
+    /// by lane.
+    fn compress(self, keep: Self::Mask) -> Self;
+
     /// Whether every lane of `mask` is set.
     #[inline(always)]
     fn all(mask: Self::Mask) -> bool {
@@ -110,6 +115,11 @@ impl LaneMask for bool {
 
 impl Lanes for f32 {
     type Mask = bool;
+
+    #[inline(always)]
+    fn compress(self, _keep: bool) -> f32 {
+        self
+    }
     type Int = Wrapping<i32>;
     const WIDTH: usize = 1;
 
@@ -199,6 +209,59 @@ impl Lanes for f32 {
     }
 }
 
+/// [`Lanes::compress`] lane by lane, for builds without AVX-512.
+#[allow(dead_code)] // every vector type has its instruction in an AVX-512 build
+#[inline(always)]
+fn compress_by_lane<L: Lanes>(v: L, keep: L::Mask) -> L {
+    let (mut lanes, mut kept) = ([0.0; 16], [0.0; 16]);
+    v.store(&mut lanes);
+    let mut bits = keep.bits();
+    let mut k = 0;
+    while bits != 0 {
+        kept[k] = lanes[bits.trailing_zeros() as usize];
+        k += 1;
+        bits &= bits - 1;
+    }
+    L::load(&kept)
+}
+
+/// AVX-512's compress of each vector type, where the build has it (AVX-512 F, and VL for
+/// the 128- and 256-bit registers).
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+))]
+mod compress {
+    use std::arch::x86_64::{
+        __m128, __m256, __m512, _mm_maskz_compress_ps, _mm256_maskz_compress_ps,
+        _mm512_maskz_compress_ps,
+    };
+
+    use wide::{f32x4, f32x8, f32x16};
+
+    #[inline(always)]
+    pub fn f32x4(v: f32x4, keep: u32) -> f32x4 {
+        // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
+        // every vector instruction it emits does.
+        unsafe { _mm_maskz_compress_ps(keep as u8, __m128::from(v)) }.into()
+    }
+
+    #[inline(always)]
+    pub fn f32x8(v: f32x8, keep: u32) -> f32x8 {
+        // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
+        // every vector instruction it emits does.
+        unsafe { _mm256_maskz_compress_ps(keep as u8, __m256::from(v)) }.into()
+    }
+
+    #[inline(always)]
+    pub fn f32x16(v: f32x16, keep: u32) -> f32x16 {
+        // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
+        // every vector instruction it emits does.
+        unsafe { _mm512_maskz_compress_ps(keep as u16, __m512::from(v)) }.into()
+    }
+}
+
 macro_rules! wide_lanes {
     ($t:ident, $i:ident, $n:literal) => {
         impl LaneMask for $t {
@@ -220,6 +283,17 @@ macro_rules! wide_lanes {
             #[inline(always)]
             fn splat(x: f32) -> $t {
                 $t::splat(x)
+            }
+            #[inline(always)]
+            fn compress(self, keep: $t) -> $t {
+                #[cfg(all(
+                    target_arch = "x86_64",
+                    target_feature = "avx512f",
+                    target_feature = "avx512vl"
+                ))]
+                return compress::$t(self, keep.to_bitmask());
+                #[allow(unreachable_code)]
+                compress_by_lane(self, keep)
             }
             #[inline(always)]
             fn load(s: &[f32]) -> $t {
@@ -500,6 +574,38 @@ impl Affine {
 mod tests {
     use super::*;
     use crate::math::{Mat4, Transform};
+
+    /// The mask of the lanes whose bits are set in `bits`.
+    fn mask<L: Lanes>(bits: u32) -> L::Mask {
+        let set: [f32; 16] = std::array::from_fn(|i| ((bits >> i) & 1) as f32);
+        L::load(&set).gt(L::splat(0.0))
+    }
+
+    /// Every mask of up to 8 lanes and a spread of masks of 16: the kept lanes come
+    /// first, in lane order, with the instruction and lane by lane alike.
+    #[test]
+    fn compress_moves_the_kept_lanes_to_the_front_in_order() {
+        fn check<L: Lanes>() {
+            let values: [f32; 16] = std::array::from_fn(|i| i as f32 + 0.5);
+            let v = L::load(&values);
+            let masks = (0..1u32 << L::WIDTH.min(8)).chain((0..1 << 16).step_by(97));
+            for bits in masks.map(|b| b & ((1u64 << L::WIDTH) - 1) as u32) {
+                let kept: Vec<f32> = (0..L::WIDTH)
+                    .filter(|i| bits >> i & 1 == 1)
+                    .map(|i| values[i])
+                    .collect();
+                let (mut out, mut by_lane) = ([0.0; 16], [0.0; 16]);
+                v.compress(mask::<L>(bits)).store(&mut out);
+                compress_by_lane(v, mask::<L>(bits)).store(&mut by_lane);
+                assert_eq!(out[..kept.len()], kept[..], "{bits:b}");
+                assert_eq!(by_lane[..kept.len()], kept[..], "{bits:b}");
+            }
+        }
+        check::<f32>();
+        check::<f32x4>();
+        check::<f32x8>();
+        check::<f32x16>();
+    }
 
     #[test]
     fn affine_maps_rays_to_the_bits_glam_gives() {

@@ -72,27 +72,27 @@ impl<const N: usize> Columns<N> {
     }
 
     /// Appends the rows of the lanes set in `keep`, in lane order, as [`Columns::push`]
-    /// would one by one; returns how many. A whole packet is written a column at a time.
+    /// would one by one; returns how many. Each column's kept lanes are moved to the
+    /// front of the packet ([`Lanes::compress`]) and the whole packet stored: the lanes
+    /// behind them land in rows beyond the new length, which later pushes overwrite.
     #[inline(always)]
     pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, rows: [L; N]) -> u64 {
         if L::all(keep) {
             self.push_lanes(rows);
             return L::WIDTH as u64;
         }
-        let lanes = rows.map(|v| {
-            let mut a = [0.0; 16];
-            v.store(&mut a);
-            a
-        });
-        // One trip per kept lane, by its bit: a test of every lane's bit would be a
-        // branch the predictor cannot learn.
-        let mut bits = keep.bits();
-        while bits != 0 {
-            let lane = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            self.push(lanes.map(|column| column[lane]));
+        if self.len + L::WIDTH + PADDING >= self.stride {
+            self.grow();
         }
-        u64::from(keep.bits().count_ones())
+        let (len, stride) = (self.len, self.stride);
+        for (c, lanes) in rows.iter().enumerate() {
+            lanes
+                .compress(keep)
+                .store(&mut self.data[c * stride + len..]);
+        }
+        let kept = keep.bits().count_ones();
+        self.len += kept as usize;
+        u64::from(kept)
     }
 
     /// Appends `rows`, room made once: each row's stores then go to addresses known
@@ -559,6 +559,38 @@ mod tests {
             0.0,
             "padding beyond the cut is zeroed"
         );
+    }
+
+    /// Masked packets land where their kept rows would one by one, across growths, and
+    /// the lanes stored behind them are overwritten by the next push.
+    #[test]
+    fn masked_packets_of_rows_land_where_their_rows_would() {
+        let mut packets = Columns::<2>::default();
+        let mut rows = Columns::<2>::default();
+        for k in 0..600u32 {
+            let a: [f32; 16] = std::array::from_fn(|i| (16 * k as usize + i) as f32);
+            let b = a.map(|x| -x);
+            // All, none and scattered lanes.
+            let bits = match k % 4 {
+                0 => 0xffff,
+                1 => 0,
+                _ => k.wrapping_mul(0x9e37_79b9) >> 16,
+            };
+            let keep: [f32; 16] = std::array::from_fn(|i| ((bits >> i) & 1) as f32);
+            let keep = wide::f32x16::new(keep).simd_gt(wide::f32x16::splat(0.0));
+            let kept = packets.push_where(keep, [wide::f32x16::new(a), wide::f32x16::new(b)]);
+            assert_eq!(kept, u64::from(bits.count_ones()));
+            for i in (0..16).filter(|i| bits >> i & 1 == 1) {
+                rows.push([a[i], b[i]]);
+            }
+        }
+        assert_eq!(packets.len(), rows.len());
+        for i in 0..rows.len() {
+            assert_eq!(
+                [packets.get(0, i), packets.get(1, i)],
+                [rows.get(0, i), rows.get(1, i)]
+            );
+        }
     }
 
     #[test]
