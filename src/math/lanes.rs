@@ -115,13 +115,13 @@ impl LaneMask for bool {
 
 impl Lanes for f32 {
     type Mask = bool;
+    type Int = Wrapping<i32>;
+    const WIDTH: usize = 1;
 
     #[inline(always)]
     fn compress(self, _keep: bool) -> f32 {
         self
     }
-    type Int = Wrapping<i32>;
-    const WIDTH: usize = 1;
 
     #[inline(always)]
     fn splat(x: f32) -> f32 {
