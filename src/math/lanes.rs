@@ -209,8 +209,16 @@ impl Lanes for f32 {
     }
 }
 
-/// [`Lanes::compress`] lane by lane, for builds without AVX-512.
-#[allow(dead_code)] // every vector type has its instruction in an AVX-512 build
+/// [`Lanes::compress`] lane by lane: what builds without AVX-512 run (and the test's
+/// second opinion in builds with it).
+#[cfg_attr(
+    all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    ),
+    allow(dead_code)
+)]
 #[inline(always)]
 fn compress_by_lane<L: Lanes>(v: L, keep: L::Mask) -> L {
     let (mut lanes, mut kept) = ([0.0; 16], [0.0; 16]);
@@ -225,8 +233,8 @@ fn compress_by_lane<L: Lanes>(v: L, keep: L::Mask) -> L {
     L::load(&kept)
 }
 
-/// AVX-512's compress of each vector type, where the build has it (AVX-512 F, and VL for
-/// the 128- and 256-bit registers).
+/// [`Lanes::compress`] of each vector type: AVX-512's instruction where the build has
+/// it (AVX-512 F, and VL for the 128- and 256-bit registers).
 #[cfg(all(
     target_arch = "x86_64",
     target_feature = "avx512f",
@@ -241,24 +249,48 @@ mod compress {
     use wide::{f32x4, f32x8, f32x16};
 
     #[inline(always)]
-    pub fn f32x4(v: f32x4, keep: u32) -> f32x4 {
+    pub fn f32x4(v: f32x4, keep: f32x4) -> f32x4 {
         // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
         // every vector instruction it emits does.
-        unsafe { _mm_maskz_compress_ps(keep as u8, __m128::from(v)) }.into()
+        unsafe { _mm_maskz_compress_ps(keep.to_bitmask() as u8, __m128::from(v)) }.into()
     }
 
     #[inline(always)]
-    pub fn f32x8(v: f32x8, keep: u32) -> f32x8 {
-        // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
-        // every vector instruction it emits does.
-        unsafe { _mm256_maskz_compress_ps(keep as u8, __m256::from(v)) }.into()
+    pub fn f32x8(v: f32x8, keep: f32x8) -> f32x8 {
+        // SAFETY: as for `f32x4`.
+        unsafe { _mm256_maskz_compress_ps(keep.to_bitmask() as u8, __m256::from(v)) }.into()
     }
 
     #[inline(always)]
-    pub fn f32x16(v: f32x16, keep: u32) -> f32x16 {
-        // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
-        // every vector instruction it emits does.
-        unsafe { _mm512_maskz_compress_ps(keep as u16, __m512::from(v)) }.into()
+    pub fn f32x16(v: f32x16, keep: f32x16) -> f32x16 {
+        // SAFETY: as for `f32x4`.
+        unsafe { _mm512_maskz_compress_ps(keep.to_bitmask() as u16, __m512::from(v)) }.into()
+    }
+}
+
+/// [`Lanes::compress`] of each vector type, lane by lane, in builds without AVX-512.
+#[cfg(not(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+)))]
+mod compress {
+    use super::compress_by_lane;
+    use wide::{f32x4, f32x8, f32x16};
+
+    #[inline(always)]
+    pub fn f32x4(v: f32x4, keep: f32x4) -> f32x4 {
+        compress_by_lane(v, keep)
+    }
+
+    #[inline(always)]
+    pub fn f32x8(v: f32x8, keep: f32x8) -> f32x8 {
+        compress_by_lane(v, keep)
+    }
+
+    #[inline(always)]
+    pub fn f32x16(v: f32x16, keep: f32x16) -> f32x16 {
+        compress_by_lane(v, keep)
     }
 }
 
@@ -286,14 +318,7 @@ macro_rules! wide_lanes {
             }
             #[inline(always)]
             fn compress(self, keep: $t) -> $t {
-                #[cfg(all(
-                    target_arch = "x86_64",
-                    target_feature = "avx512f",
-                    target_feature = "avx512vl"
-                ))]
-                return compress::$t(self, keep.to_bitmask());
-                #[allow(unreachable_code)]
-                compress_by_lane(self, keep)
+                compress::$t(self, keep)
             }
             #[inline(always)]
             fn load(s: &[f32]) -> $t {
