@@ -293,15 +293,35 @@ impl<P: Primitives> KindBuffer<P> {
 }
 
 /// The nearest hit so far of each lane: `t` (the search bound, [`MISS`] or the lane's
-/// `t_max` when nothing is hit yet) and, as f32 bit patterns, the kind and index.
+/// `t_max` when nothing is hit yet) and the primitive's id ([`hit_id`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Closest<L> {
     pub t: L,
-    id: L,
+    /// [`hit_id`] of the primitive each lane hit, or [`NO_HIT`]'s bits.
+    pub id: L,
 }
 
 /// A lane's primitive id when nothing was hit.
-const NO_HIT: u32 = u32::MAX;
+pub const NO_HIT: u32 = u32::MAX;
+
+/// The id of primitive `index` of `kind` as [`Closest`] carries it: 3 bits of kind and 29
+/// of index, as the bits of an f32 (carried through `select` and compared by
+/// [`Lanes::same_bits`], never used as a number).
+#[inline(always)]
+pub fn hit_id(kind: Kind, index: u32) -> f32 {
+    f32::from_bits((kind as u32) << 29 | index)
+}
+
+/// The hit of one lane of a [`Closest`], at distance `t` with id `id`.
+#[inline(always)]
+pub fn hit_of(t: f32, id: f32) -> Option<Hit> {
+    let id = id.to_bits();
+    (id != NO_HIT).then(|| Hit {
+        t,
+        kind: KINDS[(id >> 29) as usize],
+        index: id & ((1 << 29) - 1),
+    })
+}
 
 impl<L: Lanes> Closest<L> {
     pub fn new(t_max: L) -> Closest<L> {
@@ -311,29 +331,12 @@ impl<L: Lanes> Closest<L> {
         }
     }
 
-    /// Keeps `t` in the lanes where it is nearer. The id is packed as 3 bits of kind and
-    /// 29 of index, carried through `select` as raw bits (never as arithmetic).
+    /// Keeps `t` in the lanes where it is nearer, and the id ([`hit_id`]) with it.
     #[inline(always)]
     fn update(&mut self, t: L, kind: Kind, index: u32) {
         let nearer = t.lt(self.t);
         self.t = L::select(nearer, t, self.t);
-        let id = f32::from_bits((kind as u32) << 29 | index);
-        self.id = L::select(nearer, L::splat(id), self.id);
-    }
-
-    /// The hit of each lane, written to `out` (the first `WIDTH` entries).
-    pub fn write(&self, out: &mut [Option<Hit>]) {
-        let (mut t, mut id) = ([0.0; 16], [0.0; 16]);
-        self.t.store(&mut t);
-        self.id.store(&mut id);
-        for ((o, &t), id) in out.iter_mut().zip(&t).zip(&id).take(L::WIDTH) {
-            let id = id.to_bits();
-            *o = (id != NO_HIT).then(|| Hit {
-                t,
-                kind: KINDS[(id >> 29) as usize],
-                index: id & ((1 << 29) - 1),
-            });
-        }
+        self.id = L::select(nearer, L::splat(hit_id(kind, index)), self.id);
     }
 }
 

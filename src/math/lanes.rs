@@ -56,6 +56,9 @@ pub trait Lanes:
     fn ge(self, rhs: Self) -> Self::Mask;
     fn eq(self, rhs: Self) -> Self::Mask;
     fn ne(self, rhs: Self) -> Self::Mask;
+    /// Whether each lane has the bits of `rhs`'s (unlike [`Lanes::eq`], −0 is not +0 and
+    /// a NaN is itself): for ids carried as f32 bit patterns.
+    fn same_bits(self, rhs: Self) -> Self::Mask;
     /// `if_true` where `mask` is set, else `if_false`.
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
 
@@ -121,6 +124,10 @@ impl Lanes for f32 {
     #[inline(always)]
     fn compress(self, _keep: bool) -> f32 {
         self
+    }
+    #[inline(always)]
+    fn same_bits(self, rhs: f32) -> bool {
+        self.to_bits() == rhs.to_bits()
     }
 
     #[inline(always)]
@@ -352,6 +359,10 @@ macro_rules! wide_lanes {
             #[inline(always)]
             fn ne(self, rhs: $t) -> $t {
                 self.simd_ne(rhs)
+            }
+            #[inline(always)]
+            fn same_bits(self, rhs: $t) -> $t {
+                $t::from_bits(self.to_bits().simd_eq(rhs.to_bits()))
             }
             #[inline(always)]
             fn select(mask: $t, if_true: $t, if_false: $t) -> $t {
@@ -664,5 +675,27 @@ mod tests {
         let nan = f32x4::new([f32::NAN, 1.0, 3.0, f32::NAN]);
         let m = Lanes::min(nan, f32x4::splat(2.0)).to_array();
         assert_eq!(m, [2.0, 1.0, 2.0, 2.0]);
+    }
+
+    /// Bits, not values: −0 is not +0, a NaN is itself, and the lanes say so alike at
+    /// every width.
+    #[test]
+    fn same_bits_compares_bit_patterns() {
+        fn check<L: Lanes>() {
+            let nan = f32::from_bits(u32::MAX);
+            let values = [0.0, -0.0, nan, 1.0, f32::from_bits(1), 0.0, nan, -0.0];
+            let lanes: [f32; 16] = std::array::from_fn(|i| values[i % 8]);
+            for probe in values {
+                let same = L::load(&lanes).same_bits(L::splat(probe)).bits();
+                for (i, v) in lanes.iter().take(L::WIDTH).enumerate() {
+                    let expected = v.to_bits() == probe.to_bits();
+                    assert_eq!(same >> i & 1 == 1, expected, "{v} against {probe}");
+                }
+            }
+        }
+        check::<f32>();
+        check::<f32x4>();
+        check::<f32x8>();
+        check::<f32x16>();
     }
 }

@@ -39,12 +39,12 @@ use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
 use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
-use crate::scene::{Hit, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
 use crate::shading::MaterialId;
-use crate::soa::Soa;
+use crate::soa::{Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{Columns, LitLanes, LitQueue, Queued, RayQueue, ShadowQueue};
+use queue::{Columns, Hits, LitLanes, LitQueue, Queued, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,7 +146,7 @@ struct Workspace {
     next: RayQueue,
     shadows: ShadowQueue,
     lit: LitQueue,
-    hits: Vec<Option<Hit>>,
+    hits: Hits,
     blocked: Vec<bool>,
     /// The film points of a batch's samples.
     film: Columns<2>,
@@ -255,7 +255,7 @@ struct Queues<'a> {
 fn shade<L: Lanes>(
     scene: &Scene,
     queue: &RayQueue,
-    hits: &[Option<Hit>],
+    hits: &Hits,
     queues: Queues,
     radiance: &mut [Rgb],
     counts: &mut RayCounts,
@@ -267,22 +267,19 @@ fn shade<L: Lanes>(
     let mut spill = Spill::default();
     for start in (0..len).step_by(L::WIDTH) {
         let used = lanes_used::<L>(start, len);
-        let (paths, hits) = (
-            &queue.paths[start..start + used],
-            &hits[start..start + used],
-        );
+        let paths = &queue.paths[start..start + used];
         let rays = queue.rays.packet::<L>(start);
         // One lane gains nothing from the lane-wise steps.
         let points = match L::WIDTH {
             1 => None,
-            _ => hit_points(scene, &rays, paths, hits),
+            _ => hit_points(scene, &rays, paths, hits, start),
         };
         let Some(h) = points else {
-            for (q, hit) in paths.iter().zip(hits) {
+            for (i, q) in paths.iter().enumerate() {
                 let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
-                match hit {
+                match hits.get(start + i) {
                     None => sink.radiance(whitted::miss(scene, &q.path.ray)),
-                    Some(hit) => whitted::shade(scene, &q.path, *hit, &mut sink),
+                    Some(hit) => whitted::shade(scene, &q.path, hit, &mut sink),
                 }
             }
             continue;
@@ -376,24 +373,23 @@ struct HitPoints<L: Lanes> {
 }
 
 /// [`whitted::hit_point`] of every ray of a packet, lane-wise, where all of them hit the
-/// same object (`hits`, the nearest hits of `paths` along `rays`) and its shape and
-/// material have a lane-wise surface and diffuse colour, without a bump map; else
-/// `None`.
+/// same object (`hits` from `start`, the nearest hits of `paths` along `rays`) and its
+/// shape and material have a lane-wise surface and diffuse colour, without a bump map;
+/// else `None`.
 #[inline(always)]
 fn hit_points<L: Lanes>(
     scene: &Scene,
     rays: &Rays<V3<L>>,
     paths: &[Queued],
-    hits: &[Option<Hit>],
+    hits: &Hits,
+    start: usize,
 ) -> Option<HitPoints<L>> {
-    let first = hits[0]?;
-    let mut t = [0.0; 16];
-    for (t, hit) in t.iter_mut().zip(hits) {
-        let hit = (*hit)?;
-        if (hit.kind, hit.index) != (first.kind, first.index) {
-            return None;
-        }
-        *t = hit.t;
+    let first = hits.get(start)?;
+    let (t, id) = hits.lanes::<L>(start);
+    let used = first_lanes::<L>(paths.len());
+    let same = id.same_bits(L::splat(hit_id(first.kind, first.index)));
+    if (same & used).bits() != used.bits() {
+        return None;
     }
     let (material_id, object_id) = scene.objects.material(first);
     let material = &scene.materials[material_id as usize];
@@ -401,7 +397,6 @@ fn hit_points<L: Lanes>(
         return None;
     }
     let with_uv = material.needs_uv();
-    let t = L::load(&t);
     let (p, surface) = scene
         .objects
         .surface_lanes(first.kind, first.index, rays, t, with_uv)?;
@@ -410,10 +405,9 @@ fn hit_points<L: Lanes>(
         V3::broadcast(Rgb::ONE)
     } else {
         let mut absorbed = Spill::default();
-        for (i, (q, hit)) in paths.iter().zip(hits).enumerate() {
-            if let Some(hit) = hit {
-                absorbed.set(0, i, whitted::absorption(scene, &q.path, hit.t));
-            }
+        for (i, q) in paths.iter().enumerate() {
+            let t = hits.get(start + i).map_or(0.0, |hit| hit.t);
+            absorbed.set(0, i, whitted::absorption(scene, &q.path, t));
         }
         absorbed.vectors(0)
     };
@@ -516,19 +510,17 @@ fn pinhole_rays<L: Lanes>(
 }
 
 /// The intersection pass: the nearest hit of every ray of `queue` into `hits`.
-fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Vec<Option<Hit>>) -> Occupancy {
+fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occupancy {
     let len = queue.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
     queue.rays.pad(padded);
     hits.clear();
-    hits.resize(padded, None);
     for start in (0..padded).step_by(L::WIDTH) {
         let rays = queue.rays.packet::<L>(start);
         // Lanes without a ray search up to t = 0, where nothing can be hit.
         let used = first_lanes::<L>(lanes_used::<L>(start, len));
         let t_max = L::select(used, L::splat(f32::INFINITY), L::splat(0.0));
-        soa.closest(&rays, t_max)
-            .write(&mut hits[start..start + L::WIDTH]);
+        hits.push_lanes(&soa.closest(&rays, t_max));
     }
     hits.truncate(len);
     Occupancy {

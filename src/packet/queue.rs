@@ -9,11 +9,12 @@ use std::mem::size_of;
 
 use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, Vec3};
+use crate::scene::Hit;
+use crate::soa::{Closest, hit_of};
 use crate::whitted::{LitPoint, PathRay};
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
-pub const RAY_BYTES: usize =
-    size_of::<Queued>() + 6 * size_of::<f32>() + size_of::<Option<crate::scene::Hit>>();
+pub const RAY_BYTES: usize = size_of::<Queued>() + (6 + HIT_COLUMNS) * size_of::<f32>();
 /// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
 /// point in a `LitQueue` (counted per feeler, as an upper bound).
 pub const FEELER_BYTES: usize =
@@ -289,6 +290,51 @@ impl RayQueue {
     pub fn clear(&mut self) {
         self.rays.clear();
         self.paths.clear();
+    }
+}
+
+/// The nearest hit of each ray of a [`RayQueue`], as the intersection pass finds them a
+/// packet at a time: the distance and the primitive's id ([`crate::soa::hit_id`]) in
+/// two columns, which the shading pass loads a packet at a time.
+#[derive(Clone, Debug, Default)]
+pub struct Hits {
+    columns: Columns<HIT_COLUMNS>,
+}
+
+const HIT_COLUMNS: usize = 2;
+
+impl Hits {
+    const T: usize = 0;
+    const ID: usize = 1;
+
+    pub fn clear(&mut self) {
+        self.columns.clear();
+    }
+
+    /// Appends the hits of a packet, all `L::WIDTH` lanes.
+    #[inline(always)]
+    pub fn push_lanes<L: Lanes>(&mut self, closest: &Closest<L>) {
+        self.columns.push_lanes([closest.t, closest.id]);
+    }
+
+    /// Keeps the first `len` hits.
+    pub fn truncate(&mut self, len: usize) {
+        self.columns.truncate(len);
+    }
+
+    /// The hit of ray `i`, if it hit anything.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Option<Hit> {
+        hit_of(self.columns.get(Self::T, i), self.columns.get(Self::ID, i))
+    }
+
+    /// The distances and ids of the packet of rays from `start`.
+    #[inline(always)]
+    pub fn lanes<L: Lanes>(&self, start: usize) -> (L, L) {
+        (
+            self.columns.lanes(Self::T, start),
+            self.columns.lanes(Self::ID, start),
+        )
     }
 }
 
