@@ -170,9 +170,9 @@ pub struct PassStats {
     pub intersect: Pass,
     /// Hit attributes, direct light, feelers and secondary rays written to queues.
     pub shade: Pass,
-    /// Of the rays the shading pass processed, those it shaded lane-wise (packets whose
-    /// rays all hit one object with a lane-wise surface and diffuse colour); the others
-    /// it shaded one at a time, as it does every ray at W = 1.
+    /// Of the rays the shading pass processed, the hits it shaded lane-wise (in packets
+    /// whose every object hit has a lane-wise surface and diffuse colour); the others,
+    /// and the misses, it shaded one at a time, as it does every ray at W = 1.
     pub shade_lanewise: u64,
     /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
     /// written).

@@ -10,9 +10,9 @@
 //!    their feelers to the samples of each area light written to the shadow queue (their
 //!    radiance W samples at a time: they share the point) and reflection/refraction/glossy
 //!    rays to the next ray queue, each with its throughput weight. Lane-wise up to the
-//!    queued shading points where the packet's rays all hit one untransformed plane, or
-//!    sphere of an untextured material, without a bump map or image texture (`--stats`
-//!    counts them), else ray by ray, as always at W = 1;
+//!    queued shading points, object by object, where every object the packet hits is an
+//!    untransformed plane, or sphere of an untextured material, without a bump map or
+//!    image texture (`--stats` counts those hits), else ray by ray, as always at W = 1;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
@@ -41,7 +41,7 @@ use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{ObjectId, Scene};
 use crate::shading::MaterialId;
-use crate::soa::{Soa, hit_id};
+use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
 use queue::{Columns, Hits, LitLanes, LitQueue, Queued, RayQueue, ShadowQueue};
@@ -128,14 +128,20 @@ fn lanes_used<L: Lanes>(start: usize, len: usize) -> usize {
     (len - start).min(L::WIDTH)
 }
 
+/// Each lane's number, 0, 1, … `L::WIDTH − 1`.
+#[inline(always)]
+fn lane_numbers<L: Lanes>() -> L {
+    const LANE: [f32; 16] = [
+        0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
+    ];
+    L::load(&LANE)
+}
+
 /// The mask of the first `active` lanes. By comparing lane numbers, not by loading lanes
 /// just written one by one, which would stall the load until those stores retire.
 #[inline(always)]
 fn first_lanes<L: Lanes>(active: usize) -> L::Mask {
-    const LANE: [f32; 16] = [
-        0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
-    ];
-    L::load(&LANE).lt(L::splat(active as f32))
+    lane_numbers::<L>().lt(L::splat(active as f32))
 }
 
 /// The queues a batch flows through, kept per thread from batch to batch so that their
@@ -242,15 +248,16 @@ struct Queues<'a> {
 
 /// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded or given
 /// the background, into the queues and `radiance`, a packet at a time. A packet whose
-/// rays all hit one object with a lane-wise surface and texture ([`hit_points`]: one
-/// miss, a second object or a box, cylinder or triangle sends it ray by ray) is shaded
-/// lane-wise in the steps of [`whitted::shade`]: its hit points, frames
-/// ([`whitted::frame`]), ambient light and shading points at once, then each ray's area
-/// lights and bounces ([`whitted::bounce`]). Any other packet, and every ray at W = 1, is shaded ray by ray
-/// by [`whitted::shade`] itself. Both give each ray the same bits, and the queues
-/// receive what they would from the rays one by one, in the same order. Returns how
-/// many rays it shaded lane-wise. Not inlined, so that profiles show the pass as a
-/// function of its own (a call per bounce of a batch costs nothing measurable).
+/// hits all have a lane-wise surface and diffuse colour ([`hit_points`]: planes, and
+/// spheres of untextured materials, without bump maps) is shaded lane-wise in the steps
+/// of [`whitted::shade`]: its hit points object by object, then its frames
+/// ([`whitted::frame`]), ambient light and shading points at once, then each hit's area
+/// lights and bounces ([`whitted::bounce`]); its misses take the background. Any other
+/// packet, and every ray at W = 1, is shaded ray by ray by [`whitted::shade`] itself.
+/// Both give each ray the same bits, and the queues and samples receive what they would
+/// from the rays one by one, in the same order. Returns how many hits it shaded
+/// lane-wise. Not inlined, so that profiles show the pass as a function of its own (a
+/// call per bounce of a batch costs nothing measurable).
 #[inline(never)]
 fn shade<L: Lanes>(
     scene: &Scene,
@@ -265,6 +272,8 @@ fn shade<L: Lanes>(
     let mut lanewise = 0;
     // Lanes beyond a packet's rays keep what an earlier packet left: they are masked.
     let mut spill = Spill::default();
+    // Each hit's material and object, as `hit_points` finds them.
+    let mut objects = [(0, 0); 16];
     for start in (0..len).step_by(L::WIDTH) {
         let used = lanes_used::<L>(start, len);
         let paths = &queue.paths[start..start + used];
@@ -272,7 +281,7 @@ fn shade<L: Lanes>(
         // One lane gains nothing from the lane-wise steps.
         let points = match L::WIDTH {
             1 => None,
-            _ => hit_points(scene, &rays, paths, hits, start),
+            _ => hit_points(scene, &rays, paths, hits, start, &mut objects),
         };
         let Some(h) = points else {
             for (i, q) in paths.iter().enumerate() {
@@ -284,42 +293,54 @@ fn shade<L: Lanes>(
             }
             continue;
         };
-        lanewise += used as u64;
+        let hit = h.hit.bits();
+        lanewise += hit.count_ones() as u64;
 
+        // The ambient light of each hit and the background of each miss, ray by ray
+        // (two rays of one sample may share the packet).
         let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
-        let material = &scene.materials[h.material as usize];
         spill.store(
             Spill::AMBIENT,
             whitted::ambient(h.absorbed, scene.ambient, h.diffuse),
         );
+        // Two separate adds: one add of either value went through a copy on the stack,
+        // whose wide load stalled on the narrow stores just made (store forwarding).
         for (i, q) in paths.iter().enumerate() {
-            radiance[q.slot as usize] += q.weight * spill.get(Spill::AMBIENT, i);
-        }
-        // As `QueueSink::radiance` and `QueueSink::point_lights` take one ray's.
-        if !scene.lights.is_empty() {
-            for (i, q) in paths.iter().enumerate() {
-                spill.set(Spill::WEIGHT, i, q.weight);
-                spill.0[Spill::SLOT][i] = queue::slot_to_f32(q.slot);
+            let sample = &mut radiance[q.slot as usize];
+            if hit >> i & 1 == 1 {
+                *sample += q.weight * spill.get(Spill::AMBIENT, i);
+            } else {
+                *sample += q.weight * whitted::miss(scene, &q.path.ray);
             }
+        }
+        // As `QueueSink::point_lights` takes one ray's.
+        if !scene.lights.is_empty() {
             let at = LitLanes {
                 p: h.p,
                 origin: f.above,
                 ns: f.ns,
                 v: f.v,
                 diffuse: h.diffuse,
-                specular: V3::broadcast(material.specular),
-                shininess: L::splat(material.shininess),
+                specular: h.specular,
+                shininess: h.shininess,
                 absorbed: h.absorbed,
-                weight: spill.vectors(Spill::WEIGHT),
-                slot: L::load(&spill.0[Spill::SLOT]),
+                weight: queue.rays.weights(start),
+                slot: queue.rays.slots(start),
             };
-            queues.lit.push_where(first_lanes::<L>(used), &at);
+            queues.lit.push_where(h.hit, &at);
         }
-        if scene.area_lights.is_empty() && !material.may_spawn() {
+        // The hits that may light more or spawn: every one under area lights, else
+        // those whose material reflects or transmits.
+        let mut rest = match scene.area_lights.is_empty() {
+            true => h.spawns,
+            false => hit,
+        };
+        if rest == 0 {
             continue;
         }
 
-        // Each ray's area lights and bounces, from its lane of the packet's values.
+        // Each of those hits' area lights and bounces, from its lane of the packet's
+        // values, in lane order.
         let front = f.front.bits();
         spill.store(Spill::N, f.n);
         spill.store(Spill::NS, f.ns);
@@ -329,7 +350,10 @@ fn shade<L: Lanes>(
         spill.store(Spill::P, h.p);
         spill.store(Spill::DIFFUSE, h.diffuse);
         spill.store(Spill::ABSORBED, h.absorbed);
-        for (i, q) in paths.iter().enumerate() {
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let q = &paths[i];
             let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
             let f = whitted::Frame::<f32> {
                 front: front & (1 << i) != 0,
@@ -340,42 +364,51 @@ fn shade<L: Lanes>(
                 below: spill.get(Spill::BELOW, i).into(),
             };
             let absorbed = spill.get(Spill::ABSORBED, i);
+            let (material, object) = objects[i];
             if !scene.area_lights.is_empty() {
+                let m = &scene.materials[material as usize];
                 let at = LitPoint {
                     p: spill.get(Spill::P, i),
                     origin: f.above.into(),
                     ns: f.ns.into(),
                     v: f.v.into(),
                     diffuse: spill.get(Spill::DIFFUSE, i),
-                    specular: material.specular,
-                    shininess: material.shininess,
+                    specular: m.specular,
+                    shininess: m.shininess,
                     absorbed,
                 };
                 whitted::area_lights(scene, &at, q.path.rng, &mut sink);
             }
-            whitted::bounce(
-                scene, &q.path, h.material, h.object, absorbed, &f, &mut sink,
-            );
+            whitted::bounce(scene, &q.path, material, object, absorbed, &f, &mut sink);
         }
     }
     lanewise
 }
 
-/// What [`whitted::hit_point`] finds, for a packet of rays that hit one object.
+/// What [`whitted::hit_point`] finds for each ray of a packet that hit something, in
+/// lanes, with what the shading pass needs of each hit's material.
 struct HitPoints<L: Lanes> {
-    material: MaterialId,
-    object: ObjectId,
+    /// The lanes whose ray hit something; the others' values mean nothing.
+    hit: L::Mask,
+    /// The lanes (bits) whose material reflects or transmits
+    /// ([`crate::shading::Material::may_spawn`]).
+    spawns: u32,
     p: V3<L>,
     /// The geometric normal, which is also the shading normal (no bump map).
     normal: V3<L>,
     diffuse: V3<L>,
     absorbed: V3<L>,
+    specular: V3<L>,
+    shininess: L,
 }
 
-/// [`whitted::hit_point`] of every ray of a packet, lane-wise, where all of them hit the
-/// same object (`hits` from `start`, the nearest hits of `paths` along `rays`) and its
-/// shape and material have a lane-wise surface and diffuse colour, without a bump map;
-/// else `None`.
+/// [`whitted::hit_point`] of every ray of a packet that hit something (`hits` from
+/// `start`, the nearest hits of `paths` along `rays`; each hit's material and object
+/// into `objects`), lane-wise, object by object: the
+/// lanes of each object the packet hits at once, where every such object's shape and
+/// material have a lane-wise surface and diffuse colour, without a bump map; else (or
+/// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
+/// its ray.
 #[inline(always)]
 fn hit_points<L: Lanes>(
     scene: &Scene,
@@ -383,42 +416,78 @@ fn hit_points<L: Lanes>(
     paths: &[Queued],
     hits: &Hits,
     start: usize,
+    objects: &mut [(MaterialId, ObjectId); 16],
 ) -> Option<HitPoints<L>> {
-    let first = hits.get(start)?;
     let (t, id) = hits.lanes::<L>(start);
-    let used = first_lanes::<L>(paths.len());
-    let same = id.same_bits(L::splat(hit_id(first.kind, first.index)));
-    if (same & used).bits() != used.bits() {
-        return None;
+    let hit = !id.same_bits(L::splat(f32::from_bits(NO_HIT))) & first_lanes::<L>(paths.len());
+    let mut rest = hit.bits();
+    if rest == 0 {
+        return None; // the background, ray by ray, costs no more
     }
-    let (material_id, object_id) = scene.objects.material(first);
-    let material = &scene.materials[material_id as usize];
-    if material.bump.is_some() {
-        return None;
-    }
-    let with_uv = material.needs_uv();
-    let (p, surface) = scene
-        .objects
-        .surface_lanes(first.kind, first.index, rays, t, with_uv)?;
-    let diffuse = scene.diffuse_lanes(material, surface.u, surface.v)?;
-    let absorbed = if paths.iter().all(|q| q.path.media.current().is_none()) {
-        V3::broadcast(Rgb::ONE)
-    } else {
-        let mut absorbed = Spill::default();
+    // Beer's law ray by ray, first: the lanes are loaded after the surfaces, once these
+    // stores have retired (a load right after them would stall).
+    let in_media = paths.iter().any(|q| q.path.media.current().is_some());
+    let mut absorbed = [[1.0f32; 16]; 3];
+    if in_media {
         for (i, q) in paths.iter().enumerate() {
-            let t = hits.get(start + i).map_or(0.0, |hit| hit.t);
-            absorbed.set(0, i, whitted::absorption(scene, &q.path, t));
+            if let Some(hit) = hits.get(start + i) {
+                let a = whitted::absorption(scene, &q.path, hit.t);
+                (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
+            }
         }
-        absorbed.vectors(0)
+    }
+    let zero = V3::broadcast(Vec3::ZERO);
+    let mut h = HitPoints {
+        hit,
+        spawns: 0,
+        p: zero,
+        normal: zero,
+        diffuse: zero,
+        absorbed: V3::broadcast(Rgb::ONE),
+        specular: zero,
+        shininess: L::splat(0.0),
     };
-    Some(HitPoints {
-        material: material_id,
-        object: object_id,
-        p,
-        normal: surface.normal,
-        diffuse,
-        absorbed,
-    })
+    while rest != 0 {
+        let first = hits
+            .get(start + rest.trailing_zeros() as usize)
+            .expect("a lane that hit");
+        let on = id.same_bits(L::splat(hit_id(first.kind, first.index))) & hit;
+        let lanes = on.bits();
+        rest &= !lanes;
+        let (material_id, object_id) = scene.objects.material(first);
+        let material = &scene.materials[material_id as usize];
+        if material.bump.is_some() {
+            return None;
+        }
+        let with_uv = material.needs_uv();
+        let (p, surface) =
+            scene
+                .objects
+                .surface_lanes(first.kind, first.index, rays, t, with_uv)?;
+        let diffuse = scene.diffuse_lanes(material, surface.u, surface.v)?;
+        h.p = V3::select(on, p, h.p);
+        h.normal = V3::select(on, surface.normal, h.normal);
+        h.diffuse = V3::select(on, diffuse, h.diffuse);
+        h.specular = V3::select(on, V3::broadcast(material.specular), h.specular);
+        h.shininess = L::select(on, L::splat(material.shininess), h.shininess);
+        if material.may_spawn() {
+            h.spawns |= lanes;
+        }
+        let mut each = lanes;
+        while each != 0 {
+            let i = each.trailing_zeros() as usize;
+            objects[i] = (material_id, object_id);
+            each &= each - 1;
+        }
+    }
+    if in_media {
+        h.absorbed = V3::new(
+            L::load(&absorbed[0]),
+            L::load(&absorbed[1]),
+            L::load(&absorbed[2]),
+        );
+    }
+    Some(h)
 }
 
 /// Columns of one packet's values, for moving them between lanes and single rays.
@@ -435,27 +504,11 @@ impl Spill {
     const DIFFUSE: usize = 18;
     const ABSORBED: usize = 21;
     const AMBIENT: usize = 24;
-    const WEIGHT: usize = 27;
-    const SLOT: usize = 30;
-    const COLUMNS: usize = 31;
-
-    #[inline(always)]
-    fn set(&mut self, c: usize, lane: usize, v: Vec3) {
-        (self.0[c][lane], self.0[c + 1][lane], self.0[c + 2][lane]) = (v.x, v.y, v.z);
-    }
+    const COLUMNS: usize = 27;
 
     #[inline(always)]
     fn get(&self, c: usize, lane: usize) -> Vec3 {
         Vec3::new(self.0[c][lane], self.0[c + 1][lane], self.0[c + 2][lane])
-    }
-
-    #[inline(always)]
-    fn vectors<L: Lanes>(&self, c: usize) -> V3<L> {
-        V3::new(
-            L::load(&self.0[c]),
-            L::load(&self.0[c + 1]),
-            L::load(&self.0[c + 2]),
-        )
     }
 
     #[inline(always)]
@@ -490,9 +543,9 @@ fn pinhole_rays<L: Lanes>(
     film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
     for start in (0..len).step_by(L::WIDTH) {
         let (x, y) = (film.lanes(0, start), film.lanes(1, start));
-        queue
-            .rays
-            .push_lanes(scene.camera.generate_rays::<L>(x, y, s.width, s.height));
+        let rays = scene.camera.generate_rays::<L>(x, y, s.width, s.height);
+        let slots = lane_numbers::<L>() + L::splat(start as f32);
+        queue.rays.push_lanes(rays, slots, whitted::PINHOLE_WEIGHT);
     }
     queue.rays.truncate(len);
     // One extend of known length: no check for room per path.

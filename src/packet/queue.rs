@@ -14,7 +14,7 @@ use crate::soa::{Closest, hit_of};
 use crate::whitted::{LitPoint, PathRay};
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
-pub const RAY_BYTES: usize = size_of::<Queued>() + (6 + HIT_COLUMNS) * size_of::<f32>();
+pub const RAY_BYTES: usize = size_of::<Queued>() + (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
 /// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
 /// point in a `LitQueue` (counted per feeler, as an upper bound).
 pub const FEELER_BYTES: usize =
@@ -209,26 +209,37 @@ fn slot_from_f32(x: f32) -> usize {
     x as usize
 }
 
-/// Origins and directions: the columns `ox, oy, oz, dx, dy, dz`.
+/// Origins and directions, the columns `ox, oy, oz, dx, dy, dz`, and beside them each
+/// ray's path weight and sample slot as its [`Queued`] has them (`wr, wg, wb, slot`),
+/// which the shading pass loads a packet at a time.
 #[derive(Clone, Debug, Default)]
-pub struct RayArrays(Columns<6>);
+pub struct RayArrays(Columns<RAY_COLUMNS>);
+
+const RAY_COLUMNS: usize = 10;
 
 impl RayArrays {
+    const WEIGHT: usize = 6;
+    const SLOT: usize = 9;
+
     #[inline(always)]
-    fn push(&mut self, r: &Ray) {
-        let (o, d) = (r.origin, r.dir);
-        self.0.push([o.x, o.y, o.z, d.x, d.y, d.z]);
+    fn push(&mut self, r: &Ray, slot: u32, weight: Rgb) {
+        let (o, d, w) = (r.origin, r.dir, weight);
+        let slot = slot_to_f32(slot);
+        self.0
+            .push([o.x, o.y, o.z, d.x, d.y, d.z, w.x, w.y, w.z, slot]);
     }
 
     fn clear(&mut self) {
         self.0.clear();
     }
 
-    /// Appends a packet of rays, lane by lane.
+    /// Appends a packet of rays, lane by lane, with their slots and all of weight
+    /// `weight`.
     #[inline(always)]
-    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>) {
-        let (o, d) = (r.origin, r.dir);
-        self.0.push_lanes([o.x, o.y, o.z, d.x, d.y, d.z]);
+    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>, slot: L, weight: f32) {
+        let (o, d, w) = (r.origin, r.dir, L::splat(weight));
+        self.0
+            .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, w, w, w, slot]);
     }
 
     /// Keeps the first `len` rays.
@@ -251,6 +262,18 @@ impl RayArrays {
     #[inline(always)]
     pub fn packet<L: Lanes>(&self, start: usize) -> Rays<V3<L>> {
         self.0.rays(0, start)
+    }
+
+    /// The path weights of the packet from `start`.
+    #[inline(always)]
+    pub fn weights<L: Lanes>(&self, start: usize) -> V3<L> {
+        self.0.vectors(Self::WEIGHT, start)
+    }
+
+    /// The sample slots of the packet from `start`, as [`slot_to_f32`] gives them.
+    #[inline(always)]
+    pub fn slots<L: Lanes>(&self, start: usize) -> L {
+        self.0.lanes(Self::SLOT, start)
     }
 }
 
@@ -275,7 +298,7 @@ pub struct RayQueue {
 impl RayQueue {
     #[inline(always)]
     pub fn push(&mut self, path: PathRay, slot: u32, weight: Rgb) {
-        self.rays.push(&path.ray);
+        self.rays.push(&path.ray, slot, weight);
         self.paths.push(Queued { path, slot, weight });
     }
 

@@ -204,8 +204,11 @@ pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnM
 /// packet tracer may make the rays of many samples at once and still shoot what
 /// [`camera_rays`] shoots.
 pub fn pinhole_path(ray: Ray, rng: SampleRng) -> (PathRay, f32) {
-    (camera_path(ray, rng.fork(stream::LENS)), 1.0)
+    (camera_path(ray, rng.fork(stream::LENS)), PINHOLE_WEIGHT)
 }
+
+/// The weight of a pinhole camera's ray in its sample's estimate: all of it.
+pub const PINHOLE_WEIGHT: f32 = 1.0;
 
 /// The path a camera ray starts, drawing from the lens sample's stream `rng`.
 fn camera_path(ray: Ray, rng: SampleRng) -> PathRay {
