@@ -13,7 +13,10 @@ const MAX_NESTING: usize = 4;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Media {
     objects: [(ObjectId, MaterialId); MAX_NESTING],
-    len: u8,
+    /// A word, not a byte, though it takes no more room: a path copied right after its
+    /// length changed then loads the length as it was stored (a byte store followed by
+    /// a word load of the copy stalled the shading pass, store forwarding failing).
+    len: u32,
 }
 
 impl Media {
@@ -42,7 +45,7 @@ impl Media {
             for k in i..len - 1 {
                 self.objects[k] = self.objects[k + 1];
             }
-            self.len = len as u8 - 1;
+            self.len = len as u32 - 1;
         }
         self
     }
