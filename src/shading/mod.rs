@@ -77,16 +77,16 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
     let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
     let mut result = L::splat(1.0);
     if whole.any() {
-        let e = L::select(whole, e, zero);
+        // The bits of e from the lowest: bit k is set where ⌊e / 2^k⌋ is odd, and each
+        // quotient is half the one before, rounded down (all exact in f32).
+        let mut q = L::select(whole, e, zero);
         let mut base = flush(x);
-        let mut bit = 1.0f32;
-        // Bit k of e is odd(⌊e / 2^k⌋): each test stands alone, off the multiply chain.
-        while e.ge(L::splat(bit)).any() {
-            let q = (e * L::splat(1.0 / bit)).floor();
-            let odd = q.ne((q * L::splat(0.5)).floor() * L::splat(2.0));
+        while q.gt(zero).any() {
+            let half = (q * L::splat(0.5)).floor();
+            let odd = q.ne(half + half);
             result = flush(L::select(odd, result * base, result));
             base = flush(base * base);
-            bit *= 2.0;
+            q = half;
         }
     }
     if L::all(whole) {
