@@ -687,7 +687,8 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
              second, not scene time, compare the scenes, and the packet tracer's gain is \
              largest where intersection and occlusion dominate (many objects, many shadow \
              rays) and smallest where shading does, because most of it is still done one \
-             ray at a time (lane-wise only for packets that hit planes and untextured spheres).\n",
+             ray at a time (lane-wise only for packets that hit untransformed planes and untextured \
+             spheres).\n",
             ms(Some(e))
         )?,
         None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,

@@ -309,6 +309,7 @@ pub const NO_HIT: u32 = u32::MAX;
 /// [`Lanes::same_bits`], never used as a number).
 #[inline(always)]
 pub fn hit_id(kind: Kind, index: u32) -> f32 {
+    debug_assert!(index < 1 << 29, "primitive {index} beyond the id's 29 bits");
     f32::from_bits((kind as u32) << 29 | index)
 }
 
@@ -340,6 +341,7 @@ impl<L: Lanes> Closest<L> {
     }
 }
 
+/// The kinds by number, as [`hit_id`] packs them.
 const KINDS: [Kind; 5] = [
     Kind::Sphere,
     Kind::Plane,
@@ -347,6 +349,14 @@ const KINDS: [Kind; 5] = [
     Kind::Cylinder,
     Kind::Triangle,
 ];
+
+const _: () = {
+    let mut i = 0;
+    while i < KINDS.len() {
+        assert!(KINDS[i] as usize == i, "KINDS lists the kinds by number");
+        i += 1;
+    }
+};
 
 /// Every primitive of a scene, by kind.
 #[derive(Clone, Debug, Default)]
@@ -410,6 +420,31 @@ impl Soa {
 mod tests {
     use super::*;
     use crate::math::{Mat4, Transform, Vec3};
+
+    /// Ids come back as the hits they were made of, those that are −0, an infinity or a
+    /// NaN as floats included, and none is the miss's.
+    #[test]
+    fn hit_ids_round_trip() {
+        let max = (1 << 29) - 1;
+        for kind in KINDS {
+            for index in [0, 1, 7, 1 << 22, 0x1F80_0000, 0x1F80_0001, max] {
+                let id = hit_id(kind, index);
+                assert_ne!(id.to_bits(), NO_HIT);
+                assert_eq!(
+                    hit_of(2.5, id),
+                    Some(Hit {
+                        t: 2.5,
+                        kind,
+                        index
+                    })
+                );
+            }
+        }
+        assert_eq!(hit_id(Kind::Triangle, 0).to_bits(), (-0.0f32).to_bits());
+        assert!(hit_id(Kind::Cylinder, 0x1F80_0000).is_infinite());
+        assert!(hit_id(Kind::Cylinder, 0x1F80_0001).is_nan());
+        assert_eq!(hit_of(1.0, f32::from_bits(NO_HIT)), None);
+    }
 
     #[test]
     fn faces_under_one_transform_form_one_run() {

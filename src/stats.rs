@@ -171,8 +171,9 @@ pub struct PassStats {
     /// Hit attributes, direct light, feelers and secondary rays written to queues.
     pub shade: Pass,
     /// Of the rays the shading pass processed, the hits it shaded lane-wise (in packets
-    /// whose every object hit has a lane-wise surface and diffuse colour); the others,
-    /// and the misses, it shaded one at a time, as it does every ray at W = 1.
+    /// whose every object hit has a lane-wise surface and diffuse colour); the other hits
+    /// it shaded one at a time, as it does every ray at W = 1 (misses take the
+    /// background either way).
     pub shade_lanewise: u64,
     /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
     /// written).

@@ -179,6 +179,70 @@ fn random_transformed_scenes_match_the_reference() {
     }
 }
 
+/// A scene of `n` random untransformed spheres, the shapes the packet tracer shades
+/// lane-wise, so that its packets hit several objects at once and miss in some lanes:
+/// matte, mirror, glossy and glass spheres (some nested in others' glass), a checker
+/// floor and a bump-mapped wall (shaded ray by ray), two point lights and an area light,
+/// and for odd seeds a thin lens of two samples (two rays of one sample per packet).
+fn random_sphere_scene(seed: u64, n: usize) -> String {
+    let mut rng = SampleRng::new(seed, 1, 0x5EED);
+    let mut r = move |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+    let lens = match seed % 2 {
+        1 => "aperture = 0.08\nfocus_distance = 8\nlens_samples = 2\n",
+        _ => "",
+    };
+    let mut s = format!(
+        "ambient = 0.1\n[render]\nwidth = 96\nheight = 72\nmax_depth = 5\n\
+         [camera]\nposition = [0, 2, 9]\nlook_at = [0, 0.8, 0]\nfov = 55\n{lens}\
+         [background]\ncolor = [0.3, 0.4, 0.6]\n\
+         [[light]]\nposition = [-5, 8, 6]\ncolor = [0.8, 0.8, 0.8]\n\
+         [[light]]\nposition = [6, 5, 2]\ncolor = [0.4, 0.4, 0.3]\n\
+         [[area_light]]\ncenter = [1, 6, 3]\nu = [1, 0, 0]\nv = [0, 0, 1]\n\
+         color = [0.3, 0.3, 0.3]\nsamples = 2\n\
+         [texture.checker]\nchecker = {{ size = 0.7, a = [0.8, 0.8, 0.8], b = [0.2, 0.2, 0.2] }}\n\
+         [material.matte]\ndiffuse = [0.7, 0.3, 0.2]\nspecular = [0.5, 0.5, 0.5]\nshininess = 30\n\
+         [material.dull]\ndiffuse = [0.2, 0.5, 0.7]\n\
+         [material.mirror]\ndiffuse = [0.1, 0.1, 0.1]\nreflect = [0.8, 0.8, 0.8]\n\
+         [material.glossy]\ndiffuse = [0.2, 0.3, 0.2]\nreflect = [0.6, 0.6, 0.6]\nroughness = 0.1\nglossy_samples = 2\n\
+         [material.glass]\ndiffuse = [0, 0, 0]\ntransmit = 0.9\nior = 1.5\nfresnel = true\nfilter = [0.9, 0.5, 0.5]\n\
+         [material.floor]\ntexture = \"checker\"\nreflect = [0.2, 0.2, 0.2]\n\
+         [material.wall]\ndiffuse = [0.6, 0.6, 0.5]\nbump = {{ grout = {{ size = 0.5, width = 0.05 }}, strength = 0.5 }}\n\
+         [[plane]]\nnormal = [0, 1, 0]\npoint = [0, -1, 0]\nmaterial = \"floor\"\n\
+         [[plane]]\nnormal = [0, 0, 1]\npoint = [0, 0, -6]\nmaterial = \"wall\"\n",
+    );
+    let materials = ["matte", "dull", "mirror", "glossy", "glass"];
+    for i in 0..n {
+        let (x, y, z, radius) = (r(-4.0, 4.0), r(-0.5, 2.5), r(-4.0, 3.0), r(0.3, 1.0));
+        let material = materials[i % materials.len()];
+        writeln!(
+            s,
+            "[[sphere]]\ncenter = [{x}, {y}, {z}]\nradius = {radius}\nmaterial = \"{material}\""
+        )
+        .unwrap();
+        if material == "glass" {
+            // A bubble of another material inside the glass: nested media.
+            writeln!(
+                s,
+                "[[sphere]]\ncenter = [{x}, {y}, {z}]\nradius = {}\nmaterial = \"{}\"",
+                0.4 * radius,
+                materials[(i / 5) % 4]
+            )
+            .unwrap();
+        }
+    }
+    s
+}
+
+#[test]
+fn random_sphere_scenes_match_the_reference() {
+    for seed in 0..4 {
+        let text = random_sphere_scene(seed, 10 + 4 * seed as usize);
+        let scene = parse_scene(&text, Path::new(&format!("spheres-{seed}.toml")))
+            .unwrap_or_else(|e| panic!("random sphere scene {seed}: {e}\n{text}"));
+        check_all_widths(&scene, &format!("random sphere scene {seed}"));
+    }
+}
+
 #[test]
 fn the_image_does_not_depend_on_threads_pinning_or_tiles() {
     for path in ["scenes/scene5.toml", "scenes/scene1.toml"] {

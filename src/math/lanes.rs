@@ -125,10 +125,6 @@ impl Lanes for f32 {
     fn compress(self, _keep: bool) -> f32 {
         self
     }
-    #[inline(always)]
-    fn same_bits(self, rhs: f32) -> bool {
-        self.to_bits() == rhs.to_bits()
-    }
 
     #[inline(always)]
     fn splat(x: f32) -> f32 {
@@ -165,6 +161,10 @@ impl Lanes for f32 {
     #[inline(always)]
     fn ne(self, rhs: f32) -> bool {
         self != rhs
+    }
+    #[inline(always)]
+    fn same_bits(self, rhs: f32) -> bool {
+        self.to_bits() == rhs.to_bits()
     }
     #[inline(always)]
     fn select(mask: bool, if_true: f32, if_false: f32) -> f32 {

@@ -12,7 +12,8 @@
 //!    rays to the next ray queue, each with its throughput weight. Lane-wise up to the
 //!    queued shading points, object by object, where every object the packet hits is an
 //!    untransformed plane, or sphere of an untextured material, without a bump map or
-//!    image texture (`--stats` counts those hits), else ray by ray, as always at W = 1;
+//!    image texture (`--stats` counts those hits; the packet's misses take the
+//!    background), else ray by ray, as always at W = 1;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
@@ -137,6 +138,18 @@ fn lane_numbers<L: Lanes>() -> L {
     L::load(&LANE)
 }
 
+/// The lanes set in `bits` (lane i for bit i), lowest first.
+#[inline(always)]
+fn set_lanes(mut bits: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (bits != 0).then(|| {
+            let lane = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            lane
+        })
+    })
+}
+
 /// The mask of the first `active` lanes. By comparing lane numbers, not by loading lanes
 /// just written one by one, which would stall the load until those stores retire.
 #[inline(always)]
@@ -248,12 +261,14 @@ struct Queues<'a> {
 
 /// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded or given
 /// the background, into the queues and `radiance`, a packet at a time. A packet whose
-/// hits all have a lane-wise surface and diffuse colour ([`hit_points`]: planes, and
-/// spheres of untextured materials, without bump maps) is shaded lane-wise in the steps
-/// of [`whitted::shade`]: its hit points object by object, then its frames
-/// ([`whitted::frame`]), ambient light and shading points at once, then each hit's area
-/// lights and bounces ([`whitted::bounce`]); its misses take the background. Any other
-/// packet, and every ray at W = 1, is shaded ray by ray by [`whitted::shade`] itself.
+/// hits all have a lane-wise surface and diffuse colour ([`hit_points`]: untransformed
+/// planes, and untransformed spheres of untextured materials, without bump maps or image
+/// textures) is shaded lane-wise in the steps of [`whitted::shade`]: its hit points
+/// object by object, then its frames ([`whitted::frame`]), ambient light and shading
+/// points at once, then each hit's area lights and bounces ([`whitted::bounce`]); its
+/// misses take the background. Any other packet, one that hits nothing (the background
+/// costs no more ray by ray), and every ray at W = 1, is shaded ray by ray by
+/// [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
 /// from the rays one by one, in the same order. Returns how many hits it shaded
 /// lane-wise. Not inlined, so that profiles show the pass as a function of its own (a
@@ -277,6 +292,10 @@ fn shade<L: Lanes>(
     for start in (0..len).step_by(L::WIDTH) {
         let used = lanes_used::<L>(start, len);
         let paths = &queue.paths[start..start + used];
+        debug_assert!(
+            (paths.iter().enumerate()).all(|(i, q)| queue.rays.mirrors(start + i, q)),
+            "the ray columns hold each path's slot and weight"
+        );
         let rays = queue.rays.packet::<L>(start);
         // One lane gains nothing from the lane-wise steps.
         let points = match L::WIDTH {
@@ -293,8 +312,8 @@ fn shade<L: Lanes>(
             }
             continue;
         };
-        let hit = h.hit.bits();
-        lanewise += hit.count_ones() as u64;
+        let hit_bits = h.hit.bits();
+        lanewise += hit_bits.count_ones() as u64;
 
         // The ambient light of each hit and the background of each miss, ray by ray
         // (two rays of one sample may share the packet).
@@ -307,7 +326,7 @@ fn shade<L: Lanes>(
         // whose wide load stalled on the narrow stores just made (store forwarding).
         for (i, q) in paths.iter().enumerate() {
             let sample = &mut radiance[q.slot as usize];
-            if hit >> i & 1 == 1 {
+            if hit_bits >> i & 1 == 1 {
                 *sample += q.weight * spill.get(Spill::AMBIENT, i);
             } else {
                 *sample += q.weight * whitted::miss(scene, &q.path.ray);
@@ -331,9 +350,9 @@ fn shade<L: Lanes>(
         }
         // The hits that may light more or spawn: every one under area lights, else
         // those whose material reflects or transmits.
-        let mut rest = match scene.area_lights.is_empty() {
+        let rest = match scene.area_lights.is_empty() {
             true => h.spawns,
-            false => hit,
+            false => hit_bits,
         };
         if rest == 0 {
             continue;
@@ -350,9 +369,7 @@ fn shade<L: Lanes>(
         spill.store(Spill::P, h.p);
         spill.store(Spill::DIFFUSE, h.diffuse);
         spill.store(Spill::ABSORBED, h.absorbed);
-        while rest != 0 {
-            let i = rest.trailing_zeros() as usize;
-            rest &= rest - 1;
+        for i in set_lanes(rest) {
             let q = &paths[i];
             let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
             let f = whitted::Frame::<f32> {
@@ -403,12 +420,12 @@ struct HitPoints<L: Lanes> {
 }
 
 /// [`whitted::hit_point`] of every ray of a packet that hit something (`hits` from
-/// `start`, the nearest hits of `paths` along `rays`; each hit's material and object
-/// into `objects`), lane-wise, object by object: the
+/// `start`, the nearest hits of `paths` along `rays`), lane-wise, object by object: the
 /// lanes of each object the packet hits at once, where every such object's shape and
 /// material have a lane-wise surface and diffuse colour, without a bump map; else (or
 /// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
-/// its ray.
+/// its ray. Each hit's material and object go to its lane of `objects` (only those of
+/// the lanes that hit, of a packet that returns `Some`, mean anything).
 #[inline(always)]
 fn hit_points<L: Lanes>(
     scene: &Scene,
@@ -473,11 +490,8 @@ fn hit_points<L: Lanes>(
         if material.may_spawn() {
             h.spawns |= lanes;
         }
-        let mut each = lanes;
-        while each != 0 {
-            let i = each.trailing_zeros() as usize;
+        for i in set_lanes(lanes) {
             objects[i] = (material_id, object_id);
-            each &= each - 1;
         }
     }
     if in_media {
@@ -544,8 +558,9 @@ fn pinhole_rays<L: Lanes>(
     for start in (0..len).step_by(L::WIDTH) {
         let (x, y) = (film.lanes(0, start), film.lanes(1, start));
         let rays = scene.camera.generate_rays::<L>(x, y, s.width, s.height);
-        let slots = lane_numbers::<L>() + L::splat(start as f32);
-        queue.rays.push_lanes(rays, slots, whitted::PINHOLE_WEIGHT);
+        queue
+            .rays
+            .push_lanes(rays, start as u32, whitted::PINHOLE_WEIGHT);
     }
     queue.rays.truncate(len);
     // One extend of known length: no check for room per path.

@@ -1,7 +1,8 @@
 //! The queues between the packet tracer's passes, structure-of-arrays: every number a
-//! pass reads a packet at a time in a column of its own ([`Columns`]) — ray coordinates,
-//! and for feelers and shading points every field, the sample's slot included. Only the
-//! ray queue keeps, beside its columns, each ray's path state for the shading pass.
+//! pass reads a packet at a time in a column of its own ([`Columns`]) — ray coordinates
+//! with each ray's path weight and sample slot, the nearest hits ([`Hits`]), and for
+//! feelers and shading points every field, the sample's slot included. Only the ray
+//! queue keeps, beside its columns, each ray's path state for the shading pass.
 //! Queues hold live rays only, so they are always compact: after a bounce the survivors
 //! are packed densely and every packet but the last is full.
 
@@ -12,6 +13,8 @@ use crate::math::{Ray, Rgb, Vec3};
 use crate::scene::Hit;
 use crate::soa::{Closest, hit_of};
 use crate::whitted::{LitPoint, PathRay};
+
+use super::lane_numbers;
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
 pub const RAY_BYTES: usize = size_of::<Queued>() + (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
@@ -233,10 +236,11 @@ impl RayArrays {
         self.0.clear();
     }
 
-    /// Appends a packet of rays, lane by lane, with their slots and all of weight
-    /// `weight`.
+    /// Appends a packet of rays, lane by lane, of the slots `first_slot`,
+    /// `first_slot + 1`, … and all of weight `weight`.
     #[inline(always)]
-    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>, slot: L, weight: f32) {
+    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>, first_slot: u32, weight: f32) {
+        let slot = L::splat(slot_to_f32(first_slot)) + lane_numbers::<L>();
         let (o, d, w) = (r.origin, r.dir, L::splat(weight));
         self.0
             .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, w, w, w, slot]);
@@ -275,6 +279,12 @@ impl RayArrays {
     pub fn slots<L: Lanes>(&self, start: usize) -> L {
         self.0.lanes(Self::SLOT, start)
     }
+
+    /// Whether row `i` holds the slot and weight of `q` (what [`RayQueue`] keeps true).
+    pub fn mirrors(&self, i: usize, q: &Queued) -> bool {
+        let weight = self.0.vector(Self::WEIGHT, i);
+        slot_from_f32(self.0.get(Self::SLOT, i)) == q.slot as usize && weight == q.weight
+    }
 }
 
 /// A path ray waiting to be traced, with the camera sample it adds to and the weight it
@@ -288,7 +298,8 @@ pub struct Queued {
     pub weight: Rgb,
 }
 
-/// Rays to find the nearest hit of.
+/// Rays to find the nearest hit of: row `i` of the ray columns is `paths[i]`'s ray, with
+/// its slot and weight.
 #[derive(Clone, Debug, Default)]
 pub struct RayQueue {
     pub rays: RayArrays,
@@ -348,6 +359,7 @@ impl Hits {
     /// The hit of ray `i`, if it hit anything.
     #[inline(always)]
     pub fn get(&self, i: usize) -> Option<Hit> {
+        debug_assert!(i < self.columns.len(), "hit {i} of {}", self.columns.len());
         hit_of(self.columns.get(Self::T, i), self.columns.get(Self::ID, i))
     }
 

@@ -13,9 +13,9 @@ const MAX_NESTING: usize = 4;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Media {
     objects: [(ObjectId, MaterialId); MAX_NESTING],
-    /// A word, not a byte, though it takes no more room: a path copied right after its
-    /// length changed then loads the length as it was stored (a byte store followed by
-    /// a word load of the copy stalled the shading pass, store forwarding failing).
+    /// 32 bits, not 8, though it takes no more room: a path copied right after its
+    /// length changed then loads the length as it was stored (an 8-bit store followed
+    /// by a 32-bit load of the copy stalled the shading pass, store forwarding failing).
     len: u32,
 }
 

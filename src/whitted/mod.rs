@@ -6,8 +6,9 @@
 //! in batches. The decisions and formulas therefore exist once, and both tracers see the
 //! same random numbers for the same path. The packet tracer also takes the steps of
 //! [`shade`] for a whole packet at once (`packet::shade`): it calls the same functions
-//! on lanes and writes the ambient light and shading points to its queues itself, as its
-//! sink would, so a change to [`direct_light`] must be made there too.
+//! on lanes, adds the ambient light of its hits and the background of its misses to
+//! their samples and writes the shading points to its queues itself, as its sink would,
+//! so a change to [`direct_light`] must be made there too.
 
 pub mod media;
 
@@ -295,7 +296,8 @@ fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
 
 /// Ambient + Lambert + Blinn from every light sample the point sees (SPEC.md §2): point
 /// lights, and each area light as n × n jittered point samples. The packet tracer's
-/// lane-wise shading (`packet::shade`) takes these steps in the same order.
+/// lane-wise shading (`packet::shade`) takes these steps in the same order for each
+/// ray, and fills each queue in the order of the rays.
 fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
     sink.radiance(ambient::<f32>(at.absorbed.into(), scene.ambient, at.diffuse.into()).into());
     sink.point_lights(scene, at);
