@@ -218,9 +218,11 @@ fn slot_from_f32(x: f32) -> usize {
 #[derive(Clone, Debug, Default)]
 pub struct RayArrays(Columns<RAY_COLUMNS>);
 
+/// Columns of a ray in [`RayArrays`].
 const RAY_COLUMNS: usize = 10;
 
 impl RayArrays {
+    /// The first column of the weight, and the slot's column.
     const WEIGHT: usize = 6;
     const SLOT: usize = 9;
 
@@ -327,17 +329,19 @@ impl RayQueue {
     }
 }
 
-/// The nearest hit of each ray of a [`RayQueue`], as the intersection pass finds them a
-/// packet at a time: the distance and the primitive's id ([`crate::soa::hit_id`]) in
-/// two columns, which the shading pass loads a packet at a time.
+/// The nearest hit of each ray of a [`RayQueue`]: the distance and the primitive's id
+/// ([`crate::soa::hit_id`]) in two columns, which the intersection pass stores and the
+/// shading pass loads a packet at a time.
 #[derive(Clone, Debug, Default)]
 pub struct Hits {
     columns: Columns<HIT_COLUMNS>,
 }
 
+/// Columns of a hit in [`Hits`].
 const HIT_COLUMNS: usize = 2;
 
 impl Hits {
+    /// The column of the distances, and of the ids.
     const T: usize = 0;
     const ID: usize = 1;
 
