@@ -7,11 +7,12 @@
 
 use std::fmt::Write;
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
 use raypack::math::SampleRng;
 use raypack::output::to_srgb8;
 use raypack::packet::Width;
-use raypack::render::{Framebuffer, Threads, Tracer, render};
+use raypack::render::{Framebuffer, Threads, Tracer, render, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{Scene, load_scene, parse_scene};
 
@@ -240,6 +241,25 @@ fn random_sphere_scenes_match_the_reference() {
         let scene = parse_scene(&text, Path::new(&format!("spheres-{seed}.toml")))
             .unwrap_or_else(|e| panic!("random sphere scene {seed}: {e}\n{text}"));
         check_all_widths(&scene, &format!("random sphere scene {seed}"));
+        // The scene is for the lane-wise steps: a good share of its rays must take them
+        // (32–45 % for these seeds; the wall and the misses go one by one), or the
+        // comparison above tests ray-by-ray shading only.
+        let never = AtomicBool::new(false);
+        let p = render_cancellable(
+            &scene,
+            Tracer::Packet(Width::W8),
+            Threads::new(1),
+            &|| {},
+            &never,
+        )
+        .unwrap()
+        .passes;
+        let share = p.shade_lanewise as f64 / p.shade.rays as f64;
+        assert!(
+            share > 0.2,
+            "random sphere scene {seed}: {:.1} % lane-wise",
+            100.0 * share
+        );
     }
 }
 
