@@ -34,6 +34,20 @@ impl Framebuffer {
         }
     }
 
+    /// [`new`](Framebuffer::new), its zeros written by the current rayon pool's threads.
+    /// The image's pages are first touched (and faulted in) on every core at once, not
+    /// serially before the tiles start.
+    pub fn new_in_parallel(width: u32, height: u32) -> Framebuffer {
+        let mut pixels = Vec::new();
+        rayon::iter::repeat_n(Rgb::ZERO, width as usize * height as usize)
+            .collect_into_vec(&mut pixels);
+        Framebuffer {
+            width,
+            height,
+            pixels,
+        }
+    }
+
     pub fn pixel(&self, x: u32, y: u32) -> Rgb {
         self.pixels[y as usize * self.width as usize + x as usize]
     }
@@ -205,7 +219,7 @@ pub fn render_cancellable(
 ) -> Result<Rendered, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
-    let mut image = Framebuffer::new(settings.width, settings.height);
+    let mut image = pool.install(|| Framebuffer::new_in_parallel(settings.width, settings.height));
     let width = image.width as usize;
     let tile_rows = threads.tile_rows.max(1);
     let shader = Shader {
