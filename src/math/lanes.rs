@@ -481,6 +481,14 @@ impl<L: Lanes> V3<L> {
         V3::new(self.x / s, self.y / s, self.z / s)
     }
 
+    /// The largest coordinate, as glam's `max_element` finds it: `max(max(x, y), z)`,
+    /// where `max(a, b)` is `a` if `a > b`, else `b`.
+    #[inline(always)]
+    pub fn max_coordinate(self) -> L {
+        let max = |a: L, b: L| L::select(a.gt(b), a, b);
+        max(max(self.x, self.y), self.z)
+    }
+
     /// `self` where `mask` is set, else `other`.
     #[inline(always)]
     pub fn select(mask: L::Mask, a: V3<L>, b: V3<L>) -> V3<L> {

@@ -6,7 +6,7 @@
 //! (Steele, Lea & Flood 2014), which passes BigCrush as a counter-based generator.
 
 /// The random stream of one camera sample of one pixel.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleRng {
     key: u64,
     dimension: u64,
@@ -38,6 +38,22 @@ impl SampleRng {
         }
     }
 
+    /// The stream's state as four 32-bit words (key, then position), for storing it in
+    /// columns of numbers; [`SampleRng::from_words`] gives the stream back.
+    pub fn to_words(&self) -> [u32; 4] {
+        let (k, d) = (self.key, self.dimension);
+        [k as u32, (k >> 32) as u32, d as u32, (d >> 32) as u32]
+    }
+
+    /// The stream whose state [`SampleRng::to_words`] gave.
+    pub fn from_words(w: [u32; 4]) -> SampleRng {
+        let word = |lo: u32, hi: u32| u64::from(lo) | u64::from(hi) << 32;
+        SampleRng {
+            key: word(w[0], w[1]),
+            dimension: word(w[2], w[3]),
+        }
+    }
+
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.dimension += 1;
@@ -65,6 +81,16 @@ mod tests {
         let mut a = SampleRng::new(1234, 5, 42);
         let mut b = SampleRng::new(1234, 5, 42);
         for _ in 0..100 {
+            assert_eq!(a.next_u64(), b.next_u64());
+        }
+    }
+
+    #[test]
+    fn a_stream_comes_back_from_its_words() {
+        let mut a = SampleRng::new(u64::MAX, 7, 3).fork(5);
+        a.next_u64();
+        let mut b = SampleRng::from_words(a.to_words());
+        for _ in 0..10 {
             assert_eq!(a.next_u64(), b.next_u64());
         }
     }

@@ -9,19 +9,20 @@
 //!    gathered, ambient light added, the shading points queued for their point lights,
 //!    their feelers to the samples of each area light written to the shadow queue (their
 //!    radiance W samples at a time: they share the point) and reflection/refraction/glossy
-//!    rays to the next ray queue, each with its throughput weight. Lane-wise up to the
-//!    queued shading points, object by object, where every object the packet hits is an
-//!    untransformed plane, or sphere of an untextured material, without a bump map or
+//!    rays to the next generation's queues, each with its throughput weight and its
+//!    path's state. Lane-wise, object by object, where every object the packet hits is
+//!    an untransformed plane, or sphere of an untextured material, without a bump map or
 //!    image texture (`--stats` counts those hits; the packet's misses take the
-//!    background), else ray by ray, as always at W = 1;
+//!    background): the surfaces, the queued shading points and, unless a material is
+//!    glossy, the bounces ([`whitted::split`]). Else ray by ray, as always at W = 1;
 //! 4. **light** — per point light, W shading points at a time: the direction, distance
 //!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
 //!    [`whitted::light_radiance`]), the feelers of points that face the light written to
 //!    the shadow queue;
 //! 5. **occlude** — any hit of every feeler, W at a time, stopping once a packet is all
 //!    blocked; unblocked feelers add their radiance to their sample;
-//! 6. the next queue is traced the same way, until it is empty (the depth limit ends
-//!    every path).
+//! 6. the next generation is traced the same way, its reflected rays, then its
+//!    refracted ones, until it is empty (the depth limit ends every path).
 //!
 //! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
 //! Every lane computes exactly what the reference tracer computes for its ray (the
@@ -45,7 +46,9 @@ use crate::shading::MaterialId;
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{Columns, Hits, LitLanes, LitQueue, Queued, RayQueue, ShadowQueue};
+use queue::{
+    Columns, Hits, LitLanes, LitQueue, MediaTable, NO_MEDIUM, PathLanes, RayQueue, ShadowQueue,
+};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,15 +164,25 @@ fn first_lanes<L: Lanes>(active: usize) -> L::Mask {
 /// memory is allocated once.
 #[derive(Default)]
 struct Workspace {
-    queue: RayQueue,
-    next: RayQueue,
+    /// A generation of rays: the camera's or the reflected ones, then the refracted
+    /// ([`REFLECTED`], [`REFRACTED`]). Traced in that order, they add to their samples
+    /// in an order that does not depend on the packet width: each generation's
+    /// reflections are written lane-wise as one block, its refractions as another.
+    queue: [RayQueue; 2],
+    next: [RayQueue; 2],
     shadows: ShadowQueue,
     lit: LitQueue,
     hits: Hits,
     blocked: Vec<bool>,
     /// The film points of a batch's samples.
     film: Columns<2>,
+    /// The media of the batch's rays.
+    media: MediaTable,
 }
+
+/// The queue of a generation's camera and reflected rays, and of its refracted rays.
+const REFLECTED: usize = 0;
+const REFRACTED: usize = 1;
 
 thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::default();
@@ -192,30 +205,33 @@ fn trace<L: Lanes>(
         hits,
         blocked,
         film,
+        media,
     } = w;
-    queue.clear();
-    next.clear();
+    media.clear();
+    queue
+        .iter_mut()
+        .chain(next.iter_mut())
+        .for_each(RayQueue::clear);
     shadows.clear();
     lit.clear();
 
     timed(&mut stats.camera, samples.len(), || {
+        let queue = &mut queue[0];
         if scene.camera.lens.is_pinhole() {
-            pinhole_rays::<L>(scene, samples, film, queue);
+            pinhole_rays::<L>(scene, samples, film, queue, media);
         } else {
             for (slot, s) in samples.iter().enumerate() {
                 whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
-                    queue.push(path, slot as u32, Rgb::splat(weight));
+                    debug_assert_eq!(path.media, media.get(MediaTable::OPEN));
+                    queue.push(&path, MediaTable::OPEN, slot as u32, Rgb::splat(weight));
                 });
             }
         }
     });
-    counts.primary += queue.len() as u64;
+    counts.primary += queue[0].len() as u64;
 
     let mut primary = true;
-    while !queue.is_empty() {
-        let occupancy = timed(&mut stats.intersect, queue.len(), || {
-            intersect::<L>(soa, queue, hits)
-        });
+    while queue.iter().any(|q| !q.is_empty()) {
         let (i_occ, o_occ) = if primary {
             (
                 &mut stats.intersect_occupancy.primary,
@@ -227,12 +243,21 @@ fn trace<L: Lanes>(
                 &mut stats.occlude_occupancy.secondary,
             )
         };
-        *i_occ += occupancy;
-
-        stats.shade_lanewise += timed(&mut stats.shade, queue.len(), || {
-            let queues = Queues { shadows, next, lit };
-            shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
-        });
+        // The reflected rays (and the camera's), then the refracted.
+        for queue in queue.iter_mut().filter(|q| !q.is_empty()) {
+            *i_occ += timed(&mut stats.intersect, queue.len(), || {
+                intersect::<L>(soa, queue, hits)
+            });
+            stats.shade_lanewise += timed(&mut stats.shade, queue.len(), || {
+                let queues = Queues {
+                    shadows,
+                    next,
+                    lit,
+                    media,
+                };
+                shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
+            });
+        }
 
         let feelers = timed(&mut stats.light, 0, || light::<L>(scene, lit, shadows));
         counts.shadow += feelers;
@@ -244,7 +269,7 @@ fn trace<L: Lanes>(
         });
 
         std::mem::swap(queue, next);
-        next.clear();
+        next.iter_mut().for_each(RayQueue::clear);
         shadows.clear();
         lit.clear();
         primary = false;
@@ -255,8 +280,10 @@ fn trace<L: Lanes>(
 /// The queues the shading pass writes.
 struct Queues<'a> {
     shadows: &'a mut ShadowQueue,
-    next: &'a mut RayQueue,
+    /// The next generation of rays: reflected ([`REFLECTED`]), then refracted.
+    next: &'a mut [RayQueue; 2],
     lit: &'a mut LitQueue,
+    media: &'a mut MediaTable,
 }
 
 /// The shading pass: every ray of `queue` with its nearest hit of `hits` shaded or given
@@ -265,8 +292,9 @@ struct Queues<'a> {
 /// planes, and untransformed spheres of untextured materials, without bump maps or image
 /// textures) is shaded lane-wise in the steps of [`whitted::shade`]: its hit points
 /// object by object, then its frames ([`whitted::frame`]), ambient light and shading
-/// points at once, then each hit's area lights and bounces ([`whitted::bounce`]); its
-/// misses take the background. Any other packet, one that hits nothing (the background
+/// points at once, then its bounces ([`bounce_lanes`]; ray by ray by
+/// [`whitted::bounce`] if a material is glossy) and each hit's area lights; its misses
+/// take the background. Any other packet, one that hits nothing (the background
 /// costs no more ray by ray), and every ray at W = 1, is shaded ray by ray by
 /// [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
@@ -291,23 +319,24 @@ fn shade<L: Lanes>(
     let mut objects = [(0, 0); 16];
     for start in (0..len).step_by(L::WIDTH) {
         let used = lanes_used::<L>(start, len);
-        let paths = &queue.paths[start..start + used];
-        debug_assert!(
-            (paths.iter().enumerate()).all(|(i, q)| queue.rays.mirrors(start + i, q)),
-            "the ray columns hold each path's slot and weight"
-        );
-        let rays = queue.rays.packet::<L>(start);
+        let rays = queue.packet::<L>(start);
         // One lane gains nothing from the lane-wise steps.
         let points = match L::WIDTH {
             1 => None,
-            _ => hit_points(scene, &rays, paths, hits, start, &mut objects),
+            _ => hit_points(scene, &rays, queue, used, hits, start, &mut objects),
         };
         let Some(h) = points else {
-            for (i, q) in paths.iter().enumerate() {
-                let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
-                match hits.get(start + i) {
-                    None => sink.radiance(whitted::miss(scene, &q.path.ray)),
-                    Some(hit) => whitted::shade(scene, &q.path, hit, &mut sink),
+            for r in start..start + used {
+                match hits.get(r) {
+                    None => {
+                        let mut sink = QueueSink::<L>::new(queue, r, &mut queues, radiance, counts);
+                        sink.radiance(whitted::miss(scene, &queue.ray(r)));
+                    }
+                    Some(hit) => {
+                        let path = queue.path(r, queues.media);
+                        let mut sink = QueueSink::<L>::new(queue, r, &mut queues, radiance, counts);
+                        whitted::shade(scene, &path, hit, &mut sink);
+                    }
                 }
             }
             continue;
@@ -324,12 +353,13 @@ fn shade<L: Lanes>(
         );
         // Two separate adds: one add of either value went through a copy on the stack,
         // whose wide load stalled on the narrow stores just made (store forwarding).
-        for (i, q) in paths.iter().enumerate() {
-            let sample = &mut radiance[q.slot as usize];
+        for i in 0..used {
+            let r = start + i;
+            let (sample, weight) = (&mut radiance[queue.slot(r) as usize], queue.weight(r));
             if hit_bits >> i & 1 == 1 {
-                *sample += q.weight * spill.get(Spill::AMBIENT, i);
+                *sample += weight * spill.get(Spill::AMBIENT, i);
             } else {
-                *sample += q.weight * whitted::miss(scene, &q.path.ray);
+                *sample += weight * whitted::miss(scene, &queue.ray(r));
             }
         }
         // As `QueueSink::point_lights` takes one ray's.
@@ -343,16 +373,22 @@ fn shade<L: Lanes>(
                 specular: h.specular,
                 shininess: h.shininess,
                 absorbed: h.absorbed,
-                weight: queue.rays.weights(start),
-                slot: queue.rays.slots(start),
+                weight: queue.weights(start),
+                slot: queue.slots(start),
             };
             queues.lit.push_where(h.hit, &at);
         }
-        // The hits that may light more or spawn: every one under area lights, else
-        // those whose material reflects or transmits.
-        let rest = match scene.area_lights.is_empty() {
-            true => h.spawns,
-            false => hit_bits,
+        // The bounces lane-wise, unless a material is glossy.
+        let bounce_lanewise = h.glossy == 0;
+        if bounce_lanewise && h.spawns != 0 {
+            bounce_lanes(scene, queue, start, &h, &f, &objects, &mut queues, counts);
+        }
+        // The hits left to shade ray by ray: every one under area lights, and the
+        // glossy packets' hits that spawn.
+        let rest = match (scene.area_lights.is_empty(), bounce_lanewise) {
+            (false, _) => hit_bits,
+            (true, false) => h.spawns,
+            (true, true) => 0,
         };
         if rest == 0 {
             continue;
@@ -370,8 +406,7 @@ fn shade<L: Lanes>(
         spill.store(Spill::DIFFUSE, h.diffuse);
         spill.store(Spill::ABSORBED, h.absorbed);
         for i in set_lanes(rest) {
-            let q = &paths[i];
-            let mut sink = QueueSink::<L>::new(q, &mut queues, radiance, counts);
+            let r = start + i;
             let f = whitted::Frame::<f32> {
                 front: front & (1 << i) != 0,
                 n: spill.get(Spill::N, i).into(),
@@ -382,6 +417,7 @@ fn shade<L: Lanes>(
             };
             let absorbed = spill.get(Spill::ABSORBED, i);
             let (material, object) = objects[i];
+            let mut sink = QueueSink::<L>::new(queue, r, &mut queues, radiance, counts);
             if !scene.area_lights.is_empty() {
                 let m = &scene.materials[material as usize];
                 let at = LitPoint {
@@ -394,12 +430,112 @@ fn shade<L: Lanes>(
                     shininess: m.shininess,
                     absorbed,
                 };
-                whitted::area_lights(scene, &at, q.path.rng, &mut sink);
+                whitted::area_lights(scene, &at, queue.rng(r), &mut sink);
             }
-            whitted::bounce(scene, &q.path, material, object, absorbed, &f, &mut sink);
+            if !bounce_lanewise && h.spawns >> i & 1 == 1 {
+                let path = queue.path(r, sink.table);
+                whitted::bounce(scene, &path, material, object, absorbed, &f, &mut sink);
+            }
         }
     }
     lanewise
+}
+
+/// [`whitted::bounce`] of the hits `h.spawns` of the packet of `queue` from `start`,
+/// lane-wise, none of their materials glossy: the split between reflection and
+/// refraction ([`whitted::split`]), the rays spawned and their weights; written to the
+/// next generation's queues in the order in which ray-by-ray shading writes them. `f` is the packet's frame, `objects`
+/// each lane's material and object.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bounce_lanes<L: Lanes>(
+    scene: &Scene,
+    queue: &RayQueue,
+    start: usize,
+    h: &HitPoints<L>,
+    f: &whitted::Frame<L>,
+    objects: &[(MaterialId, ObjectId); 16],
+    queues: &mut Queues,
+    counts: &mut RayCounts,
+) {
+    let parent = queue.lanes::<L>(start);
+    let live = h.spawning & parent.depth.lt(L::splat(scene.settings.max_depth as f32));
+    let live_bits = live.bits();
+    if live_bits == 0 {
+        return;
+    }
+    let zero = L::splat(0.0);
+    let bailout = scene.settings.bailout;
+    let s = whitted::split(parent.rays.dir, f, &h.optics);
+
+    let reflect_weight = h.absorbed * s.reflect_weight;
+    let reflected_attenuation = parent.attenuation * reflect_weight;
+    let reflects = live
+        & s.reflect_weight.max_coordinate().gt(zero)
+        & whitted::survives(reflected_attenuation, bailout);
+    let refract_weight = h.absorbed.scale(s.refract_weight);
+    let refracted_attenuation = parent.attenuation * refract_weight;
+    let refracts = live
+        & s.refracts
+        & s.refract_weight.gt(zero)
+        & whitted::survives(refracted_attenuation, bailout);
+    let (reflect_bits, refract_bits) = (reflects.bits(), refracts.bits());
+    counts.reflection += u64::from(reflect_bits.count_ones());
+    counts.refraction += u64::from(refract_bits.count_ones());
+
+    // The random streams, and the media of the refracted rays, ray by ray.
+    let mut streams = [[[0.0f32; 16]; 4]; 2];
+    let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
+    for i in set_lanes(reflect_bits | refract_bits) {
+        let rng = queue.rng(start + i);
+        let forks = [whitted::reflected_rng(&rng), whitted::refracted_rng(&rng)];
+        for (stream, fork) in streams.iter_mut().zip(forks) {
+            for (column, word) in stream.iter_mut().zip(fork.to_words()) {
+                column[i] = f32::from_bits(word);
+            }
+        }
+        if refract_bits >> i & 1 == 1 {
+            let (material, object) = objects[i];
+            let inside = queues.media.get(queue.media(start + i));
+            let entered = match f.front.bits() >> i & 1 == 1 {
+                true => inside.entered(object, material),
+                false => inside.left(object),
+            };
+            media[i] = f32::from_bits(queues.media.add(entered));
+            medium[i] = f32::from_bits(entered.current().map_or(NO_MEDIUM, |m| m));
+        }
+    }
+    let stream = |k: usize| -> [L; 4] { std::array::from_fn(|w| L::load(&streams[k][w])) };
+
+    let depth = parent.depth + L::splat(1.0);
+    let reflected = PathLanes {
+        rays: Rays {
+            origin: f.above,
+            dir: whitted::above_lanes(s.mirror, f.n),
+        },
+        weight: parent.weight * reflect_weight,
+        attenuation: reflected_attenuation,
+        depth,
+        rng: stream(0),
+        ..parent
+    };
+    queues.next[REFLECTED].push_where(reflects, &reflected);
+    if refract_bits != 0 {
+        let refracted = PathLanes {
+            rays: Rays {
+                origin: f.below,
+                dir: s.refracted.unit(),
+            },
+            weight: parent.weight * refract_weight,
+            attenuation: refracted_attenuation,
+            depth,
+            media: L::load(&media),
+            medium: L::load(&medium),
+            rng: stream(1),
+            ..parent
+        };
+        queues.next[REFRACTED].push_where(refracts, &refracted);
+    }
 }
 
 /// What [`whitted::hit_point`] finds for each ray of a packet that hit something, in
@@ -408,8 +544,13 @@ struct HitPoints<L: Lanes> {
     /// The lanes whose ray hit something; the others' values mean nothing.
     hit: L::Mask,
     /// The lanes (bits) whose material reflects or transmits
-    /// ([`crate::shading::Material::may_spawn`]).
+    /// ([`crate::shading::Material::may_spawn`]), and of those the ones whose material
+    /// is glossy.
     spawns: u32,
+    spawning: L::Mask,
+    glossy: u32,
+    /// What [`whitted::split`] needs of each lane's material.
+    optics: whitted::Optics<L>,
     p: V3<L>,
     /// The geometric normal, which is also the shading normal (no bump map).
     normal: V3<L>,
@@ -420,7 +561,7 @@ struct HitPoints<L: Lanes> {
 }
 
 /// [`whitted::hit_point`] of every ray of a packet that hit something (`hits` from
-/// `start`, the nearest hits of `paths` along `rays`), lane-wise, object by object: the
+/// `start`, the nearest hits of the `used` rays of `queue` from `start`, `rays`), lane-wise, object by object: the
 /// lanes of each object the packet hits at once, where every such object's shape and
 /// material have a lane-wise surface and diffuse colour, without a bump map; else (or
 /// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
@@ -430,28 +571,27 @@ struct HitPoints<L: Lanes> {
 fn hit_points<L: Lanes>(
     scene: &Scene,
     rays: &Rays<V3<L>>,
-    paths: &[Queued],
+    queue: &RayQueue,
+    used: usize,
     hits: &Hits,
     start: usize,
     objects: &mut [(MaterialId, ObjectId); 16],
 ) -> Option<HitPoints<L>> {
     let (t, id) = hits.lanes::<L>(start);
-    let hit = !id.same_bits(L::splat(f32::from_bits(NO_HIT))) & first_lanes::<L>(paths.len());
+    let used_lanes = first_lanes::<L>(used);
+    let hit = !id.same_bits(L::splat(f32::from_bits(NO_HIT))) & used_lanes;
     let mut rest = hit.bits();
     if rest == 0 {
         return None; // the background, ray by ray, costs no more
     }
     // Beer's law ray by ray, first: the lanes are loaded after the surfaces, once these
     // stores have retired (a load right after them would stall).
-    let in_media = paths.iter().any(|q| q.path.media.current().is_some());
+    let in_media = (queue.in_media::<L>(start) & hit).bits();
     let mut absorbed = [[1.0f32; 16]; 3];
-    if in_media {
-        for (i, q) in paths.iter().enumerate() {
-            if let Some(hit) = hits.get(start + i) {
-                let a = whitted::absorption(scene, &q.path, hit.t);
-                (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
-            }
-        }
+    for i in set_lanes(in_media) {
+        let (r, t) = (start + i, hits.get(start + i).expect("a lane that hit").t);
+        let a = whitted::absorption_in(scene, queue.medium(r), queue.ray(r).dir, t);
+        (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
     }
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {
@@ -463,6 +603,14 @@ fn hit_points<L: Lanes>(
         absorbed: V3::broadcast(Rgb::ONE),
         specular: zero,
         shininess: L::splat(0.0),
+        spawning: !hit & hit,
+        glossy: 0,
+        optics: whitted::Optics {
+            reflect: zero,
+            transmit: L::splat(0.0),
+            ior: L::splat(1.0),
+            fresnel: !hit & hit,
+        },
     };
     while rest != 0 {
         let first = hits
@@ -489,12 +637,23 @@ fn hit_points<L: Lanes>(
         h.shininess = L::select(on, L::splat(material.shininess), h.shininess);
         if material.may_spawn() {
             h.spawns |= lanes;
+            h.spawning = h.spawning | on;
+            if material.roughness != 0.0 {
+                h.glossy |= lanes;
+            }
+            let o = &mut h.optics;
+            o.reflect = V3::select(on, V3::broadcast(material.reflect), o.reflect);
+            o.transmit = L::select(on, L::splat(material.transmit), o.transmit);
+            o.ior = L::select(on, L::splat(material.ior), o.ior);
+            if material.fresnel {
+                o.fresnel = o.fresnel | on;
+            }
         }
         for i in set_lanes(lanes) {
             objects[i] = (material_id, object_id);
         }
     }
-    if in_media {
+    if in_media != 0 {
         h.absorbed = V3::new(
             L::load(&absorbed[0]),
             L::load(&absorbed[1]),
@@ -541,50 +700,49 @@ impl Default for Spill {
 
 /// The camera pass for a pinhole camera, in three sweeps over columns: the samples' film
 /// points into `film`; their rays, a packet at a time ([`crate::camera::Camera::generate_rays`]),
-/// into the ray columns of `queue`; then each sample's path ([`whitted::pinhole_path`]).
-/// Each sweep loads only what an earlier one stored long before.
+/// with the rest of the path's state, which every camera path shares, into `queue`; then
+/// each sample's random stream ([`whitted::pinhole_path`]). Each sweep loads only what an
+/// earlier one stored long before.
 fn pinhole_rays<L: Lanes>(
     scene: &Scene,
     samples: &[Sample],
     film: &mut Columns<2>,
     queue: &mut RayQueue,
+    media: &MediaTable,
 ) {
-    // Row i of the ray columns is then row i of the paths.
+    // Row i of the queue is then sample i's ray.
     debug_assert!(queue.is_empty());
     let (len, s) = (samples.len(), &scene.settings);
     film.clear();
     film.extend(samples.iter().map(|s| [s.film.x, s.film.y]));
     film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
+    // Every camera path starts alike but for its ray and random stream.
+    let Some(first) = samples.first() else {
+        return;
+    };
+    let (like, weight) = whitted::pinhole_path(Ray::new(Vec3::ZERO, Vec3::Z), first.rng);
+    debug_assert_eq!(like.media, media.get(MediaTable::OPEN));
     for start in (0..len).step_by(L::WIDTH) {
         let (x, y) = (film.lanes(0, start), film.lanes(1, start));
         let rays = scene.camera.generate_rays::<L>(x, y, s.width, s.height);
-        queue
-            .rays
-            .push_lanes(rays, start as u32, whitted::PINHOLE_WEIGHT);
+        queue.push_lanes(rays, &like, MediaTable::OPEN, start as u32, weight);
     }
-    queue.rays.truncate(len);
-    // One extend of known length: no check for room per path.
-    let rays = &queue.rays;
-    queue
-        .paths
-        .extend(samples.iter().enumerate().map(|(slot, sample)| {
-            let (path, weight) = whitted::pinhole_path(rays.ray(slot), sample.rng);
-            Queued {
-                path,
-                slot: slot as u32,
-                weight: Rgb::splat(weight),
-            }
-        }));
+    queue.truncate(len);
+    for (slot, sample) in samples.iter().enumerate() {
+        let (path, _) = whitted::pinhole_path(queue.ray(slot), sample.rng);
+        queue.set_rng(slot, path.rng);
+        debug_assert_eq!(queue.path(slot, media), path);
+    }
 }
 
 /// The intersection pass: the nearest hit of every ray of `queue` into `hits`.
 fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occupancy {
     let len = queue.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    queue.rays.pad(padded);
+    queue.pad(padded);
     hits.clear();
     for start in (0..padded).step_by(L::WIDTH) {
-        let rays = queue.rays.packet::<L>(start);
+        let rays = queue.packet::<L>(start);
         // Lanes without a ray search up to t = 0, where nothing can be hit.
         let used = first_lanes::<L>(lanes_used::<L>(start, len));
         let t_max = L::select(used, L::splat(f32::INFINITY), L::splat(0.0));
@@ -666,10 +824,13 @@ fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<boo
 struct QueueSink<'a, L> {
     slot: u32,
     weight: Rgb,
+    /// The media of the ray shaded, in `table`.
+    media: u32,
     radiance: &'a mut [Rgb],
     shadows: &'a mut ShadowQueue,
-    next: &'a mut RayQueue,
+    next: &'a mut [RayQueue; 2],
     lit: &'a mut LitQueue,
+    table: &'a mut MediaTable,
     counts: &'a mut RayCounts,
     lanes: PhantomData<L>,
 }
@@ -677,18 +838,21 @@ struct QueueSink<'a, L> {
 impl<'a, L: Lanes> QueueSink<'a, L> {
     /// The sink of the queued ray `q`, into `queues` and `radiance`.
     fn new(
-        q: &Queued,
+        queue: &RayQueue,
+        i: usize,
         queues: &'a mut Queues,
         radiance: &'a mut [Rgb],
         counts: &'a mut RayCounts,
     ) -> QueueSink<'a, L> {
         QueueSink {
-            slot: q.slot,
-            weight: q.weight,
+            slot: queue.slot(i),
+            weight: queue.weight(i),
+            media: queue.media(i),
             radiance,
             shadows: &mut *queues.shadows,
             next: &mut *queues.next,
             lit: &mut *queues.lit,
+            table: &mut *queues.media,
             counts,
             lanes: PhantomData,
         }
@@ -751,11 +915,20 @@ impl<L: Lanes> Sink for QueueSink<'_, L> {
 
     #[inline(always)]
     fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce) {
-        match bounce {
-            Bounce::Reflection => self.counts.reflection += 1,
-            Bounce::Refraction => self.counts.refraction += 1,
-        }
-        self.next.push(path, self.slot, self.weight * weight);
+        // A reflected ray stays in the media of its parent; a refracted one enters or
+        // leaves an object.
+        let (queue, media) = match bounce {
+            Bounce::Reflection => {
+                self.counts.reflection += 1;
+                debug_assert_eq!(path.media, self.table.get(self.media));
+                (REFLECTED, self.media)
+            }
+            Bounce::Refraction => {
+                self.counts.refraction += 1;
+                (REFRACTED, self.table.add(path.media))
+            }
+        };
+        self.next[queue].push(&path, media, self.slot, self.weight * weight);
     }
 
     /// `L::WIDTH` samples at a time: a shading point has many, and they share all of

@@ -1,23 +1,25 @@
 //! The queues between the packet tracer's passes, structure-of-arrays: every number a
 //! pass reads a packet at a time in a column of its own ([`Columns`]) — ray coordinates
-//! with each ray's path weight and sample slot, the nearest hits ([`Hits`]), and for
-//! feelers and shading points every field, the sample's slot included. Only the ray
-//! queue keeps, beside its columns, each ray's path state for the shading pass.
+//! with each ray's path state, weight and sample slot, the nearest hits ([`Hits`]), and
+//! for feelers and shading points every field, the sample's slot included. A ray's media
+//! (the objects it is inside) are the one thing kept elsewhere, in a table per batch
+//! ([`MediaTable`]), which its column indexes.
 //! Queues hold live rays only, so they are always compact: after a bounce the survivors
 //! are packed densely and every packet but the last is full.
 
 use std::mem::size_of;
 
 use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
-use crate::math::{Ray, Rgb, Vec3};
+use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::scene::Hit;
+use crate::shading::MaterialId;
 use crate::soa::{Closest, hit_of};
-use crate::whitted::{LitPoint, PathRay};
+use crate::whitted::{LitPoint, Media, PathRay};
 
 use super::lane_numbers;
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
-pub const RAY_BYTES: usize = size_of::<Queued>() + (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
+pub const RAY_BYTES: usize = (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
 /// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
 /// point in a `LitQueue` (counted per feeler, as an upper bound).
 pub const FEELER_BYTES: usize =
@@ -191,6 +193,13 @@ impl<const N: usize> Columns<N> {
         }
     }
 
+    /// Sets element `i` (below the length) of column `c` to `x`.
+    #[inline(always)]
+    pub fn set(&mut self, c: usize, i: usize, x: f32) {
+        debug_assert!(i < self.len, "row {i} of {}", self.len);
+        self.data[c * self.stride + i] = x;
+    }
+
     /// Elements `i` of columns `c .. c + 3`, as a vector.
     #[inline(always)]
     pub fn vector(&self, c: usize, i: usize) -> Vec3 {
@@ -212,45 +221,192 @@ fn slot_from_f32(x: f32) -> usize {
     x as usize
 }
 
-/// Origins and directions, the columns `ox, oy, oz, dx, dy, dz`, and beside them each
-/// ray's path weight and sample slot as its [`Queued`] has them (`wr, wg, wb, slot`),
-/// which the shading pass loads a packet at a time.
+/// The media of a batch's rays, each set of them stored once: a ray queue holds an index
+/// into this table, which a reflected ray shares with its parent and a refracted ray,
+/// which enters or leaves an object, adds anew. Index [`MediaTable::OPEN`] is the open.
+#[derive(Clone, Debug)]
+pub struct MediaTable(Vec<Media>);
+
+impl Default for MediaTable {
+    fn default() -> MediaTable {
+        MediaTable(vec![Media::default()])
+    }
+}
+
+impl MediaTable {
+    /// No media: the open (air, vacuum), where every camera ray starts.
+    pub const OPEN: u32 = 0;
+
+    /// Only the open left, for the next batch.
+    pub fn clear(&mut self) {
+        self.0.truncate(1);
+    }
+
+    /// Adds `media`; returns its index.
+    pub fn add(&mut self, media: Media) -> u32 {
+        let index = u32::try_from(self.0.len()).expect("fewer than 2^32 media in a batch");
+        self.0.push(media);
+        index
+    }
+
+    #[inline(always)]
+    pub fn get(&self, index: u32) -> Media {
+        self.0[index as usize]
+    }
+}
+
+/// A packet of rays with their paths' state, as a [`RayQueue`] holds them (the whole
+/// numbers in the forms it says).
+#[derive(Clone, Copy, Debug)]
+pub struct PathLanes<L: Lanes> {
+    pub rays: Rays<V3<L>>,
+    pub weight: V3<L>,
+    pub slot: L,
+    pub attenuation: V3<L>,
+    pub depth: L,
+    pub split: L,
+    pub media: L,
+    pub medium: L,
+    pub rng: [L; 4],
+}
+
+/// The bits of the medium column of a ray in the open.
+pub const NO_MEDIUM: u32 = u32::MAX;
+
+/// Rays to find the nearest hit of, each with its path's state and the camera sample it
+/// adds to: one column per number, so that the passes load a packet of any of them with
+/// one instruction. The columns: the ray (`ox, oy, oz, dx, dy, dz`); the weight with
+/// which its radiance adds to the sample (`wr, wg, wb`) and the sample's slot
+/// ([`slot_to_f32`]); then what its [`PathRay`] holds — attenuation (three), depth,
+/// whether it has split (0 or 1), its media (an index into the batch's [`MediaTable`],
+/// as bits), the material of the innermost medium (as bits, [`NO_MEDIUM`] in the open)
+/// and its random stream (four words, as bits). Whole numbers are exact in f32: depths
+/// are bounded by [`crate::scene::RenderSettings::check_depth`].
 #[derive(Clone, Debug, Default)]
-pub struct RayArrays(Columns<RAY_COLUMNS>);
+pub struct RayQueue(Columns<RAY_COLUMNS>);
 
-/// Columns of a ray in [`RayArrays`].
-const RAY_COLUMNS: usize = 10;
+/// Columns of a ray in a [`RayQueue`].
+const RAY_COLUMNS: usize = 21;
 
-impl RayArrays {
-    /// The first column of the weight, and the slot's column.
+impl RayQueue {
+    /// The first column of each field.
     const WEIGHT: usize = 6;
     const SLOT: usize = 9;
+    const ATTENUATION: usize = 10;
+    const DEPTH: usize = 13;
+    const SPLIT: usize = 14;
+    const MEDIA: usize = 15;
+    const MEDIUM: usize = 16;
+    const RNG: usize = 17;
 
+    /// A ray's row of columns, or a packet's.
     #[inline(always)]
-    fn push(&mut self, r: &Ray, slot: u32, weight: Rgb) {
-        let (o, d, w) = (r.origin, r.dir, weight);
-        let slot = slot_to_f32(slot);
-        self.0
-            .push([o.x, o.y, o.z, d.x, d.y, d.z, w.x, w.y, w.z, slot]);
+    fn row<L: Lanes>(p: &PathLanes<L>) -> [L; RAY_COLUMNS] {
+        let (o, d, w, a, rng) = (p.rays.origin, p.rays.dir, p.weight, p.attenuation, p.rng);
+        [
+            o.x, o.y, o.z, d.x, d.y, d.z, w.x, w.y, w.z, p.slot, a.x, a.y, a.z, p.depth, p.split,
+            p.media, p.medium, rng[0], rng[1], rng[2], rng[3],
+        ]
     }
 
-    fn clear(&mut self) {
-        self.0.clear();
-    }
-
-    /// Appends a packet of rays, lane by lane, of the slots `first_slot`,
-    /// `first_slot + 1`, … and all of weight `weight`.
+    /// `path`'s row, whose media are `media` of the batch's table, adding to sample
+    /// `slot` with `weight`.
     #[inline(always)]
-    pub fn push_lanes<L: Lanes>(&mut self, r: Rays<V3<L>>, first_slot: u32, weight: f32) {
-        let slot = L::splat(slot_to_f32(first_slot)) + lane_numbers::<L>();
-        let (o, d, w) = (r.origin, r.dir, L::splat(weight));
-        self.0
-            .push_lanes([o.x, o.y, o.z, d.x, d.y, d.z, w, w, w, slot]);
+    fn path_lanes(path: &PathRay, media: u32, slot: u32, weight: Rgb) -> PathLanes<f32> {
+        let medium = path.media.current().map_or(NO_MEDIUM, |m| m);
+        PathLanes {
+            rays: Rays {
+                origin: path.ray.origin.into(),
+                dir: path.ray.dir.into(),
+            },
+            weight: weight.into(),
+            slot: slot_to_f32(slot),
+            attenuation: path.attenuation.into(),
+            depth: path.depth as f32,
+            split: if path.split { 1.0 } else { 0.0 },
+            media: f32::from_bits(media),
+            medium: f32::from_bits(medium),
+            rng: path.rng.to_words().map(f32::from_bits),
+        }
     }
 
-    /// Keeps the first `len` rays.
-    pub fn truncate(&mut self, len: usize) {
-        self.0.truncate(len);
+    /// Appends `path`, whose media are `media` of the batch's table, adding to sample
+    /// `slot` with `weight`.
+    #[inline(always)]
+    pub fn push(&mut self, path: &PathRay, media: u32, slot: u32, weight: Rgb) {
+        self.0
+            .push(Self::row(&Self::path_lanes(path, media, slot, weight)));
+    }
+
+    /// Appends a packet of rays of the samples `first_slot`, `first_slot + 1`, …, each
+    /// of weight `weight` and on a path in the state of `like` (of media `media`) but for
+    /// its ray and its random stream, which [`RayQueue::set_rng`] then sets.
+    #[inline(always)]
+    pub fn push_lanes<L: Lanes>(
+        &mut self,
+        rays: Rays<V3<L>>,
+        like: &PathRay,
+        media: u32,
+        first_slot: u32,
+        weight: f32,
+    ) {
+        let p = Self::path_lanes(like, media, first_slot, Rgb::splat(weight));
+        self.0.push_lanes(Self::row(&PathLanes {
+            rays,
+            weight: V3::broadcast(p.weight.into()),
+            slot: L::splat(p.slot) + lane_numbers::<L>(),
+            attenuation: V3::broadcast(p.attenuation.into()),
+            depth: L::splat(p.depth),
+            split: L::splat(p.split),
+            media: L::splat(p.media),
+            medium: L::splat(p.medium),
+            rng: [L::splat(0.0); 4],
+        }));
+    }
+
+    /// Appends the rays of the lanes set in `keep`, in lane order.
+    #[inline(always)]
+    pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, p: &PathLanes<L>) -> u64 {
+        self.0.push_where(keep, Self::row(p))
+    }
+
+    /// The rays of the packet from `start` and their paths' state.
+    #[inline(always)]
+    pub fn lanes<L: Lanes>(&self, start: usize) -> PathLanes<L> {
+        let c = &self.0;
+        PathLanes {
+            rays: c.rays(0, start),
+            weight: c.vectors(Self::WEIGHT, start),
+            slot: c.lanes(Self::SLOT, start),
+            attenuation: c.vectors(Self::ATTENUATION, start),
+            depth: c.lanes(Self::DEPTH, start),
+            split: c.lanes(Self::SPLIT, start),
+            media: c.lanes(Self::MEDIA, start),
+            medium: c.lanes(Self::MEDIUM, start),
+            rng: std::array::from_fn(|k| c.lanes(Self::RNG + k, start)),
+        }
+    }
+
+    /// Sets the random stream of ray `i`.
+    #[inline(always)]
+    pub fn set_rng(&mut self, i: usize, rng: SampleRng) {
+        for (k, word) in rng.to_words().into_iter().enumerate() {
+            self.0.set(Self::RNG + k, i, f32::from_bits(word));
+        }
+    }
+
+    /// The path of ray `i`, its media looked up in `media`.
+    #[inline(always)]
+    pub fn path(&self, i: usize, media: &MediaTable) -> PathRay {
+        let c = &self.0;
+        PathRay {
+            ray: self.ray(i),
+            depth: c.get(Self::DEPTH, i) as u32,
+            attenuation: c.vector(Self::ATTENUATION, i),
+            split: c.get(Self::SPLIT, i) != 0.0,
+            media: media.get(self.media(i)),
+            rng: self.rng(i),
+        }
     }
 
     /// Ray `i`.
@@ -259,9 +415,37 @@ impl RayArrays {
         Ray::new(self.0.vector(0, i), self.0.vector(3, i))
     }
 
-    /// Zeroes the rays from the length up to `len` (a whole number of packets).
-    pub fn pad(&mut self, len: usize) {
-        self.0.pad(len);
+    /// The index of ray `i`'s media in the batch's table.
+    #[inline(always)]
+    pub fn media(&self, i: usize) -> u32 {
+        self.0.get(Self::MEDIA, i).to_bits()
+    }
+
+    /// The material of the innermost medium ray `i` travels through, `None` in the open.
+    #[inline(always)]
+    pub fn medium(&self, i: usize) -> Option<MaterialId> {
+        let bits = self.0.get(Self::MEDIUM, i).to_bits();
+        (bits != NO_MEDIUM).then_some(bits)
+    }
+
+    /// The random stream of ray `i`.
+    #[inline(always)]
+    pub fn rng(&self, i: usize) -> SampleRng {
+        SampleRng::from_words(std::array::from_fn(|k| {
+            self.0.get(Self::RNG + k, i).to_bits()
+        }))
+    }
+
+    /// The sample slot of ray `i`.
+    #[inline(always)]
+    pub fn slot(&self, i: usize) -> u32 {
+        slot_from_f32(self.0.get(Self::SLOT, i)) as u32
+    }
+
+    /// The weight of ray `i`.
+    #[inline(always)]
+    pub fn weight(&self, i: usize) -> Rgb {
+        self.0.vector(Self::WEIGHT, i)
     }
 
     /// The packet of rays `start .. start + L::WIDTH`.
@@ -270,7 +454,7 @@ impl RayArrays {
         self.0.rays(0, start)
     }
 
-    /// The path weights of the packet from `start`.
+    /// The weights of the packet from `start`.
     #[inline(always)]
     pub fn weights<L: Lanes>(&self, start: usize) -> V3<L> {
         self.0.vectors(Self::WEIGHT, start)
@@ -282,50 +466,34 @@ impl RayArrays {
         self.0.lanes(Self::SLOT, start)
     }
 
-    /// Whether row `i` holds the slot and weight of `q` (what [`RayQueue`] keeps true).
-    pub fn mirrors(&self, i: usize, q: &Queued) -> bool {
-        let weight = self.0.vector(Self::WEIGHT, i);
-        slot_from_f32(self.0.get(Self::SLOT, i)) == q.slot as usize && weight == q.weight
-    }
-}
-
-/// A path ray waiting to be traced, with the camera sample it adds to and the weight it
-/// adds with.
-#[derive(Clone, Copy, Debug)]
-pub struct Queued {
-    pub path: PathRay,
-    /// Index of the camera sample in the batch.
-    pub slot: u32,
-    /// The product of every weight along the path so far.
-    pub weight: Rgb,
-}
-
-/// Rays to find the nearest hit of: row `i` of the ray columns is `paths[i]`'s ray, with
-/// its slot and weight.
-#[derive(Clone, Debug, Default)]
-pub struct RayQueue {
-    pub rays: RayArrays,
-    pub paths: Vec<Queued>,
-}
-
-impl RayQueue {
+    /// The lanes of the packet from `start` whose ray travels through a medium (of the
+    /// lanes beyond the queue's length, those the padding left).
     #[inline(always)]
-    pub fn push(&mut self, path: PathRay, slot: u32, weight: Rgb) {
-        self.rays.push(&path.ray, slot, weight);
-        self.paths.push(Queued { path, slot, weight });
+    pub fn in_media<L: Lanes>(&self, start: usize) -> L::Mask {
+        let medium: L = self.0.lanes(Self::MEDIUM, start);
+        !medium.same_bits(L::splat(f32::from_bits(NO_MEDIUM)))
+    }
+
+    /// Keeps the first `len` rays.
+    pub fn truncate(&mut self, len: usize) {
+        self.0.truncate(len);
+    }
+
+    /// Zeroes the rays from the length up to `len` (a whole number of packets).
+    pub fn pad(&mut self, len: usize) {
+        self.0.pad(len);
     }
 
     pub fn len(&self) -> usize {
-        self.paths.len()
+        self.0.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.paths.is_empty()
+        self.0.len() == 0
     }
 
     pub fn clear(&mut self) {
-        self.rays.clear();
-        self.paths.clear();
+        self.0.clear();
     }
 }
 
@@ -700,6 +868,79 @@ mod tests {
             0.0,
             "padding zeroes the row the earlier extend left"
         );
+    }
+
+    /// A path of every kind of state, in and out of a medium.
+    fn a_path(i: u32) -> PathRay {
+        let mut rng = SampleRng::new(u64::from(i), 3, 9).fork(u64::from(i));
+        for _ in 0..i % 3 {
+            rng.next_f32();
+        }
+        PathRay {
+            ray: Ray::new(Vec3::new(i as f32, -0.5, 2.0), Vec3::new(0.0, -1.0, 0.25)),
+            depth: i % 6,
+            attenuation: Rgb::new(0.5, 0.25, i as f32),
+            split: i % 2 == 1,
+            media: match i % 3 {
+                0 => Media::default(),
+                _ => Media::default().entered(i, 7).entered(i + 1, i % 3),
+            },
+            rng,
+        }
+    }
+
+    #[test]
+    fn a_path_comes_back_from_the_ray_queue() {
+        let (mut queue, mut media) = (RayQueue::default(), MediaTable::default());
+        for i in 0..3000 {
+            let path = a_path(i);
+            let index = match path.media == Media::default() {
+                true => MediaTable::OPEN,
+                false => media.add(path.media),
+            };
+            queue.push(&path, index, i / 2, Rgb::new(1.0, 2.0, i as f32));
+        }
+        assert_eq!(queue.len(), 3000);
+        for i in (0..3000).step_by(7).chain([2999]) {
+            let path = a_path(i as u32);
+            assert_eq!(queue.path(i, &media), path);
+            assert_eq!(queue.medium(i), path.media.current());
+            assert_eq!(queue.slot(i), i as u32 / 2);
+            assert_eq!(queue.weight(i), Rgb::new(1.0, 2.0, i as f32));
+        }
+        let in_media = queue.in_media::<wide::f32x8>(0).bits();
+        assert_eq!(in_media, 0b1011_0110, "paths 1, 2, 4, 5 and 7 are in glass");
+    }
+
+    /// A packet of paths pushed where a mask is set lands as its kept paths would one by
+    /// one; so do a packet's lanes read back and pushed again.
+    #[test]
+    fn packets_of_paths_land_where_paths_would() {
+        let (mut rows, mut media) = (RayQueue::default(), MediaTable::default());
+        for i in 0..16 {
+            let index = media.add(a_path(i).media);
+            rows.push(&a_path(i), index, i, Rgb::splat(i as f32));
+        }
+        let mut packets = RayQueue::default();
+        let keep = [0b1111_1111, 0, 0b1001_0110];
+        for bits in keep {
+            for start in [0, 8] {
+                let lanes = rows.lanes::<wide::f32x8>(start);
+                let kept: [f32; 8] = std::array::from_fn(|i| ((bits >> i) & 1) as f32);
+                let mask = wide::f32x8::new(kept).simd_gt(wide::f32x8::splat(0.0));
+                packets.push_where(mask, &lanes);
+            }
+        }
+        let want: Vec<usize> = keep
+            .iter()
+            .flat_map(|bits| (0..16).filter(move |i| bits >> (i % 8) & 1 == 1))
+            .collect();
+        assert_eq!(packets.len(), want.len());
+        for (row, &i) in want.iter().enumerate() {
+            assert_eq!(packets.path(row, &media), rows.path(i, &media));
+            assert_eq!(packets.media(row), rows.media(i));
+            assert_eq!(packets.slot(row), i as u32);
+        }
     }
 
     #[test]

@@ -3,37 +3,60 @@
 //! and Beer's law (SPEC.md §2). `i` is the incoming direction (towards the surface),
 //! `n` the unit normal on the side the ray comes from (`i·n < 0`).
 
+use crate::math::lanes::{Lanes, V3};
 use crate::math::{Rgb, Vec3};
 
 /// `r = i − 2(n·i) n`.
+#[inline]
 pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
-    i - 2.0 * n.dot(i) * n
+    reflect_lanes::<f32>(i.into(), n.into()).into()
+}
+
+/// [`reflect`] lane by lane.
+#[inline(always)]
+pub fn reflect_lanes<L: Lanes>(i: V3<L>, n: V3<L>) -> V3<L> {
+    i - n.scale(L::splat(2.0) * n.dot(i))
 }
 
 /// Bec's refraction with `eta = n1/n2`: `c1 = −(i·n)`, `k = 1 + η²(c1² − 1)`;
 /// `None` when `k < 0` (total internal reflection), else `t = η i + (η c1 − √k) n`.
+#[inline]
 pub fn refract(i: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let (t, total) = refract_lanes::<f32>(i.into(), n.into(), eta);
+    (!total).then(|| t.into())
+}
+
+/// [`refract`] lane by lane: `t`, and the lanes of total internal reflection (whose `t`
+/// means nothing).
+#[inline(always)]
+pub fn refract_lanes<L: Lanes>(i: V3<L>, n: V3<L>, eta: L) -> (V3<L>, L::Mask) {
     let c1 = -i.dot(n);
-    let k = 1.0 + eta * eta * (c1 * c1 - 1.0);
-    if k < 0.0 {
-        return None;
-    }
-    Some(eta * i + (eta * c1 - k.sqrt()) * n)
+    let k = L::splat(1.0) + eta * eta * (c1 * c1 - L::splat(1.0));
+    let t = i.scale(eta) + n.scale(eta * c1 - k.sqrt());
+    (t, k.lt(L::splat(0.0)))
 }
 
 /// The unpolarised Fresnel reflectance of Haines and Möller: `c = v·h` (cosine of the
 /// angle of incidence), `eta = n2/n1`, `g = √(η² + c² − 1)`,
 /// `F = ½ (g−c)²/(g+c)² · (1 + ((c(g+c) − 1)/(c(g−c) + 1))²)`; 1 when `η² + c² − 1 < 0`
 /// (total internal reflection).
+#[inline]
 pub fn fresnel(c: f32, eta: f32) -> f32 {
-    let g2 = eta * eta + c * c - 1.0;
-    if g2 < 0.0 {
-        return 1.0;
-    }
+    fresnel_lanes(c, eta)
+}
+
+/// [`fresnel`] lane by lane.
+#[inline(always)]
+pub fn fresnel_lanes<L: Lanes>(c: L, eta: L) -> L {
+    let one = L::splat(1.0);
+    let g2 = eta * eta + c * c - one;
     let g = g2.sqrt();
     let a = (g - c) / (g + c);
-    let b = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
-    (0.5 * a * a * (1.0 + b * b)).min(1.0)
+    let b = (c * (g + c) - one) / (c * (g - c) + one);
+    let f = L::splat(0.5) * a * a * (one + b * b);
+    // `f.min(1)`, which is 1 for a NaN too.
+    let f = L::select(f.lt(one), f, one);
+    L::select(g2.lt(L::splat(0.0)), one, f)
 }
 
 /// Beer's law: the share of light left after `distance` metres in a medium that passes

@@ -7,8 +7,10 @@
 //! same random numbers for the same path. The packet tracer also takes the steps of
 //! [`shade`] for a whole packet at once (`packet::shade`): it calls the same functions
 //! on lanes, adds the ambient light of its hits and the background of its misses to
-//! their samples and writes the shading points to its queues itself, as its sink would,
-//! so a change to [`direct_light`] must be made there too.
+//! their samples and writes the shading points and the rays [`bounce`] spawns to its
+//! queues itself, as its sink would, so a change to [`direct_light`] or to [`bounce`]
+//! must be made there too (`packet::bounce_lanes`; [`split`], [`survives`] and the
+//! random streams of the bounces are shared).
 
 pub mod media;
 
@@ -17,17 +19,17 @@ pub use media::Media;
 use wide::f32x4;
 
 use crate::light::AreaLight;
-use crate::math::lanes::{Lanes, V3};
+use crate::math::lanes::{LaneMask, Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::{Hit, ObjectId, Scene};
-use crate::shading::optics::{beer, fresnel, reflect, refract};
+use crate::shading::optics::{beer, fresnel_lanes, reflect_lanes, refract_lanes};
 use crate::shading::{Material, MaterialId, blinn_lanes, lambert_lanes};
 
 /// A ray of a path: where it goes, how deep in the tree of rays it is, how much of what
 /// it finds reaches the camera, which media it is travelling through and the random
 /// stream it draws from.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathRay {
     pub ray: Ray,
     pub depth: u32,
@@ -55,7 +57,7 @@ impl PathRay {
         rng: SampleRng,
     ) -> Option<PathRay> {
         let attenuation = self.attenuation * weight;
-        (attenuation.max_element() >= scene.settings.bailout).then_some(PathRay {
+        survives::<f32>(attenuation.into(), scene.settings.bailout).then_some(PathRay {
             ray,
             depth: self.depth + 1,
             attenuation,
@@ -64,6 +66,26 @@ impl PathRay {
             rng,
         })
     }
+}
+
+/// Whether paths of attenuation `attenuation` go on: adaptive depth control ends those
+/// below `bailout` in every channel.
+#[inline(always)]
+pub fn survives<L: Lanes>(attenuation: V3<L>, bailout: f32) -> L::Mask {
+    attenuation.max_coordinate().ge(L::splat(bailout))
+}
+
+/// The random stream of the ray reflected (or of a glossy sample's ray) at a hit of a
+/// path of stream `rng`.
+#[inline(always)]
+pub fn reflected_rng(rng: &SampleRng) -> SampleRng {
+    rng.fork(stream::REFLECT)
+}
+
+/// The random stream of the ray refracted at a hit of a path of stream `rng`.
+#[inline(always)]
+pub fn refracted_rng(rng: &SampleRng) -> SampleRng {
+    rng.fork(stream::REFRACT)
 }
 
 /// Why a secondary ray was spawned (for the ray counts).
@@ -388,11 +410,15 @@ pub fn hit_point(scene: &Scene, path: &PathRay, hit: Hit) -> HitPoint {
 /// Beer's law over the segment of `path` up to `t`, in the medium it travels through.
 #[inline(always)]
 pub fn absorption(scene: &Scene, path: &PathRay, t: f32) -> Rgb {
-    match path.media.current() {
-        Some(m) => beer(
-            scene.materials[m as usize].filter,
-            t * path.ray.dir.length(),
-        ),
+    absorption_in(scene, path.media.current(), path.ray.dir, t)
+}
+
+/// Beer's law over the segment up to `t` of a ray of direction `dir` travelling through
+/// the medium of material `medium` (`None`: the open, which absorbs nothing).
+#[inline(always)]
+pub fn absorption_in(scene: &Scene, medium: Option<MaterialId>, dir: Vec3, t: f32) -> Rgb {
+    match medium {
+        Some(m) => beer(scene.materials[m as usize].filter, t * dir.length()),
         None => Rgb::ONE,
     }
 }
@@ -452,67 +478,117 @@ pub fn bounce(
         return;
     }
     let material = &scene.materials[material_id as usize];
-    let (dir, front) = (path.ray.dir, f.front);
-    let (n, ns, v): (Vec3, Vec3, Vec3) = (f.n.into(), f.ns.into(), f.v.into());
-
-    // Split the transmitted weight between reflection and refraction.
-    let mut reflect_weight = material.reflect;
-    let mut refraction = None;
-    if material.is_transmissive() {
-        // η = n2/n1 across this surface; the material's ior is relative to outside.
-        let eta = if front {
-            material.ior
-        } else {
-            1.0 / material.ior
-        };
-        match refract(dir, ns, 1.0 / eta) {
-            None => reflect_weight += Rgb::splat(material.transmit), // total internal reflection
-            Some(t) if material.fresnel => {
-                let f = fresnel(v.dot(ns), eta);
-                reflect_weight += Rgb::splat(f * material.transmit);
-                refraction = Some((t, (1.0 - f) * material.transmit));
-            }
-            Some(t) => refraction = Some((t, material.transmit)),
-        }
-    }
-
+    let s = split::<f32>(path.ray.dir.into(), f, &Optics::of(material));
+    let reflect_weight = Rgb::from(s.reflect_weight);
     if reflect_weight.max_element() > 0.0 {
-        let mirror = reflect(dir, ns);
         let weight = absorbed * reflect_weight;
-        reflection(
-            scene,
-            f.above.into(),
-            n,
-            mirror,
-            weight,
-            path,
-            material,
-            sink,
-        );
+        let (origin, n, mirror) = (f.above.into(), f.n.into(), s.mirror.into());
+        reflection(scene, origin, n, mirror, weight, path, material, sink);
     }
-    if let Some((t, weight)) = refraction
-        && weight > 0.0
-    {
-        let media = if front {
+    if s.refracts && s.refract_weight > 0.0 {
+        let media = if f.front {
             path.media.entered(object_id, material_id)
         } else {
             path.media.left(object_id)
         };
-        let weight = absorbed * weight;
-        let ray = Ray::new(f.below.into(), t.normalize());
-        if let Some(refracted) =
-            path.spawn(scene, ray, weight, media, path.rng.fork(stream::REFRACT))
-        {
+        let weight = absorbed * s.refract_weight;
+        let ray = Ray::new(f.below.into(), Vec3::from(s.refracted).normalize());
+        if let Some(refracted) = path.spawn(scene, ray, weight, media, refracted_rng(&path.rng)) {
             sink.secondary(refracted, weight, Bounce::Refraction);
         }
     }
 }
 
+/// What [`split`] needs of a material, in lanes (each lane its hit's material).
+#[derive(Clone, Copy, Debug)]
+pub struct Optics<L: Lanes> {
+    pub reflect: V3<L>,
+    pub transmit: L,
+    pub ior: L,
+    /// The lanes whose material splits by the Fresnel term.
+    pub fresnel: L::Mask,
+}
+
+impl Optics<f32> {
+    pub fn of(m: &Material) -> Optics<f32> {
+        Optics {
+            reflect: m.reflect.into(),
+            transmit: m.transmit,
+            ior: m.ior,
+            fresnel: m.fresnel,
+        }
+    }
+}
+
+/// How hits split what they pass on between reflection and refraction, in lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Split<L: Lanes> {
+    /// The mirror direction about the shading normal.
+    pub mirror: V3<L>,
+    /// The material's reflectance, plus the share of the transmitted weight that
+    /// reflects: all of it under total internal reflection, the Fresnel share else.
+    pub reflect_weight: V3<L>,
+    /// The lanes that refract (a transmissive material, no total internal reflection),
+    /// the refracted direction (not of unit length) and its weight.
+    pub refracts: L::Mask,
+    pub refracted: V3<L>,
+    pub refract_weight: L,
+}
+
+/// The split at hits of frame `f` of rays of direction `dir` on materials `m` (SPEC.md
+/// §2): mirror reflection, and for transmissive materials refraction by Bec's formula,
+/// total internal reflection and the Fresnel term. Lane by lane the same bits as for
+/// one ray.
+#[inline(always)]
+pub fn split<L: Lanes>(dir: V3<L>, f: &Frame<L>, m: &Optics<L>) -> Split<L> {
+    let zero = L::splat(0.0);
+    let mut s = Split {
+        mirror: reflect_lanes(dir, f.ns),
+        reflect_weight: m.reflect,
+        refracts: zero.lt(zero),
+        refracted: V3::new(zero, zero, zero),
+        refract_weight: zero,
+    };
+    let transmissive = m.transmit.gt(zero);
+    if !transmissive.any() {
+        return s;
+    }
+    // η = n2/n1 across this surface; the material's ior is relative to outside.
+    let eta = L::select(f.front, m.ior, L::splat(1.0) / m.ior);
+    let (t, total) = refract_lanes(dir, f.ns, L::splat(1.0) / eta);
+    // Only where it is used (for one ray, a branch).
+    let fresnel = match (m.fresnel & !total).any() {
+        true => fresnel_lanes(f.v.dot(f.ns), eta),
+        false => zero,
+    };
+    let reflected = L::select(total, m.transmit, fresnel * m.transmit);
+    let adds = transmissive & (total | m.fresnel);
+    s.reflect_weight = V3::select(
+        adds,
+        m.reflect + V3::new(reflected, reflected, reflected),
+        m.reflect,
+    );
+    s.refracts = transmissive & !total;
+    s.refracted = t;
+    s.refract_weight = L::select(
+        m.fresnel,
+        (L::splat(1.0) - fresnel) * m.transmit,
+        m.transmit,
+    );
+    s
+}
+
 /// `dir` if it leaves the surface on the side of `n`, else mirrored about the surface
 /// plane: a bumped normal or a glossy lobe may point a reflection into the surface.
 fn above(dir: Vec3, n: Vec3) -> Vec3 {
+    above_lanes::<f32>(dir.into(), n.into()).into()
+}
+
+/// [`above`] lane by lane.
+#[inline(always)]
+pub fn above_lanes<L: Lanes>(dir: V3<L>, n: V3<L>) -> V3<L> {
     let d = dir.dot(n);
-    if d <= 0.0 { dir - 2.0 * d * n } else { dir }
+    V3::select(d.le(L::splat(0.0)), dir - n.scale(L::splat(2.0) * d), dir)
 }
 
 /// The reflected rays, of total weight `weight`: the mirror ray, or for a rough material
@@ -539,7 +615,7 @@ fn reflection(
 ) {
     let reflected = |dir, rng: SampleRng| {
         let ray = Ray::new(origin, above(dir, n));
-        path.spawn(scene, ray, weight, path.media, rng.fork(stream::REFLECT))
+        path.spawn(scene, ray, weight, path.media, reflected_rng(&rng))
     };
     if material.roughness == 0.0 {
         if let Some(ray) = reflected(mirror, path.rng) {
@@ -567,11 +643,95 @@ fn reflection(
 mod tests {
     use super::*;
 
-    /// Every queued ray carries a path ray, so its size is the packet tracer's copying
-    /// per ray ([`Media`] says why its nesting is kept small).
+    /// The reference tracer copies a path ray with every ray it spawns ([`Media`] says
+    /// why its nesting is kept small).
     #[test]
     fn a_path_ray_takes_96_bytes() {
         assert_eq!(std::mem::size_of::<PathRay>(), 96);
+    }
+
+    /// The split in the lanes of a packet gives each lane the bits it gives one ray:
+    /// mirrors, glass with and without the Fresnel term, from outside and inside, total
+    /// internal reflection among them, in packets of mixed materials.
+    #[test]
+    fn a_split_in_lanes_is_the_split_of_each_ray() {
+        use wide::f32x8;
+        /// A ray's direction, frame and material.
+        type Case = (Vec3, Frame<f32>, Optics<f32>);
+        let mut rng = SampleRng::new(5, 6, 7);
+        let mut unit = || {
+            let v = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+            (2.0 * v - Vec3::ONE).normalize()
+        };
+        let materials = [
+            (Vec3::splat(0.9), 0.0, 1.0, false),
+            (Vec3::ZERO, 1.0, 1.5, true),
+            (Vec3::splat(0.1), 0.9, 1.33, false),
+            (Vec3::ZERO, 1.0, 1.0 / 1.5, true),
+        ];
+        let (mut total, mut refracted) = (0, 0);
+        for packet in 0..200 {
+            let lane = |i: usize| {
+                let (dir, normal) = (unit(), unit());
+                let f = frame::<f32>(Vec3::ONE.into(), normal.into(), normal.into(), dir.into());
+                let (reflect, transmit, ior, fresnel) = materials[(packet + i * 3) % 4];
+                let m = Optics::<f32> {
+                    reflect: reflect.into(),
+                    transmit,
+                    ior,
+                    fresnel,
+                };
+                (dir, f, m)
+            };
+            let rays: Vec<_> = (0..8).map(lane).collect();
+            let column =
+                |g: &dyn Fn(&Case) -> f32| f32x8::new(std::array::from_fn(|i| g(&rays[i])));
+            let vector = |g: &dyn Fn(&Case) -> Vec3| {
+                V3::new(
+                    column(&|r| g(r).x),
+                    column(&|r| g(r).y),
+                    column(&|r| g(r).z),
+                )
+            };
+            let mask = |g: &dyn Fn(&Case) -> bool| {
+                column(&|r| if g(r) { 1.0 } else { 0.0 }).simd_gt(f32x8::splat(0.0))
+            };
+            let f = Frame::<f32x8> {
+                front: mask(&|r| r.1.front),
+                n: vector(&|r| r.1.n.into()),
+                ns: vector(&|r| r.1.ns.into()),
+                v: vector(&|r| r.1.v.into()),
+                above: vector(&|r| r.1.above.into()),
+                below: vector(&|r| r.1.below.into()),
+            };
+            let m = Optics::<f32x8> {
+                reflect: vector(&|r| r.2.reflect.into()),
+                transmit: column(&|r| r.2.transmit),
+                ior: column(&|r| r.2.ior),
+                fresnel: mask(&|r| r.2.fresnel),
+            };
+            let s = split(vector(&|r| r.0), &f, &m);
+            let bits = |v: V3<f32x8>, i: usize| [v.x, v.y, v.z].map(|c| c.to_array()[i].to_bits());
+            for (i, (dir, f, m)) in rays.iter().enumerate() {
+                let one = split::<f32>((*dir).into(), f, m);
+                let v = |v: V3<f32>| [v.x, v.y, v.z].map(f32::to_bits);
+                assert_eq!(bits(s.mirror, i), v(one.mirror));
+                assert_eq!(bits(s.reflect_weight, i), v(one.reflect_weight));
+                assert_eq!(s.refracts.bits() >> i & 1 == 1, one.refracts);
+                if one.refracts {
+                    assert_eq!(bits(s.refracted, i), v(one.refracted));
+                    let weight = s.refract_weight.to_array()[i];
+                    assert_eq!(weight.to_bits(), one.refract_weight.to_bits());
+                    refracted += 1;
+                } else if m.transmit > 0.0 {
+                    total += 1;
+                }
+            }
+        }
+        assert!(
+            total > 20 && refracted > 200,
+            "{total} total, {refracted} refracted"
+        );
     }
 
     /// The offset against the rule written out one coordinate at a time, bit for bit,
