@@ -37,27 +37,33 @@ impl Background {
     }
 
     /// Radiance arriving along `-dir` from infinitely far away (`dir` unit length).
+    /// Inlined, so that a constant background costs a tracer nothing but a load.
+    #[inline(always)]
     pub fn radiance(&self, dir: Vec3) -> Rgb {
         match self {
             Background::Constant(c) => *c,
-            Background::Probe {
-                map,
-                mapping,
-                to_probe,
-                intensity,
-            } => {
-                let d = from_glam(*to_probe * to_glam(dir));
-                let texel = match mapping {
-                    Mapping::LatLong => {
-                        map.bilinear(latlong_from_direction(d), Wrap::Repeat, Wrap::Clamp)
-                    }
-                    Mapping::Angular => {
-                        map.bilinear(angular_from_direction(d), Wrap::Clamp, Wrap::Clamp)
-                    }
-                };
-                *intensity * texel
-            }
+            Background::Probe { .. } => self.probe_radiance(dir),
         }
+    }
+
+    /// [`Background::radiance`] of a probe.
+    #[inline(never)]
+    fn probe_radiance(&self, dir: Vec3) -> Rgb {
+        let Background::Probe {
+            map,
+            mapping,
+            to_probe,
+            intensity,
+        } = self
+        else {
+            unreachable!("a probe");
+        };
+        let d = from_glam(*to_probe * to_glam(dir));
+        let texel = match mapping {
+            Mapping::LatLong => map.bilinear(latlong_from_direction(d), Wrap::Repeat, Wrap::Clamp),
+            Mapping::Angular => map.bilinear(angular_from_direction(d), Wrap::Clamp, Wrap::Clamp),
+        };
+        *intensity * texel
     }
 }
 

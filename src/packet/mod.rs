@@ -328,9 +328,10 @@ fn shade<L: Lanes>(
         let Some(h) = points else {
             for r in start..start + used {
                 match hits.get(r) {
+                    // As `QueueSink::radiance` adds it.
                     None => {
-                        let mut sink = QueueSink::<L>::new(queue, r, &mut queues, radiance, counts);
-                        sink.radiance(whitted::miss(scene, &queue.ray(r)));
+                        radiance[queue.slot(r) as usize] +=
+                            queue.weight(r) * whitted::miss(scene, &queue.ray(r));
                     }
                     Some(hit) => {
                         let path = queue.path(r, queues.media);
