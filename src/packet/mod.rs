@@ -497,13 +497,16 @@ fn bounce_lanes<L: Lanes>(
         }
         if refract_bits >> i & 1 == 1 {
             let (material, object) = objects[i];
-            let inside = queues.media.get(queue.media(start + i));
-            let entered = match f.front.bits() >> i & 1 == 1 {
-                true => inside.entered(object, material),
-                false => inside.left(object),
+            let (index, inner) = match f.front.bits() >> i & 1 == 1 {
+                true => queues
+                    .media
+                    .add_changed(queue.media(start + i), |m| m.enter(object, material)),
+                false => queues
+                    .media
+                    .add_changed(queue.media(start + i), |m| m.leave(object)),
             };
-            media[i] = f32::from_bits(queues.media.add(entered));
-            medium[i] = f32::from_bits(entered.current().map_or(NO_MEDIUM, |m| m));
+            media[i] = f32::from_bits(index);
+            medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
         }
     }
     let stream = |k: usize| -> [L; 4] { std::array::from_fn(|w| L::load(&streams[k][w])) };

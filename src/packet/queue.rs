@@ -63,7 +63,7 @@ impl<const N: usize> Columns<N> {
     /// Appends `L::WIDTH` rows at once: lane `i` of `rows[c]` to column `c`, row
     /// `len + i`.
     #[inline(always)]
-    pub fn push_lanes<L: Lanes>(&mut self, rows: [L; N]) {
+    pub fn push_lanes<L: Lanes>(&mut self, rows: &[L; N]) {
         if self.len + L::WIDTH + PADDING >= self.stride {
             self.grow();
         }
@@ -84,7 +84,8 @@ impl<const N: usize> Columns<N> {
     #[inline(always)]
     pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, rows: [L; N]) -> u64 {
         if L::all(keep) {
-            self.push_lanes(rows);
+            // By reference: by value, the rows were copied with a call of `memcpy`.
+            self.push_lanes(&rows);
             return L::WIDTH as u64;
         }
         if self.len + L::WIDTH + PADDING >= self.stride {
@@ -249,6 +250,22 @@ impl MediaTable {
         index
     }
 
+    /// Adds the media of entry `index` as `change` leaves them (entering or leaving an
+    /// object); returns the new entry's index and its innermost medium. Changed in
+    /// place in the table: a copy changed on the stack, then loaded whole to be stored
+    /// here, stalled on its narrow stores (store forwarding).
+    #[inline(always)]
+    pub fn add_changed(
+        &mut self,
+        index: u32,
+        change: impl FnOnce(&mut Media),
+    ) -> (u32, Option<MaterialId>) {
+        let new = self.add(self.get(index));
+        let media = &mut self.0[new as usize];
+        change(media);
+        (new, media.current())
+    }
+
     #[inline(always)]
     pub fn get(&self, index: u32) -> Media {
         self.0[index as usize]
@@ -351,7 +368,7 @@ impl RayQueue {
         weight: f32,
     ) {
         let p = Self::path_lanes(like, media, first_slot, Rgb::splat(weight));
-        self.0.push_lanes(Self::row(&PathLanes {
+        self.0.push_lanes(&Self::row(&PathLanes {
             rays,
             weight: V3::broadcast(p.weight.into()),
             slot: L::splat(p.slot) + lane_numbers::<L>(),
@@ -520,7 +537,7 @@ impl Hits {
     /// Appends the hits of a packet, all `L::WIDTH` lanes.
     #[inline(always)]
     pub fn push_lanes<L: Lanes>(&mut self, closest: &Closest<L>) {
-        self.columns.push_lanes([closest.t, closest.id]);
+        self.columns.push_lanes(&[closest.t, closest.id]);
     }
 
     /// Keeps the first `len` hits.
@@ -793,7 +810,7 @@ mod tests {
         for k in 0..300 {
             let a: [f32; 8] = std::array::from_fn(|i| (8 * k + i) as f32);
             let b = a.map(|x| -x);
-            packets.push_lanes([wide::f32x8::new(a), wide::f32x8::new(b)]);
+            packets.push_lanes(&[wide::f32x8::new(a), wide::f32x8::new(b)]);
             for i in 0..8 {
                 rows.push([a[i], b[i]]);
             }

@@ -30,16 +30,29 @@ impl Media {
 
     /// The media after entering `object`.
     pub fn entered(mut self, object: ObjectId, material: MaterialId) -> Media {
+        self.enter(object, material);
+        self
+    }
+
+    /// Enters `object`, of material `material`.
+    #[inline(always)]
+    pub fn enter(&mut self, object: ObjectId, material: MaterialId) {
         if (self.len as usize) < MAX_NESTING {
             self.objects[self.len as usize] = (object, material);
             self.len += 1;
         }
-        self
     }
 
     /// The media after leaving `object`; leaving one the ray was not known to be in
     /// (a ray that started inside it) changes nothing.
     pub fn left(mut self, object: ObjectId) -> Media {
+        self.leave(object);
+        self
+    }
+
+    /// Leaves `object`, as [`Media::left`] says.
+    #[inline(always)]
+    pub fn leave(&mut self, object: ObjectId) {
         let len = self.len as usize;
         if let Some(i) = self.objects[..len].iter().rposition(|&(o, _)| o == object) {
             // Element by element: `copy_within` called memmove for these few bytes.
@@ -48,7 +61,6 @@ impl Media {
             }
             self.len = len as u32 - 1;
         }
-        self
     }
 }
 
