@@ -36,6 +36,14 @@ impl Background {
         }
     }
 
+    /// The radiance of every direction, if that is one.
+    pub fn constant(&self) -> Option<Rgb> {
+        match self {
+            Background::Constant(c) => Some(*c),
+            Background::Probe { .. } => None,
+        }
+    }
+
     /// Radiance arriving along `-dir` from infinitely far away (`dir` unit length).
     /// Inlined, so that a constant background costs a tracer nothing but a load.
     #[inline(always)]

@@ -347,22 +347,28 @@ fn shade<L: Lanes>(
         let hit_bits = h.hit.bits();
         lanewise += hit_bits.count_ones() as u64;
 
-        // The ambient light of each hit and the background of each miss, ray by ray
-        // (two rays of one sample may share the packet).
+        // What each ray adds to its sample, weighted: the ambient light of its hit, or
+        // the background, lane-wise where that is constant; then added ray by ray (two
+        // rays of one sample may share the packet).
         let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
-        spill.store(
-            Spill::AMBIENT,
-            whitted::ambient(h.absorbed, scene.ambient, h.diffuse),
-        );
+        let weights = queue.weights(start);
+        let ambient = whitted::ambient(h.absorbed, scene.ambient, h.diffuse);
+        let background = scene.background.constant();
+        let arriving = match background {
+            Some(c) => V3::select(h.hit, ambient, V3::broadcast(c)),
+            None => ambient,
+        };
+        spill.store(Spill::ARRIVING, weights * arriving);
+        let lanewise_misses = background.is_some();
         // Two separate adds: one add of either value went through a copy on the stack,
         // whose wide load stalled on the narrow stores just made (store forwarding).
         for i in 0..used {
             let r = start + i;
-            let (sample, weight) = (&mut radiance[queue.slot(r) as usize], queue.weight(r));
-            if hit_bits >> i & 1 == 1 {
-                *sample += weight * spill.get(Spill::AMBIENT, i);
+            let sample = &mut radiance[queue.slot(r) as usize];
+            if lanewise_misses || hit_bits >> i & 1 == 1 {
+                *sample += spill.get(Spill::ARRIVING, i);
             } else {
-                *sample += weight * whitted::miss(scene, &queue.ray(r));
+                *sample += queue.weight(r) * whitted::miss(scene, &queue.ray(r));
             }
         }
         // As `QueueSink::point_lights` takes one ray's.
@@ -376,7 +382,7 @@ fn shade<L: Lanes>(
                 specular: h.specular,
                 shininess: h.shininess,
                 absorbed: h.absorbed,
-                weight: queue.weights(start),
+                weight: weights,
                 slot: queue.slots(start),
             };
             queues.lit.push_where(h.hit, &at);
@@ -682,7 +688,8 @@ impl Spill {
     const P: usize = 15;
     const DIFFUSE: usize = 18;
     const ABSORBED: usize = 21;
-    const AMBIENT: usize = 24;
+    /// Each ray's weighted ambient light or background.
+    const ARRIVING: usize = 24;
     const COLUMNS: usize = 27;
 
     #[inline(always)]
