@@ -600,10 +600,13 @@ fn hit_points<L: Lanes>(
     // stores have retired (a load right after them would stall).
     let in_media = (queue.in_media::<L>(start) & hit).bits();
     let mut absorbed = [[1.0f32; 16]; 3];
-    for i in set_lanes(in_media) {
-        let (r, t) = (start + i, hits.get(start + i).expect("a lane that hit").t);
-        let a = whitted::absorption_in(scene, queue.medium(r), queue.ray(r).dir, t);
-        (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
+    if in_media != 0 {
+        let mut lengths = [0.0f32; 16];
+        whitted::segment_lengths(t, rays.dir).store(&mut lengths);
+        for i in set_lanes(in_media) {
+            let a = whitted::absorption_in(scene, queue.medium(start + i), lengths[i]);
+            (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
+        }
     }
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {

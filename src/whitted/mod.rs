@@ -410,15 +410,23 @@ pub fn hit_point(scene: &Scene, path: &PathRay, hit: Hit) -> HitPoint {
 /// Beer's law over the segment of `path` up to `t`, in the medium it travels through.
 #[inline(always)]
 pub fn absorption(scene: &Scene, path: &PathRay, t: f32) -> Rgb {
-    absorption_in(scene, path.media.current(), path.ray.dir, t)
+    let length = segment_lengths::<f32>(t, path.ray.dir.into());
+    absorption_in(scene, path.media.current(), length)
 }
 
-/// Beer's law over the segment up to `t` of a ray of direction `dir` travelling through
-/// the medium of material `medium` (`None`: the open, which absorbs nothing).
+/// The lengths of the segments up to `t` of rays of direction `dir` (not unit length),
+/// lane by lane.
 #[inline(always)]
-pub fn absorption_in(scene: &Scene, medium: Option<MaterialId>, dir: Vec3, t: f32) -> Rgb {
+pub fn segment_lengths<L: Lanes>(t: L, dir: V3<L>) -> L {
+    t * dir.length()
+}
+
+/// Beer's law over a segment of length `length` ([`segment_lengths`]) travelled
+/// through the medium of material `medium` (`None`: the open, which absorbs nothing).
+#[inline(always)]
+pub fn absorption_in(scene: &Scene, medium: Option<MaterialId>, length: f32) -> Rgb {
     match medium {
-        Some(m) => beer(scene.materials[m as usize].filter, t * dir.length()),
+        Some(m) => beer(scene.materials[m as usize].filter, length),
         None => Rgb::ONE,
     }
 }
