@@ -61,12 +61,12 @@ pub fn fresnel_lanes<L: Lanes>(c: L, eta: L) -> L {
 
 /// Beer's law: the share of light left after `distance` metres in a medium that passes
 /// `filter` per metre, `filter^distance` per channel.
+/// A channel that passes everything (1) passes everything whatever the distance, as
+/// `powf` says (1^y = 1 for every y, NaN included), without the call.
+#[inline]
 pub fn beer(filter: Rgb, distance: f32) -> Rgb {
-    Rgb::new(
-        filter.x.powf(distance),
-        filter.y.powf(distance),
-        filter.z.powf(distance),
-    )
+    let power = |f: f32| if f == 1.0 { 1.0 } else { f.powf(distance) };
+    Rgb::new(power(filter.x), power(filter.y), power(filter.z))
 }
 
 #[cfg(test)]
@@ -133,6 +133,22 @@ mod tests {
         assert!(refract(ray(critical + 1e-3), Vec3::Y, 1.5).is_none());
         // Entering the denser medium never reflects totally.
         assert!(refract(ray(89.9f32.to_radians()), Vec3::Y, 1.0 / 1.5).is_some());
+    }
+
+    /// Every channel is `powf`'s, a clear one's too.
+    #[test]
+    fn beer_is_powf_in_every_channel() {
+        let filters = [0.95, 0.25, 1.0, 0.0, 0.5, 0.9999];
+        let distances = [0.0, -0.0, 0.3, 1.0, 2.75, 40.0, f32::INFINITY, f32::NAN];
+        for (&x, &y) in filters.iter().zip(filters.iter().rev()) {
+            for &z in &filters {
+                for d in distances {
+                    let got = beer(Rgb::new(x, y, z), d).to_array().map(f32::to_bits);
+                    let want = [x, y, z].map(|f: f32| f.powf(d).to_bits());
+                    assert_eq!(got, want, "{x} {y} {z} {d}");
+                }
+            }
+        }
     }
 
     #[test]
