@@ -48,10 +48,7 @@ impl Background {
     /// Inlined, so that a constant background costs a tracer nothing but a load.
     #[inline(always)]
     pub fn radiance(&self, dir: Vec3) -> Rgb {
-        match self {
-            Background::Constant(c) => *c,
-            Background::Probe { .. } => self.probe_radiance(dir),
-        }
+        self.constant().unwrap_or_else(|| self.probe_radiance(dir))
     }
 
     /// [`Background::radiance`] of a probe.

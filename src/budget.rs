@@ -17,6 +17,7 @@ use crate::math::Rgb;
 use crate::packet;
 use crate::sampler::Sample;
 use crate::scene::{Object, Scene};
+use crate::whitted::Media;
 
 /// Bytes of memory a scene file's parse takes per byte of text, at most: measured on
 /// this machine as 40 (a 6 MB mesh of 178 802 triangles peaked at 240 MB), rounded up.
@@ -103,20 +104,15 @@ impl Estimate {
             workers.saturating_mul(tile_samples).saturating_mul(sample)
         };
         // The packet tracer's queues for one batch and one bounce: every camera ray of
-        // the batch, the rays it spawns, and the feelers of each.
+        // the batch, the rays it spawns, and the feelers of each (the queues are reused
+        // from bounce to bounce).
         let batch = tile_samples.min(packet::BATCH as u64);
         let lens = scene.camera.lens.samples as u64;
         // A hit spawns one refraction ray and one reflection ray, or a glossy lobe's.
         let reflections = scene
             .materials
             .iter()
-            .map(|m| {
-                if m.roughness > 0.0 {
-                    m.glossy_samples
-                } else {
-                    1
-                }
-            })
+            .map(|m| if m.is_glossy() { m.glossy_samples } else { 1 })
             .max()
             .unwrap_or(1) as u64;
         let feelers = scene.lights.len() as u64
@@ -126,10 +122,19 @@ impl Estimate {
                 .map(|l| l.samples as u64 * l.samples as u64)
                 .sum::<u64>();
         let rays = lens.saturating_mul(1 + reflections + 1);
-        let queues = workers
-            .saturating_mul(batch)
-            .saturating_mul(rays)
-            .saturating_mul(packet::RAY_BYTES as u64 + feelers * packet::FEELER_BYTES as u64);
+        // And the batch's table of media, kept over all its bounces: an entry per
+        // refracted ray inside an object, counted as one per camera ray and bounce.
+        let transmissive = scene.materials.iter().any(|m| m.is_transmissive());
+        let media = match transmissive {
+            true => lens
+                .saturating_mul(u64::from(s.max_depth))
+                .saturating_mul(size_of::<Media>() as u64),
+            false => 0,
+        };
+        let queues = workers.saturating_mul(batch).saturating_mul(
+            rays.saturating_mul(packet::RAY_BYTES as u64 + feelers * packet::FEELER_BYTES as u64)
+                .saturating_add(media),
+        );
         let o = &scene.objects;
         // The scene model's objects and, for the packet tracer, a copy in SoA buffers
         // (no larger than the objects).

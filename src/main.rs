@@ -661,6 +661,11 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
             p.shade.rays,
             100.0 * p.shade_lanewise as f64 / p.shade.rays.max(1) as f64
         )?;
+        writeln!(
+            out,
+            "spawned lane-wise: {} secondary rays",
+            p.spawned_lanewise
+        )?;
         let (i, o) = (&p.intersect_occupancy, &p.occlude_occupancy);
         writeln!(
             out,

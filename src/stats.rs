@@ -175,6 +175,9 @@ pub struct PassStats {
     /// it shaded one at a time, as it does every ray at W = 1 (misses take the
     /// background either way).
     pub shade_lanewise: u64,
+    /// Of the secondary rays the shading pass spawned, those spawned lane-wise (by
+    /// packets shaded lane-wise whose materials are not glossy).
+    pub spawned_lanewise: u64,
     /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
     /// written).
     pub light: Pass,
@@ -194,6 +197,7 @@ impl AddAssign for PassStats {
         self.intersect += o.intersect;
         self.shade += o.shade;
         self.shade_lanewise += o.shade_lanewise;
+        self.spawned_lanewise += o.spawned_lanewise;
         self.light += o.light;
         self.occlude += o.occlude;
         self.reconstruct += o.reconstruct;

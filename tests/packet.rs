@@ -206,12 +206,13 @@ fn random_sphere_scene(seed: u64, n: usize) -> String {
          [material.mirror]\ndiffuse = [0.1, 0.1, 0.1]\nreflect = [0.8, 0.8, 0.8]\n\
          [material.glossy]\ndiffuse = [0.2, 0.3, 0.2]\nreflect = [0.6, 0.6, 0.6]\nroughness = 0.1\nglossy_samples = 2\n\
          [material.glass]\ndiffuse = [0, 0, 0]\ntransmit = 0.9\nior = 1.5\nfresnel = true\nfilter = [0.9, 0.5, 0.5]\n\
+         [material.tinted]\ndiffuse = [0.05, 0.05, 0.05]\nreflect = [0.2, 0.2, 0.2]\ntransmit = 0.7\nior = 1.33\nfilter = [0.7, 1, 0.8]\n\
          [material.floor]\ntexture = \"checker\"\nreflect = [0.2, 0.2, 0.2]\n\
          [material.wall]\ndiffuse = [0.6, 0.6, 0.5]\nbump = {{ grout = {{ size = 0.5, width = 0.05 }}, strength = 0.5 }}\n\
          [[plane]]\nnormal = [0, 1, 0]\npoint = [0, -1, 0]\nmaterial = \"floor\"\n\
          [[plane]]\nnormal = [0, 0, 1]\npoint = [0, 0, -6]\nmaterial = \"wall\"\n",
     );
-    let materials = ["matte", "dull", "mirror", "glossy", "glass"];
+    let materials = ["matte", "dull", "mirror", "glossy", "glass", "tinted"];
     for i in 0..n {
         let (x, y, z, radius) = (r(-4.0, 4.0), r(-0.5, 2.5), r(-4.0, 3.0), r(0.3, 1.0));
         let material = materials[i % materials.len()];
@@ -220,7 +221,7 @@ fn random_sphere_scene(seed: u64, n: usize) -> String {
             "[[sphere]]\ncenter = [{x}, {y}, {z}]\nradius = {radius}\nmaterial = \"{material}\""
         )
         .unwrap();
-        if material == "glass" {
+        if material == "glass" || material == "tinted" {
             // A bubble of another material inside the glass: nested media.
             writeln!(
                 s,
@@ -245,20 +246,28 @@ fn random_sphere_scenes_match_the_reference() {
         // (32–45 % for these seeds; the wall and the misses go one by one), or the
         // comparison above tests ray-by-ray shading only.
         let never = AtomicBool::new(false);
-        let p = render_cancellable(
+        let done = render_cancellable(
             &scene,
             Tracer::Packet(Width::W8),
             Threads::new(1),
             &|| {},
             &never,
         )
-        .unwrap()
-        .passes;
+        .unwrap();
+        let p = done.passes;
         let share = p.shade_lanewise as f64 / p.shade.rays as f64;
         assert!(
             share > 0.2,
             "random sphere scene {seed}: {:.1} % lane-wise",
             100.0 * share
+        );
+        // And the bounces: some packets spawn lane-wise, others (with a glossy mirror)
+        // ray by ray.
+        let secondary = done.counts.reflection + done.counts.refraction;
+        assert!(
+            p.spawned_lanewise > secondary / 10 && p.spawned_lanewise < secondary,
+            "random sphere scene {seed}: {} of {secondary} rays spawned lane-wise",
+            p.spawned_lanewise
         );
     }
 }

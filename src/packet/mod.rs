@@ -2,7 +2,8 @@
 //! tracer, made a batch at a time. A batch (a tile's round of camera samples) flows
 //! through separate passes over structure-of-arrays queues:
 //!
-//! 1. **camera** — each sample's camera rays (one per lens sample) into the ray queue;
+//! 1. **camera** — each sample's camera rays (one per lens sample) into the first
+//!    generation's queue, with their paths' state;
 //! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
 //!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
 //! 3. **shade** — a packet at a time, in the steps of [`whitted::shade`]: hit attributes
@@ -248,7 +249,7 @@ fn trace<L: Lanes>(
             *i_occ += timed(&mut stats.intersect, queue.len(), || {
                 intersect::<L>(soa, queue, hits)
             });
-            stats.shade_lanewise += timed(&mut stats.shade, queue.len(), || {
+            let (hits_lanewise, spawned_lanewise) = timed(&mut stats.shade, queue.len(), || {
                 let queues = Queues {
                     shadows,
                     next,
@@ -257,6 +258,8 @@ fn trace<L: Lanes>(
                 };
                 shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
             });
+            stats.shade_lanewise += hits_lanewise;
+            stats.spawned_lanewise += spawned_lanewise;
         }
 
         let feelers = timed(&mut stats.light, 0, || light::<L>(scene, lit, shadows));
@@ -299,7 +302,7 @@ struct Queues<'a> {
 /// [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
 /// from the rays one by one, in the same order. Returns how many hits it shaded
-/// lane-wise. Not inlined, so that profiles show the pass as a function of its own (a
+/// lane-wise, and how many rays it spawned lane-wise. Not inlined, so that profiles show the pass as a function of its own (a
 /// call per bounce of a batch costs nothing measurable).
 #[inline(never)]
 fn shade<L: Lanes>(
@@ -309,10 +312,10 @@ fn shade<L: Lanes>(
     queues: Queues,
     radiance: &mut [Rgb],
     counts: &mut RayCounts,
-) -> u64 {
+) -> (u64, u64) {
     let mut queues = queues;
     let len = queue.len();
-    let mut lanewise = 0;
+    let (mut lanewise, mut spawned) = (0, 0);
     // Lanes beyond a packet's rays keep what an earlier packet left: they are masked.
     let mut spill = Spill::default();
     // Each hit's material and object, as `hit_points` finds them.
@@ -390,7 +393,7 @@ fn shade<L: Lanes>(
         // The bounces lane-wise, unless a material is glossy.
         let bounce_lanewise = h.glossy == 0;
         if bounce_lanewise && h.spawns != 0 {
-            bounce_lanes(scene, queue, start, &h, &f, &objects, &mut queues, counts);
+            spawned += bounce_lanes(scene, queue, start, &h, &f, &objects, &mut queues, counts);
         }
         // The hits left to shade ray by ray: every one under area lights, and the
         // glossy packets' hits that spawn.
@@ -447,14 +450,15 @@ fn shade<L: Lanes>(
             }
         }
     }
-    lanewise
+    (lanewise, spawned)
 }
 
 /// [`whitted::bounce`] of the hits `h.spawns` of the packet of `queue` from `start`,
 /// lane-wise, none of their materials glossy: the split between reflection and
 /// refraction ([`whitted::split`]), the rays spawned and their weights; written to the
-/// next generation's queues in the order in which ray-by-ray shading writes them. `f` is the packet's frame, `objects`
-/// each lane's material and object.
+/// next generation's queues in the order in which ray-by-ray shading writes them. `f` is
+/// the packet's frame, `objects` each lane's material and object. Returns how many rays
+/// it spawned.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn bounce_lanes<L: Lanes>(
@@ -466,12 +470,12 @@ fn bounce_lanes<L: Lanes>(
     objects: &[(MaterialId, ObjectId); 16],
     queues: &mut Queues,
     counts: &mut RayCounts,
-) {
+) -> u64 {
     let parent = queue.lanes::<L>(start);
     let live = h.spawning & parent.depth.lt(L::splat(scene.settings.max_depth as f32));
     let live_bits = live.bits();
     if live_bits == 0 {
-        return;
+        return 0;
     }
     let zero = L::splat(0.0);
     let bailout = scene.settings.bailout;
@@ -482,7 +486,7 @@ fn bounce_lanes<L: Lanes>(
     let reflects = live
         & s.reflect_weight.max_coordinate().gt(zero)
         & whitted::survives(reflected_attenuation, bailout);
-    let refract_weight = h.absorbed.scale(s.refract_weight);
+    let refract_weight = h.absorbed * V3::new(s.refract_weight, s.refract_weight, s.refract_weight);
     let refracted_attenuation = parent.attenuation * refract_weight;
     let refracts = live
         & s.refracts
@@ -505,14 +509,10 @@ fn bounce_lanes<L: Lanes>(
         }
         if refract_bits >> i & 1 == 1 {
             let (material, object) = objects[i];
-            let (index, inner) = match f.front.bits() >> i & 1 == 1 {
-                true => queues
-                    .media
-                    .add_changed(queue.media(start + i), |m| m.enter(object, material)),
-                false => queues
-                    .media
-                    .add_changed(queue.media(start + i), |m| m.leave(object)),
-            };
+            let front = f.front.bits() >> i & 1 == 1;
+            let (index, inner) = queues
+                .media
+                .add_changed(queue.media(start + i), |m| m.cross(front, object, material));
             media[i] = f32::from_bits(index);
             medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
         }
@@ -531,7 +531,7 @@ fn bounce_lanes<L: Lanes>(
         rng: stream(0),
         ..parent
     };
-    queues.next[REFLECTED].push_where(reflects, &reflected);
+    let mut spawned = queues.next[REFLECTED].push_where(reflects, &reflected);
     if refract_bits != 0 {
         let refracted = PathLanes {
             rays: Rays {
@@ -546,8 +546,9 @@ fn bounce_lanes<L: Lanes>(
             rng: stream(1),
             ..parent
         };
-        queues.next[REFRACTED].push_where(refracts, &refracted);
+        spawned += queues.next[REFRACTED].push_where(refracts, &refracted);
     }
+    spawned
 }
 
 /// What [`whitted::hit_point`] finds for each ray of a packet that hit something, in
@@ -555,11 +556,11 @@ fn bounce_lanes<L: Lanes>(
 struct HitPoints<L: Lanes> {
     /// The lanes whose ray hit something; the others' values mean nothing.
     hit: L::Mask,
-    /// The lanes (bits) whose material reflects or transmits
-    /// ([`crate::shading::Material::may_spawn`]), and of those the ones whose material
-    /// is glossy.
+    /// The lanes whose material reflects or transmits
+    /// ([`crate::shading::Material::may_spawn`]), as bits and as a mask.
     spawns: u32,
     spawning: L::Mask,
+    /// Of those, the lanes (bits) whose material is glossy.
     glossy: u32,
     /// What [`whitted::split`] needs of each lane's material.
     optics: whitted::Optics<L>,
@@ -572,8 +573,9 @@ struct HitPoints<L: Lanes> {
     shininess: L,
 }
 
-/// [`whitted::hit_point`] of every ray of a packet that hit something (`hits` from
-/// `start`, the nearest hits of the `used` rays of `queue` from `start`, `rays`), lane-wise, object by object: the
+/// [`whitted::hit_point`] of every ray of a packet that hit something — the `used` rays
+/// of `queue` from `start`, `rays`, whose nearest hits are `hits` from `start` —
+/// lane-wise, object by object: the
 /// lanes of each object the packet hits at once, where every such object's shape and
 /// material have a lane-wise surface and diffuse colour, without a bump map; else (or
 /// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
@@ -653,7 +655,7 @@ fn hit_points<L: Lanes>(
         if material.may_spawn() {
             h.spawns |= lanes;
             h.spawning = h.spawning | on;
-            if material.roughness != 0.0 {
+            if material.is_glossy() {
                 h.glossy |= lanes;
             }
             let o = &mut h.optics;
@@ -747,7 +749,18 @@ fn pinhole_rays<L: Lanes>(
     for (slot, sample) in samples.iter().enumerate() {
         let (path, _) = whitted::pinhole_path(queue.ray(slot), sample.rng);
         queue.set_rng(slot, path.rng);
-        debug_assert_eq!(queue.path(slot, media), path);
+        // Not `==` on the paths: a NaN ray (of an extreme camera) is not equal to itself.
+        debug_assert!({
+            let queued = queue.path(slot, media);
+            let bits = |p: &PathRay| p.attenuation.to_array().map(f32::to_bits);
+            (
+                queued.depth,
+                queued.split,
+                queued.media,
+                queued.rng,
+                bits(&queued),
+            ) == (path.depth, path.split, path.media, path.rng, bits(&path))
+        });
     }
 }
 
@@ -852,7 +865,7 @@ struct QueueSink<'a, L> {
 }
 
 impl<'a, L: Lanes> QueueSink<'a, L> {
-    /// The sink of the queued ray `q`, into `queues` and `radiance`.
+    /// The sink of ray `i` of `queue`, into `queues` and `radiance`.
     fn new(
         queue: &RayQueue,
         i: usize,

@@ -243,8 +243,12 @@ impl MediaTable {
         self.0.truncate(1);
     }
 
-    /// Adds `media`; returns its index.
+    /// Adds `media`; returns its index ([`MediaTable::OPEN`] for no media, which a ray
+    /// has again once it leaves its last object: that adds nothing).
     pub fn add(&mut self, media: Media) -> u32 {
+        if media.current().is_none() {
+            return Self::OPEN;
+        }
         let index = u32::try_from(self.0.len()).expect("fewer than 2^32 media in a batch");
         self.0.push(media);
         index
@@ -260,10 +264,17 @@ impl MediaTable {
         index: u32,
         change: impl FnOnce(&mut Media),
     ) -> (u32, Option<MaterialId>) {
-        let new = self.add(self.get(index));
-        let media = &mut self.0[new as usize];
+        let new = u32::try_from(self.0.len()).expect("fewer than 2^32 media in a batch");
+        self.0.push(self.get(index));
+        let media = self.0.last_mut().expect("just pushed");
         change(media);
-        (new, media.current())
+        match media.current() {
+            None => {
+                self.0.pop();
+                (Self::OPEN, None)
+            }
+            inner => (new, inner),
+        }
     }
 
     #[inline(always)]

@@ -65,6 +65,11 @@ impl Material {
         self.transmit > 0.0
     }
 
+    /// Whether its reflection is glossy: a lobe of rays about the mirror direction.
+    pub fn is_glossy(&self) -> bool {
+        self.roughness != 0.0
+    }
+
     /// Whether a hit on it can spawn secondary rays: it reflects or transmits (the cases
     /// in which [`crate::whitted::bounce`] spawns any).
     pub fn may_spawn(&self) -> bool {

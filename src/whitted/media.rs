@@ -43,6 +43,17 @@ impl Media {
         }
     }
 
+    /// The media after going through the surface of `object` (of material
+    /// `material`): entering it from the `front` (the side of the outward normal), else
+    /// leaving it.
+    #[inline(always)]
+    pub fn cross(&mut self, front: bool, object: ObjectId, material: MaterialId) {
+        match front {
+            true => self.enter(object, material),
+            false => self.leave(object),
+        }
+    }
+
     /// The media after leaving `object`; leaving one the ray was not known to be in
     /// (a ray that started inside it) changes nothing.
     pub fn left(mut self, object: ObjectId) -> Media {

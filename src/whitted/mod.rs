@@ -494,11 +494,8 @@ pub fn bounce(
         reflection(scene, origin, n, mirror, weight, path, material, sink);
     }
     if s.refracts && s.refract_weight > 0.0 {
-        let media = if f.front {
-            path.media.entered(object_id, material_id)
-        } else {
-            path.media.left(object_id)
-        };
+        let mut media = path.media;
+        media.cross(f.front, object_id, material_id);
         let weight = absorbed * s.refract_weight;
         let ray = Ray::new(f.below.into(), Vec3::from(s.refracted).normalize());
         if let Some(refracted) = path.spawn(scene, ray, weight, media, refracted_rng(&path.rng)) {
@@ -625,7 +622,7 @@ fn reflection(
         let ray = Ray::new(origin, above(dir, n));
         path.spawn(scene, ray, weight, path.media, reflected_rng(&rng))
     };
-    if material.roughness == 0.0 {
+    if !material.is_glossy() {
         if let Some(ray) = reflected(mirror, path.rng) {
             sink.secondary(ray, weight, Bounce::Reflection);
         }
