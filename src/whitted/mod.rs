@@ -487,16 +487,16 @@ pub fn bounce(
     }
     let material = &scene.materials[material_id as usize];
     let s = split::<f32>(path.ray.dir.into(), f, &Optics::of(material));
-    let reflect_weight = Rgb::from(s.reflect_weight);
-    if reflect_weight.max_element() > 0.0 {
-        let weight = absorbed * reflect_weight;
+    let spawned = s.spawned(absorbed.into());
+    if spawned.reflects {
+        let weight = spawned.reflect_weight.into();
         let (origin, n, mirror) = (f.above.into(), f.n.into(), s.mirror.into());
         reflection(scene, origin, n, mirror, weight, path, material, sink);
     }
-    if s.refracts && s.refract_weight > 0.0 {
+    if spawned.refracts {
         let mut media = path.media;
         media.cross(f.front, object_id, material_id);
-        let weight = absorbed * s.refract_weight;
+        let weight = spawned.refract_weight.into();
         let ray = Ray::new(f.below.into(), Vec3::from(s.refracted).normalize());
         if let Some(refracted) = path.spawn(scene, ray, weight, media, refracted_rng(&path.rng)) {
             sink.secondary(refracted, weight, Bounce::Refraction);
@@ -581,6 +581,32 @@ pub fn split<L: Lanes>(dir: V3<L>, f: &Frame<L>, m: &Optics<L>) -> Split<L> {
         m.transmit,
     );
     s
+}
+
+/// The rays a [`Split`] spawns, before adaptive depth control ([`survives`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Spawned<L: Lanes> {
+    /// The lanes that reflect (their reflectance is above 0 in some channel), and the
+    /// reflection's weight: the reflectance times the absorption that reached the hit.
+    pub reflects: L::Mask,
+    pub reflect_weight: V3<L>,
+    /// The lanes that refract with a weight above 0, and the refraction's weight.
+    pub refracts: L::Mask,
+    pub refract_weight: V3<L>,
+}
+
+impl<L: Lanes> Split<L> {
+    /// What the split spawns at hits that Beer's law reached with `absorbed`.
+    #[inline(always)]
+    pub fn spawned(&self, absorbed: V3<L>) -> Spawned<L> {
+        let (zero, t) = (L::splat(0.0), self.refract_weight);
+        Spawned {
+            reflects: self.reflect_weight.max_coordinate().gt(zero),
+            reflect_weight: absorbed * self.reflect_weight,
+            refracts: self.refracts & t.gt(zero),
+            refract_weight: absorbed * V3::new(t, t, t),
+        }
+    }
 }
 
 /// `dir` if it leaves the surface on the side of `n`, else mirrored about the surface
