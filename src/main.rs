@@ -643,7 +643,6 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
             ("camera", &p.camera),
             ("intersect", &p.intersect),
             ("shade", &p.shade),
-            ("light", &p.light),
             ("occlude", &p.occlude),
             ("reconstruct", &p.reconstruct),
         ];

@@ -178,9 +178,6 @@ pub struct PassStats {
     /// Of the secondary rays the shading pass spawned, those spawned lane-wise (by
     /// packets shaded lane-wise whose materials are not glossy).
     pub spawned_lanewise: u64,
-    /// Feelers to the point lights, a packet of shading points at a time (rays: feelers
-    /// written).
-    pub light: Pass,
     /// Any hit of every feeler; unblocked ones add their radiance.
     pub occlude: Pass,
     /// The sampler taking a round's radiance: pixel estimates, and for the feedback
@@ -198,7 +195,6 @@ impl AddAssign for PassStats {
         self.shade += o.shade;
         self.shade_lanewise += o.shade_lanewise;
         self.spawned_lanewise += o.spawned_lanewise;
-        self.light += o.light;
         self.occlude += o.occlude;
         self.reconstruct += o.reconstruct;
         self.intersect_occupancy += o.intersect_occupancy;

@@ -229,7 +229,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "--memory-limit",
                 "100M",
             ],
-            "185.5 MiB of memory (samples 175.8 MiB, image 7.0 MiB, ray queues 2.6 MiB), \
+            "184.2 MiB of memory (samples 175.8 MiB, image 7.0 MiB, ray queues 1.4 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (

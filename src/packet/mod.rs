@@ -7,22 +7,21 @@
 //! 2. **intersect** — the closest hit of every queued ray, W rays at a time against the
 //!    [`Soa`] buffers (W = 1, 4, 8 or 16, the lane type `L`);
 //! 3. **shade** — a packet at a time, in the steps of [`whitted::shade`]: hit attributes
-//!    gathered, ambient light added, the shading points queued for their point lights,
-//!    their feelers to the samples of each area light written to the shadow queue (their
-//!    radiance W samples at a time: they share the point) and reflection/refraction/glossy
-//!    rays to the next generation's queues, each with its throughput weight and its
-//!    path's state. Lane-wise, object by object, where every object the packet hits is
-//!    an untransformed plane, or sphere of an untextured material, without a bump map or
+//!    gathered, ambient light added, a feeler to each point light that the point faces
+//!    written to that light's shadow queue (its direction, distance and Lambert + Blinn
+//!    radiance: [`whitted::light_geometry`], [`whitted::light_radiance`]), the feelers to
+//!    the samples of each area light to the area lights' queue (their radiance W samples
+//!    at a time: they share the point) and reflection/refraction/glossy rays to the next
+//!    generation's queues, each with its throughput weight and its path's state.
+//!    Lane-wise, object by object, where every object the packet hits is an
+//!    untransformed plane, or sphere of an untextured material, without a bump map or
 //!    image texture (`--stats` counts those hits; the packet's misses take the
-//!    background): the surfaces, the queued shading points and, unless a material is
+//!    background): the surfaces, the point lights' feelers and, unless a material is
 //!    glossy, the bounces ([`whitted::split`]). Else ray by ray, as always at W = 1;
-//! 4. **light** — per point light, W shading points at a time: the direction, distance
-//!    and Lambert + Blinn radiance of each feeler ([`whitted::light_geometry`],
-//!    [`whitted::light_radiance`]), the feelers of points that face the light written to
-//!    the shadow queue;
-//! 5. **occlude** — any hit of every feeler, W at a time, stopping once a packet is all
-//!    blocked; unblocked feelers add their radiance to their sample;
-//! 6. the next generation is traced the same way, its reflected rays, then its
+//! 4. **occlude** — any hit of every feeler, W at a time, the area lights' queue first,
+//!    then each point light's, stopping once a packet is all blocked; unblocked feelers
+//!    add their radiance to their sample;
+//! 5. the next generation is traced the same way, its reflected rays, then its
 //!    refracted ones, until it is empty (the depth limit ends every path).
 //!
 //! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
@@ -47,9 +46,7 @@ use crate::shading::MaterialId;
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{
-    Columns, Hits, LitLanes, LitQueue, MediaTable, NO_MEDIUM, PathLanes, RayQueue, ShadowQueue,
-};
+use queue::{Columns, Hits, MediaTable, NO_MEDIUM, PathLanes, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -171,8 +168,10 @@ struct Workspace {
     /// reflections are written lane-wise as one block, its refractions as another.
     queue: [RayQueue; 2],
     next: [RayQueue; 2],
-    shadows: ShadowQueue,
-    lit: LitQueue,
+    /// The feelers of a generation: to the area lights' samples ([`AREA_FEELERS`]),
+    /// then to each point light in turn. Tested in that order, they add to their
+    /// samples in the order the feelers of one queue, light after light, would.
+    shadows: Vec<ShadowQueue>,
     hits: Hits,
     blocked: Vec<bool>,
     /// The film points of a batch's samples.
@@ -184,6 +183,11 @@ struct Workspace {
 /// The queue of a generation's camera and reflected rays, and of its refracted rays.
 const REFLECTED: usize = 0;
 const REFRACTED: usize = 1;
+
+/// The shadow queue of the feelers to area lights, and the first of the point lights'
+/// (light `l`'s is `POINT_FEELERS + l`).
+const AREA_FEELERS: usize = 0;
+const POINT_FEELERS: usize = 1;
 
 thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::default();
@@ -202,7 +206,6 @@ fn trace<L: Lanes>(
         queue,
         next,
         shadows,
-        lit,
         hits,
         blocked,
         film,
@@ -213,8 +216,8 @@ fn trace<L: Lanes>(
         .iter_mut()
         .chain(next.iter_mut())
         .for_each(RayQueue::clear);
-    shadows.clear();
-    lit.clear();
+    shadows.resize_with(POINT_FEELERS + scene.lights.len(), ShadowQueue::default);
+    shadows.iter_mut().for_each(ShadowQueue::clear);
 
     timed(&mut stats.camera, samples.len(), || {
         let queue = &mut queue[0];
@@ -253,7 +256,6 @@ fn trace<L: Lanes>(
                 let queues = Queues {
                     shadows,
                     next,
-                    lit,
                     media,
                 };
                 shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
@@ -262,19 +264,17 @@ fn trace<L: Lanes>(
             stats.spawned_lanewise += spawned_lanewise;
         }
 
-        let feelers = timed(&mut stats.light, 0, || light::<L>(scene, lit, shadows));
-        counts.shadow += feelers;
-        stats.light.rays += feelers;
-        *o_occ += timed(&mut stats.occlude, shadows.len(), || {
-            let occupancy = occlude::<L>(soa, shadows, blocked);
-            shadows.add_unblocked(blocked, &mut radiance);
-            occupancy
-        });
+        for shadows in shadows.iter_mut().filter(|s| s.len() > 0) {
+            *o_occ += timed(&mut stats.occlude, shadows.len(), || {
+                let occupancy = occlude::<L>(soa, shadows, blocked);
+                shadows.add_unblocked(blocked, &mut radiance);
+                occupancy
+            });
+        }
 
         std::mem::swap(queue, next);
         next.iter_mut().for_each(RayQueue::clear);
-        shadows.clear();
-        lit.clear();
+        shadows.iter_mut().for_each(ShadowQueue::clear);
         primary = false;
     }
     radiance
@@ -282,10 +282,10 @@ fn trace<L: Lanes>(
 
 /// The queues the shading pass writes.
 struct Queues<'a> {
-    shadows: &'a mut ShadowQueue,
+    /// The generation's feelers, by light ([`AREA_FEELERS`], [`POINT_FEELERS`]).
+    shadows: &'a mut [ShadowQueue],
     /// The next generation of rays: reflected ([`REFLECTED`]), then refracted.
     next: &'a mut [RayQueue; 2],
-    lit: &'a mut LitQueue,
     media: &'a mut MediaTable,
 }
 
@@ -294,16 +294,17 @@ struct Queues<'a> {
 /// hits all have a lane-wise surface and diffuse colour ([`hit_points`]: untransformed
 /// planes, and untransformed spheres of untextured materials, without bump maps or image
 /// textures) is shaded lane-wise in the steps of [`whitted::shade`]: its hit points
-/// object by object, then its frames ([`whitted::frame`]), ambient light and shading
-/// points at once, then its bounces ([`bounce_lanes`]; ray by ray by
+/// object by object, then its frames ([`whitted::frame`]), ambient light and point
+/// lights' feelers at once, then its bounces ([`bounce_lanes`]; ray by ray by
 /// [`whitted::bounce`] if a material is glossy) and each hit's area lights; its misses
 /// take the background. Any other packet, one that hits nothing (the background
 /// costs no more ray by ray), and every ray at W = 1, is shaded ray by ray by
 /// [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
 /// from the rays one by one, in the same order. Returns how many hits it shaded
-/// lane-wise, and how many rays it spawned lane-wise. Not inlined, so that profiles show the pass as a function of its own (a
-/// call per bounce of a batch costs nothing measurable).
+/// lane-wise, and how many rays it spawned lane-wise. Not inlined, so that profiles show
+/// the pass as a function of its own (a call per bounce of a batch costs nothing
+/// measurable).
 #[inline(never)]
 fn shade<L: Lanes>(
     scene: &Scene,
@@ -374,21 +375,36 @@ fn shade<L: Lanes>(
                 *sample += queue.weight(r) * whitted::miss(scene, &queue.ray(r));
             }
         }
-        // As `QueueSink::point_lights` takes one ray's.
-        if !scene.lights.is_empty() {
-            let at = LitLanes {
-                p: h.p,
+        // A feeler to each point light, as `whitted::light_sample` makes one ray's.
+        let slots = queue.slots(start);
+        for (l, light) in scene.lights.iter().enumerate() {
+            let (dir, distance) = whitted::light_geometry(h.p, V3::broadcast(light.position));
+            // None where the light is behind the surface.
+            let facing = !f.ns.dot(dir).le(L::splat(0.0)) & h.hit;
+            if !facing.any() {
+                continue;
+            }
+            let radiance = whitted::light_radiance(
+                f.ns,
+                dir,
+                f.v,
+                h.diffuse,
+                h.specular,
+                h.shininess,
+                V3::broadcast(light.color),
+                h.absorbed,
+            );
+            let rays = Rays {
                 origin: f.above,
-                ns: f.ns,
-                v: f.v,
-                diffuse: h.diffuse,
-                specular: h.specular,
-                shininess: h.shininess,
-                absorbed: h.absorbed,
-                weight: weights,
-                slot: queue.slots(start),
+                dir,
             };
-            queues.lit.push_where(h.hit, &at);
+            counts.shadow += queues.shadows[POINT_FEELERS + l].push_where(
+                facing,
+                rays,
+                distance,
+                slots,
+                weights * radiance,
+            );
         }
         // The bounces lane-wise, unless a material is glossy.
         let bounce_lanewise = h.glossy == 0;
@@ -778,49 +794,6 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occu
     }
 }
 
-/// The light pass: a feeler from every queued shading point to every point light it
-/// faces, into `shadows`; returns how many.
-fn light<L: Lanes>(scene: &Scene, lit: &mut LitQueue, shadows: &mut ShadowQueue) -> u64 {
-    let len = lit.len();
-    let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    lit.columns.pad(padded);
-    let mut feelers = 0;
-    for light in &scene.lights {
-        let (x, color) = (V3::broadcast(light.position), V3::broadcast(light.color));
-        for start in (0..padded).step_by(L::WIDTH) {
-            // Not a closure `|field| …`: that was not inlined, and the copies it returned
-            // the lanes through stalled the loads after it.
-            let c = &lit.columns;
-            let (l, distance) = whitted::light_geometry(c.vectors::<L>(LitQueue::P, start), x);
-            let ns = c.vectors::<L>(LitQueue::NS, start);
-            let used = lanes_used::<L>(start, len);
-            let active = first_lanes::<L>(used);
-            let facing = ns.dot(l).gt(L::splat(0.0)) & active;
-            if !facing.any() {
-                continue;
-            }
-            let radiance = whitted::light_radiance(
-                ns,
-                l,
-                c.vectors(LitQueue::V, start),
-                c.vectors(LitQueue::DIFFUSE, start),
-                c.vectors(LitQueue::SPECULAR, start),
-                c.lanes(LitQueue::SHININESS, start),
-                color,
-                c.vectors(LitQueue::ABSORBED, start),
-            );
-            // The radiance each feeler brings to its sample.
-            let radiance = c.vectors(LitQueue::WEIGHT, start) * radiance;
-            let rays = Rays {
-                origin: c.vectors(LitQueue::ORIGIN, start),
-                dir: l,
-            };
-            feelers += shadows.push_where(facing, rays, distance, lit.slot_lanes(start), radiance);
-        }
-    }
-    feelers
-}
-
 /// The occlusion pass: whether each feeler of `shadows` is blocked, into `blocked`.
 fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<bool>) -> Occupancy {
     let len = shadows.len();
@@ -850,9 +823,10 @@ struct QueueSink<'a, L> {
     /// The media of the ray shaded, in `table`.
     media: u32,
     radiance: &'a mut [Rgb],
-    shadows: &'a mut ShadowQueue,
+    shadows: &'a mut [ShadowQueue],
+    /// The shadow queue its feelers go to.
+    feelers: usize,
     next: &'a mut [RayQueue; 2],
-    lit: &'a mut LitQueue,
     table: &'a mut MediaTable,
     counts: &'a mut RayCounts,
     lanes: PhantomData<L>,
@@ -873,8 +847,8 @@ impl<'a, L: Lanes> QueueSink<'a, L> {
             media: queue.media(i),
             radiance,
             shadows: &mut *queues.shadows,
+            feelers: AREA_FEELERS,
             next: &mut *queues.next,
-            lit: &mut *queues.lit,
             table: &mut *queues.media,
             counts,
             lanes: PhantomData,
@@ -919,9 +893,8 @@ impl<'a, L: Lanes> QueueSink<'a, L> {
             dir: l,
         };
         let slot = ShadowQueue::slot_lanes(self.slot);
-        self.counts.shadow += self
-            .shadows
-            .push_where(facing, rays, distance, slot, radiance);
+        self.counts.shadow +=
+            self.shadows[AREA_FEELERS].push_where(facing, rays, distance, slot, radiance);
     }
 }
 
@@ -932,8 +905,7 @@ impl<L: Lanes> Sink for QueueSink<'_, L> {
 
     fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {
         self.counts.shadow += 1;
-        self.shadows
-            .push(&ray, distance, self.slot, self.weight * radiance());
+        self.shadows[self.feelers].push(&ray, distance, self.slot, self.weight * radiance());
     }
 
     #[inline(always)]
@@ -975,10 +947,12 @@ impl<L: Lanes> Sink for QueueSink<'_, L> {
         }
     }
 
-    /// Queued for the light pass, which lights many points at once.
+    /// Each light's feeler to its own shadow queue.
     fn point_lights(&mut self, scene: &Scene, at: &LitPoint) {
-        if !scene.lights.is_empty() {
-            self.lit.push(at, self.slot, self.weight);
+        for (l, light) in scene.lights.iter().enumerate() {
+            self.feelers = POINT_FEELERS + l;
+            whitted::light_sample(at, light.position, light.color, self);
         }
+        self.feelers = AREA_FEELERS;
     }
 }

@@ -14,16 +14,14 @@ use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::scene::Hit;
 use crate::shading::MaterialId;
 use crate::soa::{Closest, hit_of};
-use crate::whitted::{LitPoint, Media, PathRay};
+use crate::whitted::{Media, PathRay};
 
 use super::lane_numbers;
 
 /// Bytes of a ray in a `RayQueue` and its nearest hit.
 pub const RAY_BYTES: usize = (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
-/// Bytes of a feeler in a `ShadowQueue` with its occlusion flag, and of a shading
-/// point in a `LitQueue` (counted per feeler, as an upper bound).
-pub const FEELER_BYTES: usize =
-    (SHADOW_COLUMNS + LIT_COLUMNS) * size_of::<f32>() + size_of::<bool>();
+/// Bytes of a feeler in a `ShadowQueue` with its occlusion flag.
+pub const FEELER_BYTES: usize = SHADOW_COLUMNS * size_of::<f32>() + size_of::<bool>();
 
 /// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
 /// column is one array (what a packet loads with one instruction), laid out one after
@@ -612,7 +610,7 @@ impl ShadowQueue {
 
     /// Appends the feelers of the lanes set in `keep`, in lane order, as
     /// [`ShadowQueue::push`] would one by one; returns how many. `slot` holds the samples'
-    /// slots as [`LitQueue::slot_lanes`] or [`ShadowQueue::slot_lanes`] gives them.
+    /// slots as [`RayQueue::slots`] or [`ShadowQueue::slot_lanes`] gives them.
     #[inline(always)]
     pub fn push_where<L: Lanes>(
         &mut self,
@@ -667,130 +665,6 @@ impl ShadowQueue {
                 radiance[slot_from_f32(slot)] += Rgb::new(r[i], g[i], b[i]);
             }
         }
-    }
-}
-
-/// Shading points in lanes, as [`LitQueue::push_where`] takes them: what
-/// [`LitPoint`] holds, with each point's path weight and sample slot (as
-/// [`slot_to_f32`] gives it).
-#[derive(Clone, Copy, Debug)]
-pub struct LitLanes<L: Lanes> {
-    pub p: V3<L>,
-    pub origin: V3<L>,
-    pub ns: V3<L>,
-    pub v: V3<L>,
-    pub diffuse: V3<L>,
-    pub specular: V3<L>,
-    pub shininess: L,
-    pub absorbed: V3<L>,
-    pub weight: V3<L>,
-    pub slot: L,
-}
-
-/// Columns of a shading point in a [`LitQueue`]: eight vectors (its path's weight among
-/// them), the shininess and the sample's slot.
-const LIT_COLUMNS: usize = 26;
-
-/// Shading points waiting for their point lights: what [`crate::whitted::LitPoint`] holds,
-/// with the sample each adds to and the weight it adds with, one column per coordinate
-/// (at the offsets below).
-#[derive(Clone, Debug, Default)]
-pub struct LitQueue {
-    pub columns: Columns<LIT_COLUMNS>,
-}
-
-impl LitQueue {
-    /// The first column of each field; the vectors take three.
-    pub const P: usize = 0;
-    pub const ORIGIN: usize = 3;
-    pub const NS: usize = 6;
-    pub const V: usize = 9;
-    pub const DIFFUSE: usize = 12;
-    pub const SPECULAR: usize = 15;
-    pub const ABSORBED: usize = 18;
-    pub const WEIGHT: usize = 21;
-    pub const SHININESS: usize = 24;
-    const SLOT: usize = 25;
-
-    /// A shading point's row of columns, or a packet's.
-    #[inline(always)]
-    fn row<L: Lanes>(at: &LitLanes<L>) -> [L; LIT_COLUMNS] {
-        let [p, o, n, v, d, s, a, w] = [
-            at.p,
-            at.origin,
-            at.ns,
-            at.v,
-            at.diffuse,
-            at.specular,
-            at.absorbed,
-            at.weight,
-        ];
-        [
-            p.x,
-            p.y,
-            p.z,
-            o.x,
-            o.y,
-            o.z,
-            n.x,
-            n.y,
-            n.z,
-            v.x,
-            v.y,
-            v.z,
-            d.x,
-            d.y,
-            d.z,
-            s.x,
-            s.y,
-            s.z,
-            a.x,
-            a.y,
-            a.z,
-            w.x,
-            w.y,
-            w.z,
-            at.shininess,
-            at.slot,
-        ]
-    }
-
-    #[inline(always)]
-    pub fn push(&mut self, at: &LitPoint, slot: u32, weight: Rgb) {
-        let at = LitLanes::<f32> {
-            p: at.p.into(),
-            origin: at.origin.into(),
-            ns: at.ns.into(),
-            v: at.v.into(),
-            diffuse: at.diffuse.into(),
-            specular: at.specular.into(),
-            shininess: at.shininess,
-            absorbed: at.absorbed.into(),
-            weight: weight.into(),
-            slot: slot_to_f32(slot),
-        };
-        self.columns.push(Self::row(&at));
-    }
-
-    /// Appends the shading points of the lanes set in `keep`, in lane order.
-    #[inline(always)]
-    pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, at: &LitLanes<L>) {
-        self.columns.push_where(keep, Self::row(at));
-    }
-
-    /// The samples of points `start .. start + L::WIDTH`, in the form
-    /// [`ShadowQueue::push_where`] takes them.
-    #[inline(always)]
-    pub fn slot_lanes<L: Lanes>(&self, start: usize) -> L {
-        self.columns.lanes(Self::SLOT, start)
-    }
-
-    pub fn len(&self) -> usize {
-        self.columns.len()
-    }
-
-    pub fn clear(&mut self) {
-        self.columns.clear();
     }
 }
 

@@ -7,10 +7,11 @@
 //! same random numbers for the same path. The packet tracer also takes the steps of
 //! [`shade`] for a whole packet at once (`packet::shade`): it calls the same functions
 //! on lanes, adds the ambient light of its hits and the background of its misses to
-//! their samples and writes the shading points and the rays [`bounce`] spawns to its
-//! queues itself, as its sink would, so a change to [`direct_light`] or to [`bounce`]
-//! must be made there too (`packet::bounce_lanes`; [`split`], [`survives`] and the
-//! random streams of the bounces are shared).
+//! their samples and writes the point lights' feelers and the rays [`bounce`] spawns to
+//! its queues itself, as its sink would, so a change to [`direct_light`],
+//! [`light_sample`] or [`bounce`] must be made there too (`packet::shade`,
+//! `packet::bounce_lanes`; [`light_geometry`], [`light_radiance`], [`split`],
+//! [`survives`] and the random streams of the bounces are shared).
 
 pub mod media;
 
@@ -110,8 +111,9 @@ pub trait Sink {
     fn secondary(&mut self, path: PathRay, weight: Rgb, bounce: Bounce);
 
     /// A feeler from `at` to every point light of the scene. By default one
-    /// [`Sink::feeler`] per light, in order; a sink may instead collect the points and
-    /// light many of them at once with [`light_geometry`] and [`light_radiance`].
+    /// [`Sink::feeler`] per light, in order ([`light_sample`]); a sink may instead keep
+    /// each light's feelers apart, or light many points at once with
+    /// [`light_geometry`] and [`light_radiance`].
     fn point_lights(&mut self, scene: &Scene, at: &LitPoint)
     where
         Self: Sized,
@@ -303,7 +305,7 @@ pub fn offset_coordinates<L: Lanes>(p: L, n: L) -> (L, L) {
 
 /// Lambert + Blinn from a point light (or light sample) of colour `light` at `x`, as a
 /// shadow feeler from the shading point; nothing when the light is behind the surface.
-fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
+pub fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
     let (l, distance) = light_geometry::<f32>(at.p.into(), x.into());
     let l = Vec3::from(l);
     if at.ns.dot(l) <= 0.0 {
