@@ -549,8 +549,16 @@ impl BlockSampler {
         );
         match self.state {
             State::Fixed { per_pixel } => {
+                // The mean. Dividing by a power of two is multiplying by its reciprocal,
+                // which is exact: the same bits, without the divisions.
+                let n = per_pixel as f32;
+                let exact = per_pixel.is_power_of_two().then(|| 1.0 / n);
                 for (p, c) in out.iter_mut().zip(self.radiance.chunks(per_pixel)) {
-                    *p = c.iter().sum::<Rgb>() / per_pixel as f32;
+                    let sum = c.iter().sum::<Rgb>();
+                    *p = match exact {
+                        Some(reciprocal) => sum * reciprocal,
+                        None => sum / n,
+                    };
                 }
             }
             State::Lattice {
