@@ -307,7 +307,10 @@ pub const NO_MEDIUM: u32 = u32::MAX;
 /// whether it has split (0 or 1), its media (an index into the batch's [`MediaTable`],
 /// as bits), the material of the innermost medium (as bits, [`NO_MEDIUM`] in the open)
 /// and its random stream (four words, as bits). Whole numbers are exact in f32: depths
-/// are bounded by [`crate::scene::RenderSettings::check_depth`].
+/// are bounded by [`crate::scene::RenderSettings::check_depth`]. The columns held as bits
+/// are only ever moved (loaded, stored, selected, compressed), never computed with, so
+/// every bit pattern survives, signalling NaNs included, on x86-64 and AArch64 (an x87
+/// float return on 32-bit x86 could quiet one; the build targets neither).
 #[derive(Clone, Debug, Default)]
 pub struct RayQueue(Columns<RAY_COLUMNS>);
 
