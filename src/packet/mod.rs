@@ -408,14 +408,15 @@ fn shade<L: Lanes>(
         }
         // The bounces lane-wise, unless a material is glossy.
         let bounce_lanewise = h.glossy == 0;
-        if bounce_lanewise && h.spawns != 0 {
+        let spawns = h.spawning.bits();
+        if bounce_lanewise && spawns != 0 {
             spawned += bounce_lanes(scene, queue, start, &h, &f, &objects, &mut queues, counts);
         }
         // The hits left to shade ray by ray: every one under area lights, and the
         // glossy packets' hits that spawn.
         let rest = match (scene.area_lights.is_empty(), bounce_lanewise) {
             (false, _) => hit_bits,
-            (true, false) => h.spawns,
+            (true, false) => spawns,
             (true, true) => 0,
         };
         if rest == 0 {
@@ -460,7 +461,7 @@ fn shade<L: Lanes>(
                 };
                 whitted::area_lights(scene, &at, queue.rng(r), &mut sink);
             }
-            if !bounce_lanewise && h.spawns >> i & 1 == 1 {
+            if !bounce_lanewise && spawns >> i & 1 == 1 {
                 let path = queue.path(r, sink.table);
                 whitted::bounce(scene, &path, material, object, absorbed, &f, &mut sink);
             }
@@ -469,7 +470,7 @@ fn shade<L: Lanes>(
     (lanewise, spawned)
 }
 
-/// [`whitted::bounce`] of the hits `h.spawns` of the packet of `queue` from `start`,
+/// [`whitted::bounce`] of the hits `h.spawning` of the packet of `queue` from `start`,
 /// lane-wise, none of their materials glossy: the split between reflection and
 /// refraction ([`whitted::split`]), the rays spawned and their weights; written to the
 /// next generation's queues in the order in which ray-by-ray shading writes them. `f` is
@@ -567,8 +568,7 @@ struct HitPoints<L: Lanes> {
     /// The lanes whose ray hit something; the others' values mean nothing.
     hit: L::Mask,
     /// The lanes whose material reflects or transmits
-    /// ([`crate::shading::Material::may_spawn`]), as bits and as a mask.
-    spawns: u32,
+    /// ([`crate::shading::Material::may_spawn`]).
     spawning: L::Mask,
     /// Of those, the lanes (bits) whose material is glossy.
     glossy: u32,
@@ -623,7 +623,6 @@ fn hit_points<L: Lanes>(
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {
         hit,
-        spawns: 0,
         p: zero,
         normal: zero,
         diffuse: zero,
@@ -663,7 +662,6 @@ fn hit_points<L: Lanes>(
         h.specular = V3::select(on, V3::broadcast(material.specular), h.specular);
         h.shininess = L::select(on, L::splat(material.shininess), h.shininess);
         if material.may_spawn() {
-            h.spawns |= lanes;
             h.spawning = h.spawning | on;
             if material.is_glossy() {
                 h.glossy |= lanes;
