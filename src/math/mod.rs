@@ -8,6 +8,7 @@
 
 pub mod color;
 pub mod lanes;
+pub mod powf;
 mod ray;
 mod rng;
 pub mod sampling;

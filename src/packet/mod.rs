@@ -43,6 +43,7 @@ use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{ObjectId, Scene};
 use crate::shading::MaterialId;
+use crate::shading::optics::beer_lanes;
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
@@ -608,17 +609,18 @@ fn hit_points<L: Lanes>(
     if rest == 0 {
         return None; // the background, ray by ray, costs no more
     }
-    // Beer's law ray by ray, first: the lanes are loaded after the surfaces, once these
-    // stores have retired (a load right after them would stall).
+    // Beer's law first, in f64 lanes: its lanes are loaded after the surfaces, once
+    // these stores have retired (a load right after them would stall).
     let in_media = (queue.in_media::<L>(start) & hit).bits();
     let mut absorbed = [[1.0f32; 16]; 3];
     if in_media != 0 {
         let mut lengths = [0.0f32; 16];
         whitted::segment_lengths(t, rays.dir).store(&mut lengths);
+        let mut filters = [None; 16];
         for i in set_lanes(in_media) {
-            let a = whitted::absorption_in(scene, queue.medium(start + i), lengths[i]);
-            (absorbed[0][i], absorbed[1][i], absorbed[2][i]) = (a.x, a.y, a.z);
+            filters[i] = whitted::medium_filter(scene, queue.medium(start + i));
         }
+        absorbed = beer_lanes(&filters, &lengths);
     }
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {

@@ -26,6 +26,7 @@ use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3, to_glam};
 use crate::render::Threads;
 use crate::sampler::{Sampler, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
+use crate::shading::optics::Filter;
 use crate::shading::{Material, MaterialId};
 use crate::texture::{Encoding, ImageMap, ImageTexture, Texture, Wrap};
 
@@ -579,7 +580,7 @@ impl Loader<'_> {
             reflect: self.color(&m.reflect, Rgb::ZERO, "reflect", Some(1.0))?,
             transmit,
             ior: self.positive_or(&m.ior, 1.0, "ior")?,
-            filter: self.color(&m.filter, Rgb::ONE, "filter", Some(1.0))?,
+            filter: Filter::new(self.color(&m.filter, Rgb::ONE, "filter", Some(1.0))?),
             fresnel: m.fresnel,
             roughness: self.unit_interval_or(&m.roughness, 0.0, "roughness")?,
             glossy_samples: self.count(

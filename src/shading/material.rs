@@ -2,6 +2,7 @@
 //! parts, which stay within 100 % per channel (SPEC.md §2; the scene loader checks it).
 
 use super::bump::Bump;
+use super::optics::Filter;
 use crate::math::Rgb;
 
 /// Index into the scene's material table.
@@ -24,7 +25,7 @@ pub struct Material {
     /// Index of refraction relative to the medium outside the surface.
     pub ior: f32,
     /// Colour passed per metre travelled inside (Beer's law).
-    pub filter: Rgb,
+    pub filter: Filter,
     /// Split `transmit` into reflection F and refraction 1 − F by the Fresnel term.
     pub fresnel: bool,
     /// Glossy reflection: 0 is a perfect mirror; otherwise reflection rays spread in the
@@ -47,7 +48,7 @@ impl Material {
             reflect: Rgb::ZERO,
             transmit: 0.0,
             ior: 1.0,
-            filter: Rgb::ONE,
+            filter: Filter::new(Rgb::ONE),
             fresnel: false,
             roughness: 0.0,
             glossy_samples: 1,

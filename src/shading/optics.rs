@@ -4,7 +4,7 @@
 //! `n` the unit normal on the side the ray comes from (`i·n < 0`).
 
 use crate::math::lanes::{Lanes, V3};
-use crate::math::{Rgb, Vec3};
+use crate::math::{Rgb, Vec3, powf};
 
 /// `r = i − 2(n·i) n`.
 #[inline]
@@ -59,14 +59,74 @@ pub fn fresnel_lanes<L: Lanes>(c: L, eta: L) -> L {
     L::select(g2.lt(L::splat(0.0)), one, f)
 }
 
-/// Beer's law: the share of light left after `distance` metres in a medium that passes
-/// `filter` per metre, `filter^distance` per channel.
-/// A channel that passes everything (1) passes everything whatever the distance, as
-/// `powf` says (1^y = 1 for every y, NaN included), without the call.
-#[inline]
-pub fn beer(filter: Rgb, distance: f32) -> Rgb {
-    let power = |f: f32| if f == 1.0 { 1.0 } else { f.powf(distance) };
-    Rgb::new(power(filter.x), power(filter.y), power(filter.z))
+/// A medium's filter colour, the share of light it passes per metre in each channel,
+/// with what Beer's law raises it by: the logarithm of each channel, taken once
+/// ([`powf::log2_of`]), so that only the power is left per ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Filter {
+    color: Rgb,
+    log2: [f64; 3],
+}
+
+impl Filter {
+    pub fn new(color: Rgb) -> Filter {
+        Filter {
+            color,
+            log2: color.to_array().map(powf::log2_of),
+        }
+    }
+
+    /// The colour passed per metre.
+    pub fn color(&self) -> Rgb {
+        self.color
+    }
+
+    /// Beer's law: the share of light left after `distance` metres in the medium,
+    /// `filter^distance` per channel, with `powf`'s bits ([`powf::powf`]).
+    #[inline]
+    pub fn over(&self, distance: f32) -> Rgb {
+        let channel = |c: usize| {
+            powf::pow_with_log2(self.log2[c], distance)
+                .unwrap_or_else(|| self.color[c].powf(distance))
+        };
+        Rgb::new(channel(0), channel(1), channel(2))
+    }
+}
+
+/// [`Filter::over`] lane by lane: lane `i` of channel `c` of the result is channel `c` of
+/// `filters[i].over(lengths[i])`, or 1 where `filters[i]` is `None` (the open). The
+/// powers are taken in f64 lanes ([`powf::exp2`]), and again by `powf` only where that
+/// falls back.
+#[inline(always)]
+pub fn beer_lanes(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> [[f32; 16]; 3] {
+    let mut ylogx = [[0.0f64; 16]; 3];
+    for (i, f) in filters.iter().enumerate() {
+        if let Some(f) = f {
+            for (c, y) in ylogx.iter_mut().enumerate() {
+                y[i] = f64::from(lengths[i]) * f.log2[c];
+            }
+        }
+    }
+    let mut out = [[0.0f32; 16]; 3];
+    let mut fallback = false;
+    for (o, y) in out.iter_mut().zip(&ylogx) {
+        for (o, &y) in o.iter_mut().zip(y) {
+            *o = powf::exp2(y);
+            fallback |= !powf::in_range(y);
+        }
+    }
+    if fallback {
+        for (i, f) in filters.iter().enumerate() {
+            if let Some(f) = f {
+                for (c, (o, y)) in out.iter_mut().zip(&ylogx).enumerate() {
+                    if !powf::in_range(y[i]) {
+                        o[i] = f.color[c].powf(lengths[i]);
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -135,7 +195,7 @@ mod tests {
         assert!(refract(ray(89.9f32.to_radians()), Vec3::Y, 1.0 / 1.5).is_some());
     }
 
-    /// Every channel is `powf`'s, a clear one's too.
+    /// Every channel is `powf`'s, a clear one's too, and an opaque one's.
     #[test]
     fn beer_is_powf_in_every_channel() {
         let filters = [0.95, 0.25, 1.0, 0.0, 0.5, 0.9999];
@@ -143,7 +203,10 @@ mod tests {
         for (&x, &y) in filters.iter().zip(filters.iter().rev()) {
             for &z in &filters {
                 for d in distances {
-                    let got = beer(Rgb::new(x, y, z), d).to_array().map(f32::to_bits);
+                    let got = Filter::new(Rgb::new(x, y, z))
+                        .over(d)
+                        .to_array()
+                        .map(f32::to_bits);
                     let want = [x, y, z].map(|f: f32| f.powf(d).to_bits());
                     assert_eq!(got, want, "{x} {y} {z} {d}");
                 }
@@ -153,8 +216,49 @@ mod tests {
 
     #[test]
     fn beer_attenuates_per_metre() {
-        let f = Rgb::new(0.5, 1.0, 0.25);
-        assert_eq!(beer(f, 0.0), Rgb::ONE);
-        assert!((beer(f, 2.0) - Rgb::new(0.25, 1.0, 0.0625)).length() < 1e-6);
+        let f = Filter::new(Rgb::new(0.5, 1.0, 0.25));
+        assert_eq!(f.over(0.0), Rgb::ONE);
+        assert!((f.over(2.0) - Rgb::new(0.25, 1.0, 0.0625)).length() < 1e-6);
+    }
+
+    /// Each lane is its filter's [`Filter::over`], the open's 1, also where `powf` is
+    /// taken again (an underflow, a NaN, a filter of 0).
+    #[test]
+    fn beer_lanes_are_each_lanes_beer() {
+        let filters = [
+            Filter::new(Rgb::new(0.95, 0.25, 0.25)),
+            Filter::new(Rgb::new(0.0, 1.0, 0.5)),
+        ];
+        let lengths = [
+            0.0,
+            0.3,
+            1.7,
+            2.75,
+            40.0,
+            200.0,
+            f32::INFINITY,
+            f32::NAN,
+            -0.0,
+            9.5,
+            0.01,
+            3.0,
+            1e-20,
+            7.25,
+            0.5,
+            12.0,
+        ];
+        let lanes: [Option<&Filter>; 16] =
+            std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[i % 2]));
+        let got = beer_lanes(&lanes, &lengths);
+        for i in 0..16 {
+            let want = lanes[i].map_or(Rgb::ONE, |f| f.over(lengths[i]));
+            for c in 0..3 {
+                assert_eq!(
+                    got[c][i].to_bits(),
+                    want[c].to_bits(),
+                    "lane {i}, channel {c}"
+                );
+            }
+        }
     }
 }

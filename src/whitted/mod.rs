@@ -24,7 +24,7 @@ use crate::math::lanes::{LaneMask, Lanes, V3};
 use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::{Hit, ObjectId, Scene};
-use crate::shading::optics::{beer, fresnel_lanes, reflect_lanes, refract_lanes};
+use crate::shading::optics::{Filter, fresnel_lanes, reflect_lanes, refract_lanes};
 use crate::shading::{Material, MaterialId, blinn_lanes, lambert_lanes};
 
 /// A ray of a path: where it goes, how deep in the tree of rays it is, how much of what
@@ -427,10 +427,13 @@ pub fn segment_lengths<L: Lanes>(t: L, dir: V3<L>) -> L {
 /// through the medium of material `medium` (`None`: the open, which absorbs nothing).
 #[inline(always)]
 pub fn absorption_in(scene: &Scene, medium: Option<MaterialId>, length: f32) -> Rgb {
-    match medium {
-        Some(m) => beer(scene.materials[m as usize].filter, length),
-        None => Rgb::ONE,
-    }
+    medium_filter(scene, medium).map_or(Rgb::ONE, |f| f.over(length))
+}
+
+/// The filter of the medium of material `medium`; `None` for the open.
+#[inline(always)]
+pub fn medium_filter(scene: &Scene, medium: Option<MaterialId>) -> Option<&Filter> {
+    medium.map(|m| &scene.materials[m as usize].filter)
 }
 
 /// The shading frame at hit points in lanes, on the side each ray came from.
