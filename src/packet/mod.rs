@@ -176,7 +176,7 @@ struct Workspace {
     hits: Hits,
     blocked: Vec<bool>,
     /// The film points of a batch's samples.
-    film: Columns<2>,
+    film: Columns<6>,
     /// The media of the batch's rays.
     media: MediaTable,
 }
@@ -612,16 +612,15 @@ fn hit_points<L: Lanes>(
     // Beer's law first, in f64 lanes: its lanes are loaded after the surfaces, once
     // these stores have retired (a load right after them would stall).
     let in_media = (queue.in_media::<L>(start) & hit).bits();
-    let mut absorbed = [[1.0f32; 16]; 3];
-    if in_media != 0 {
+    let absorbed = (in_media != 0).then(|| {
         let mut lengths = [0.0f32; 16];
         whitted::segment_lengths(t, rays.dir).store(&mut lengths);
         let mut filters = [None; 16];
         for i in set_lanes(in_media) {
             filters[i] = whitted::medium_filter(scene, queue.medium(start + i));
         }
-        absorbed = beer_lanes(&filters, &lengths);
-    }
+        beer_lanes::<L>(&filters, &lengths)
+    });
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {
         hit,
@@ -680,12 +679,8 @@ fn hit_points<L: Lanes>(
             objects[i] = (material_id, object_id);
         }
     }
-    if in_media != 0 {
-        h.absorbed = V3::new(
-            L::load(&absorbed[0]),
-            L::load(&absorbed[1]),
-            L::load(&absorbed[2]),
-        );
+    if let Some(absorbed) = absorbed {
+        h.absorbed = absorbed;
     }
     Some(h)
 }
@@ -734,7 +729,7 @@ impl Default for Spill {
 fn pinhole_rays<L: Lanes>(
     scene: &Scene,
     samples: &[Sample],
-    film: &mut Columns<2>,
+    film: &mut Columns<6>,
     queue: &mut RayQueue,
     media: &MediaTable,
 ) {
@@ -742,7 +737,11 @@ fn pinhole_rays<L: Lanes>(
     debug_assert!(queue.is_empty());
     let (len, s) = (samples.len(), &scene.settings);
     film.clear();
-    film.extend(samples.iter().map(|s| [s.film.x, s.film.y]));
+    // Each sample's film position and its path's random stream (four words).
+    film.extend(samples.iter().map(|s| {
+        let w = whitted::pinhole_rng(&s.rng).to_words().map(f32::from_bits);
+        [s.film.x, s.film.y, w[0], w[1], w[2], w[3]]
+    }));
     film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
     // Every camera path starts alike but for its ray and random stream.
     let Some(first) = samples.first() else {
@@ -753,24 +752,26 @@ fn pinhole_rays<L: Lanes>(
     for start in (0..len).step_by(L::WIDTH) {
         let (x, y) = (film.lanes(0, start), film.lanes(1, start));
         let rays = scene.camera.generate_rays::<L>(x, y, s.width, s.height);
-        queue.push_lanes(rays, &like, MediaTable::OPEN, start as u32, weight);
+        let rng = std::array::from_fn(|k| film.lanes(2 + k, start));
+        queue.push_lanes(rays, &like, MediaTable::OPEN, start as u32, weight, rng);
     }
     queue.truncate(len);
+    // Not `==` on the paths: a NaN ray (of an extreme camera) is not equal to itself.
+    #[cfg(debug_assertions)]
     for (slot, sample) in samples.iter().enumerate() {
         let (path, _) = whitted::pinhole_path(queue.ray(slot), sample.rng);
-        queue.set_rng(slot, path.rng);
-        // Not `==` on the paths: a NaN ray (of an extreme camera) is not equal to itself.
-        debug_assert!({
-            let queued = queue.path(slot, media);
-            let bits = |p: &PathRay| p.attenuation.to_array().map(f32::to_bits);
+        let queued = queue.path(slot, media);
+        let bits = |p: &PathRay| p.attenuation.to_array().map(f32::to_bits);
+        assert_eq!(
             (
                 queued.depth,
                 queued.split,
-                queued.media,
+                &queued.media,
                 queued.rng,
-                bits(&queued),
-            ) == (path.depth, path.split, path.media, path.rng, bits(&path))
-        });
+                bits(&queued)
+            ),
+            (path.depth, path.split, &path.media, path.rng, bits(&path))
+        );
     }
 }
 

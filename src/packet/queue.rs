@@ -192,13 +192,6 @@ impl<const N: usize> Columns<N> {
         }
     }
 
-    /// Sets element `i` (below the length) of column `c` to `x`.
-    #[inline(always)]
-    pub fn set(&mut self, c: usize, i: usize, x: f32) {
-        debug_assert!(i < self.len, "row {i} of {}", self.len);
-        self.data[c * self.stride + i] = x;
-    }
-
     /// Elements `i` of columns `c .. c + 3`, as a vector.
     #[inline(always)]
     pub fn vector(&self, c: usize, i: usize) -> Vec3 {
@@ -369,7 +362,7 @@ impl RayQueue {
 
     /// Appends a packet of rays of the samples `first_slot`, `first_slot + 1`, …, each
     /// of weight `weight` and on a path in the state of `like` (of media `media`) but for
-    /// its ray and its random stream, which [`RayQueue::set_rng`] then sets.
+    /// its ray and its random stream (four word columns, as [`RayQueue::rng`] reads them).
     #[inline(always)]
     pub fn push_lanes<L: Lanes>(
         &mut self,
@@ -378,6 +371,7 @@ impl RayQueue {
         media: u32,
         first_slot: u32,
         weight: f32,
+        rng: [L; 4],
     ) {
         let p = Self::path_lanes(like, media, first_slot, Rgb::splat(weight));
         self.0.push_lanes(&Self::row(&PathLanes {
@@ -389,7 +383,7 @@ impl RayQueue {
             split: L::splat(p.split),
             media: L::splat(p.media),
             medium: L::splat(p.medium),
-            rng: [L::splat(0.0); 4],
+            rng,
         }));
     }
 
@@ -413,14 +407,6 @@ impl RayQueue {
             media: c.lanes(Self::MEDIA, start),
             medium: c.lanes(Self::MEDIUM, start),
             rng: std::array::from_fn(|k| c.lanes(Self::RNG + k, start)),
-        }
-    }
-
-    /// Sets the random stream of ray `i`.
-    #[inline(always)]
-    pub fn set_rng(&mut self, i: usize, rng: SampleRng) {
-        for (k, word) in rng.to_words().into_iter().enumerate() {
-            self.0.set(Self::RNG + k, i, f32::from_bits(word));
         }
     }
 

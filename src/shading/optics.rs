@@ -93,14 +93,15 @@ impl Filter {
     }
 }
 
-/// [`Filter::over`] lane by lane: lane `i` of channel `c` of the result is channel `c` of
-/// `filters[i].over(lengths[i])`, or 1 where `filters[i]` is `None` (the open). The
-/// powers are taken in f64 lanes ([`powf::exp2`]), and again by `powf` only where that
-/// falls back.
+/// [`Filter::over`] lane by lane: lane `i` of the result is
+/// `filters[i].over(lengths[i])`, or 1 where `filters[i]` is `None` (the open), for the
+/// lanes of `L`. The powers are taken in f64 lanes ([`powf::exp2`]), and again by `powf`
+/// only where that falls back.
 #[inline(always)]
-pub fn beer_lanes(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> [[f32; 16]; 3] {
+pub fn beer_lanes<L: Lanes>(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> V3<L> {
+    let n = L::WIDTH;
     let mut ylogx = [[0.0f64; 16]; 3];
-    for (i, f) in filters.iter().enumerate() {
+    for (i, f) in filters[..n].iter().enumerate() {
         if let Some(f) = f {
             for (c, y) in ylogx.iter_mut().enumerate() {
                 y[i] = f64::from(lengths[i]) * f.log2[c];
@@ -110,13 +111,13 @@ pub fn beer_lanes(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> [[f32
     let mut out = [[0.0f32; 16]; 3];
     let mut fallback = false;
     for (o, y) in out.iter_mut().zip(&ylogx) {
-        for (o, &y) in o.iter_mut().zip(y) {
+        for (o, &y) in o[..n].iter_mut().zip(&y[..n]) {
             *o = powf::exp2(y);
             fallback |= !powf::in_range(y);
         }
     }
     if fallback {
-        for (i, f) in filters.iter().enumerate() {
+        for (i, f) in filters[..n].iter().enumerate() {
             if let Some(f) = f {
                 for (c, (o, y)) in out.iter_mut().zip(&ylogx).enumerate() {
                     if !powf::in_range(y[i]) {
@@ -126,12 +127,13 @@ pub fn beer_lanes(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> [[f32
             }
         }
     }
-    out
+    V3::new(L::load(&out[0]), L::load(&out[1]), L::load(&out[2]))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wide::{f32x4, f32x16};
 
     fn close(a: f32, b: f32, tol: f32) -> bool {
         (a - b).abs() <= tol
@@ -249,7 +251,8 @@ mod tests {
         ];
         let lanes: [Option<&Filter>; 16] =
             std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[i % 2]));
-        let got = beer_lanes(&lanes, &lengths);
+        let got = beer_lanes::<f32x16>(&lanes, &lengths);
+        let got = [got.x, got.y, got.z].map(|c| c.to_array());
         for i in 0..16 {
             let want = lanes[i].map_or(Rgb::ONE, |f| f.over(lengths[i]));
             for c in 0..3 {
@@ -260,5 +263,8 @@ mod tests {
                 );
             }
         }
+        // Narrower lanes are the first lanes of those.
+        let four = beer_lanes::<f32x4>(&lanes, &lengths);
+        assert_eq!(four.x.to_array(), got[0][..4]);
     }
 }

@@ -229,7 +229,13 @@ pub fn camera_rays(scene: &Scene, film: Vec2, rng: SampleRng, mut emit: impl FnM
 /// packet tracer may make the rays of many samples at once and still shoot what
 /// [`camera_rays`] shoots.
 pub fn pinhole_path(ray: Ray, rng: SampleRng) -> (PathRay, f32) {
-    (camera_path(ray, rng.fork(stream::LENS)), PINHOLE_WEIGHT)
+    (camera_path(ray, pinhole_rng(&rng)), PINHOLE_WEIGHT)
+}
+
+/// The random stream of [`pinhole_path`]'s path for a sample of stream `rng`.
+#[inline(always)]
+pub fn pinhole_rng(rng: &SampleRng) -> SampleRng {
+    rng.fork(stream::LENS)
 }
 
 /// The weight of a pinhole camera's ray in its sample's estimate: all of it.
