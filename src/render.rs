@@ -17,41 +17,7 @@ use crate::scene::Scene;
 use crate::soa::Soa;
 use crate::stats::{PassStats, RayCounts};
 
-/// Linear float RGB, row-major, top row first.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Framebuffer {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<Rgb>,
-}
-
-impl Framebuffer {
-    pub fn new(width: u32, height: u32) -> Framebuffer {
-        Framebuffer {
-            width,
-            height,
-            pixels: vec![Rgb::ZERO; width as usize * height as usize],
-        }
-    }
-
-    /// [`new`](Framebuffer::new), its zeros written by the current rayon pool's threads.
-    /// The image's pages are first touched (and faulted in) on every core at once, not
-    /// serially before the tiles start.
-    pub fn new_in_parallel(width: u32, height: u32) -> Framebuffer {
-        let mut pixels = Vec::new();
-        rayon::iter::repeat_n(Rgb::ZERO, width as usize * height as usize)
-            .collect_into_vec(&mut pixels);
-        Framebuffer {
-            width,
-            height,
-            pixels,
-        }
-    }
-
-    pub fn pixel(&self, x: u32, y: u32) -> Rgb {
-        self.pixels[y as usize * self.width as usize + x as usize]
-    }
-}
+pub use crate::framebuffer::Framebuffer;
 
 /// Which tracer renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
