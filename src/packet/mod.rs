@@ -47,7 +47,7 @@ use crate::shading::optics::beer_lanes;
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{Columns, Hits, MediaTable, NO_MEDIUM, PathLanes, RayQueue, ShadowQueue};
+use queue::{Columns, Hits, MediaTable, NO_MEDIUM, PathLanes, Radiance, RayQueue, ShadowQueue};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -174,7 +174,8 @@ struct Workspace {
     /// samples in the order the feelers of one queue, light after light, would.
     shadows: Vec<ShadowQueue>,
     hits: Hits,
-    blocked: Vec<bool>,
+    /// What the batch's samples gather.
+    radiance: Radiance,
     /// The film points of a batch's samples.
     film: Columns<6>,
     /// The media of the batch's rays.
@@ -202,16 +203,16 @@ fn trace<L: Lanes>(
     counts: &mut RayCounts,
     stats: &mut PassStats,
 ) -> Vec<Rgb> {
-    let mut radiance = vec![Rgb::ZERO; samples.len()];
     let Workspace {
         queue,
         next,
         shadows,
         hits,
-        blocked,
+        radiance,
         film,
         media,
     } = w;
+    radiance.reset(samples.len());
     media.clear();
     queue
         .iter_mut()
@@ -259,7 +260,7 @@ fn trace<L: Lanes>(
                     next,
                     media,
                 };
-                shade::<L>(scene, queue, hits, queues, &mut radiance, counts)
+                shade::<L>(scene, queue, hits, queues, radiance, counts)
             });
             stats.shade_lanewise += hits_lanewise;
             stats.spawned_lanewise += spawned_lanewise;
@@ -267,9 +268,7 @@ fn trace<L: Lanes>(
 
         for shadows in shadows.iter_mut().filter(|s| s.len() > 0) {
             *o_occ += timed(&mut stats.occlude, shadows.len(), || {
-                let occupancy = occlude::<L>(soa, shadows, blocked);
-                shadows.add_unblocked(blocked, &mut radiance);
-                occupancy
+                occlude::<L>(soa, shadows, radiance)
             });
         }
 
@@ -278,7 +277,7 @@ fn trace<L: Lanes>(
         shadows.iter_mut().for_each(ShadowQueue::clear);
         primary = false;
     }
-    radiance
+    radiance.to_vec()
 }
 
 /// The queues the shading pass writes.
@@ -312,7 +311,7 @@ fn shade<L: Lanes>(
     queue: &RayQueue,
     hits: &Hits,
     queues: Queues,
-    radiance: &mut [Rgb],
+    radiance: &mut Radiance,
     counts: &mut RayCounts,
 ) -> (u64, u64) {
     let mut queues = queues;
@@ -337,8 +336,8 @@ fn shade<L: Lanes>(
                 match hits.get(r) {
                     // As `QueueSink::radiance` adds it.
                     None => {
-                        radiance[queue.slot(r) as usize] +=
-                            queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+                        let miss = whitted::miss(scene, &queue.ray(r));
+                        radiance.add(queue.slot(r) as usize, queue.weight(r) * miss);
                     }
                     Some(hit) => {
                         let path = queue.path(r, queues.media);
@@ -363,21 +362,33 @@ fn shade<L: Lanes>(
             Some(c) => V3::select(h.hit, ambient, V3::broadcast(c)),
             None => ambient,
         };
-        spill.store(Spill::ARRIVING, weights * arriving);
         let lanewise_misses = background.is_some();
-        // Two separate adds: one add of either value went through a copy on the stack,
-        // whose wide load stalled on the narrow stores just made (store forwarding).
-        for i in 0..used {
-            let r = start + i;
-            let sample = &mut radiance[queue.slot(r) as usize];
-            if lanewise_misses || hit_bits >> i & 1 == 1 {
-                *sample += spill.get(Spill::ARRIVING, i);
+        let used_lanes = first_lanes::<L>(used);
+        let slots = queue.slots(start);
+        let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+        if let Some(from) = queue::consecutive(slots, used_lanes, |i| queue.slot_f32(start + i)) {
+            // One ray per sample: lane-wise, the misses then one by one.
+            let arriving = weights * arriving;
+            if lanewise_misses {
+                radiance.add_lanes(from, used_lanes, arriving);
             } else {
-                *sample += queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+                radiance.add_lanes(from, h.hit, arriving);
+                for i in set_lanes(!hit_bits & (used_lanes.bits())) {
+                    radiance.add(from + i, miss(start + i));
+                }
+            }
+        } else {
+            spill.store(Spill::ARRIVING, weights * arriving);
+            for i in 0..used {
+                let (r, slot) = (start + i, queue.slot(start + i) as usize);
+                if lanewise_misses || hit_bits >> i & 1 == 1 {
+                    radiance.add(slot, spill.get(Spill::ARRIVING, i));
+                } else {
+                    radiance.add(slot, miss(r));
+                }
             }
         }
         // A feeler to each point light, as `whitted::light_sample` makes one ray's.
-        let slots = queue.slots(start);
         for (l, light) in scene.lights.iter().enumerate() {
             let (dir, distance) = whitted::light_geometry(h.p, V3::broadcast(light.position));
             // None where the light is behind the surface.
@@ -795,19 +806,18 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occu
     }
 }
 
-/// The occlusion pass: whether each feeler of `shadows` is blocked, into `blocked`.
-fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, blocked: &mut Vec<bool>) -> Occupancy {
+/// The occlusion pass: whether each feeler of `shadows` is blocked, and the radiance of
+/// those that are not added to their samples, packet by packet.
+fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, radiance: &mut Radiance) -> Occupancy {
     let len = shadows.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
     shadows.pad(padded);
-    blocked.clear();
     for start in (0..padded).step_by(L::WIDTH) {
         let (rays, t_max) = shadows.packet::<L>(start);
         // Lanes without a feeler count as blocked already, so they never hold a packet up.
-        let used = lanes_used::<L>(start, len);
-        let empty = !first_lanes::<L>(used);
-        let bits = soa.occluded(&rays, t_max, empty).bits();
-        blocked.extend((0..used).map(|lane| bits & (1 << lane) != 0));
+        let used = first_lanes::<L>(lanes_used::<L>(start, len));
+        let blocked = soa.occluded(&rays, t_max, !used);
+        shadows.add_unblocked::<L>(start, !blocked & used, radiance);
     }
     Occupancy {
         active: len as u64,
@@ -823,7 +833,7 @@ struct QueueSink<'a, L> {
     weight: Rgb,
     /// The media of the ray shaded, in `table`.
     media: u32,
-    radiance: &'a mut [Rgb],
+    radiance: &'a mut Radiance,
     shadows: &'a mut [ShadowQueue],
     /// The shadow queue its feelers go to.
     feelers: usize,
@@ -839,7 +849,7 @@ impl<'a, L: Lanes> QueueSink<'a, L> {
         queue: &RayQueue,
         i: usize,
         queues: &'a mut Queues,
-        radiance: &'a mut [Rgb],
+        radiance: &'a mut Radiance,
         counts: &'a mut RayCounts,
     ) -> QueueSink<'a, L> {
         QueueSink {
@@ -901,7 +911,8 @@ impl<'a, L: Lanes> QueueSink<'a, L> {
 
 impl<L: Lanes> Sink for QueueSink<'_, L> {
     fn radiance(&mut self, radiance: Rgb) {
-        self.radiance[self.slot as usize] += self.weight * radiance;
+        self.radiance
+            .add(self.slot as usize, self.weight * radiance);
     }
 
     fn feeler(&mut self, ray: Ray, distance: f32, radiance: impl FnOnce() -> Rgb) {

@@ -454,7 +454,13 @@ impl RayQueue {
     /// The sample slot of ray `i`.
     #[inline(always)]
     pub fn slot(&self, i: usize) -> u32 {
-        slot_from_f32(self.0.get(Self::SLOT, i)) as u32
+        slot_from_f32(self.slot_f32(i)) as u32
+    }
+
+    /// The sample slot of ray `i` as its column holds it ([`slot_to_f32`]).
+    #[inline(always)]
+    pub fn slot_f32(&self, i: usize) -> f32 {
+        self.0.get(Self::SLOT, i)
     }
 
     /// The weight of ray `i`.
@@ -641,19 +647,98 @@ impl ShadowQueue {
         )
     }
 
-    /// Adds the radiance of every feeler not `blocked` to its sample's.
-    pub fn add_unblocked(&self, blocked: &[bool], radiance: &mut [Rgb]) {
-        let column = |c| &self.columns.column(c)[..self.len()];
-        let (r, g, b) = (
-            column(Self::RADIANCE),
-            column(Self::RADIANCE + 1),
-            column(Self::RADIANCE + 2),
-        );
-        for (i, (&blocked, &slot)) in blocked.iter().zip(column(Self::SLOT)).enumerate() {
-            if !blocked {
-                radiance[slot_from_f32(slot)] += Rgb::new(r[i], g[i], b[i]);
+    /// Adds the radiance of the feelers of the packet from `start` in the lanes
+    /// `unblocked` to their samples', in lane order.
+    #[inline(always)]
+    pub fn add_unblocked<L: Lanes>(
+        &self,
+        start: usize,
+        unblocked: L::Mask,
+        radiance: &mut Radiance,
+    ) {
+        let c = &self.columns;
+        let slots = c.lanes(Self::SLOT, start);
+        match consecutive::<L>(slots, unblocked, |i| c.get(Self::SLOT, start + i)) {
+            Some(from) => {
+                radiance.add_lanes::<L>(from, unblocked, c.vectors(Self::RADIANCE, start))
+            }
+            None => {
+                for i in super::set_lanes(unblocked.bits()) {
+                    let slot = slot_from_f32(c.get(Self::SLOT, start + i));
+                    radiance.add(slot, c.vectors::<f32>(Self::RADIANCE, start + i).into());
+                }
             }
         }
+    }
+}
+
+/// Where the lanes `mask` of a packet hold the rays of consecutive samples — lane `i`'s
+/// slot (`slots`) is `from + i` — that `from`, else `None`. `slot(i)` is lane `i`'s slot.
+/// Such lanes are each of a different sample, so that adding to the samples lane-wise
+/// ([`Radiance::add_lanes`]) gives each the adds it would get ray by ray, in their order.
+#[inline(always)]
+pub fn consecutive<L: Lanes>(
+    slots: L,
+    mask: L::Mask,
+    slot: impl Fn(usize) -> f32,
+) -> Option<usize> {
+    let bits = mask.bits();
+    if bits == 0 {
+        return None;
+    }
+    let first = bits.trailing_zeros();
+    let from = slot(first as usize) - first as f32;
+    let lanes = L::splat(from) + lane_numbers::<L>();
+    (from >= 0.0 && L::all(slots.eq(lanes) | !mask)).then(|| slot_from_f32(from))
+}
+
+/// What the samples of a batch gather, a column per channel: row `slot` is sample
+/// `slot`'s radiance. Rays add to it one at a time, or a packet at once where the
+/// packet's rays are of consecutive samples: then each sample has one ray in the
+/// packet, and gets the same adds in the same order either way.
+#[derive(Default)]
+pub struct Radiance(Columns<3>);
+
+impl Radiance {
+    /// `len` samples, all black.
+    pub fn reset(&mut self, len: usize) {
+        let c = &mut self.0;
+        c.clear();
+        while len + PADDING >= c.stride {
+            c.grow();
+        }
+        for column in c.data.chunks_exact_mut(c.stride) {
+            column[..len + PADDING].fill(0.0);
+        }
+        c.len = len;
+    }
+
+    /// Adds `radiance` to sample `slot`'s.
+    #[inline(always)]
+    pub fn add(&mut self, slot: usize, radiance: Rgb) {
+        let c = &mut self.0;
+        for (k, x) in radiance.to_array().into_iter().enumerate() {
+            c.data[k * c.stride + slot] += x;
+        }
+    }
+
+    /// Adds lane `i` of `radiance` to sample `from + i`, in the lanes of `mask`.
+    #[inline(always)]
+    pub fn add_lanes<L: Lanes>(&mut self, from: usize, mask: L::Mask, radiance: V3<L>) {
+        let c = &mut self.0;
+        for (k, x) in [radiance.x, radiance.y, radiance.z].into_iter().enumerate() {
+            let column = &mut c.data[k * c.stride + from..];
+            let sum = L::load(column);
+            L::select(mask, sum + x, sum).store(column);
+        }
+    }
+
+    /// Each sample's radiance.
+    pub fn to_vec(&self) -> Vec<Rgb> {
+        let c = &self.0;
+        let column = |k: usize| &c.data[k * c.stride..][..c.len];
+        let (r, g, b) = (column(0), column(1), column(2));
+        (0..c.len).map(|i| Rgb::new(r[i], g[i], b[i])).collect()
     }
 }
 
@@ -841,11 +926,60 @@ mod tests {
         for slot in [0, 5, 1023, 5] {
             shadows.push(&ray, 1.0, slot, Rgb::new(slot as f32, 1.0, 0.5));
         }
-        let mut radiance = vec![Rgb::ZERO; 1024];
-        shadows.add_unblocked(&[false, false, true, false], &mut radiance);
+        let mut radiance = Radiance::default();
+        radiance.reset(1024);
+        let unblocked = wide::f32x4::new([1.0, 1.0, 0.0, 1.0]).eq(wide::f32x4::splat(1.0));
+        shadows.add_unblocked::<wide::f32x4>(0, unblocked, &mut radiance);
+        let radiance = radiance.to_vec();
         assert_eq!(radiance[0], Rgb::new(0.0, 1.0, 0.5));
         assert_eq!(radiance[5], Rgb::new(10.0, 2.0, 1.0));
         assert_eq!(radiance[1023], Rgb::ZERO, "blocked");
+    }
+
+    /// Consecutive slots in the lanes of the mask, from a first sample at or above 0.
+    #[test]
+    fn consecutive_slots_are_found_in_the_masked_lanes() {
+        use wide::f32x8;
+        let cases: [([f32; 8], u32, Option<usize>); 6] = [
+            ([3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0], 0xff, Some(3)),
+            (
+                [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0],
+                0b1011_0110,
+                Some(0),
+            ),
+            ([9.0, 9.0, 3.0, 1.0, 2.0, 7.0, 7.0, 0.0], 0xff, None),
+            (
+                [0.0, 0.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0],
+                0b1111_1100,
+                Some(0),
+            ),
+            ([0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0], 0b1111_1000, None),
+            ([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0], 0, None),
+        ];
+        for (slots, bits, want) in cases {
+            let mask =
+                f32x8::new(std::array::from_fn(|i| (bits >> i & 1) as f32)).eq(f32x8::splat(1.0));
+            let got = consecutive(f32x8::new(slots), mask, |i| slots[i]);
+            assert_eq!(got, want, "{slots:?} {bits:b}");
+        }
+    }
+
+    #[test]
+    fn lanes_add_to_consecutive_samples() {
+        use wide::f32x8;
+        let mut radiance = Radiance::default();
+        radiance.reset(20);
+        radiance.add(13, Rgb::splat(0.25));
+        let mask = f32x8::new([1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]).eq(f32x8::splat(1.0));
+        let lanes = f32x8::new(std::array::from_fn(|i| i as f32 + 1.0));
+        radiance.add_lanes(12, mask, V3::new(lanes, lanes, -lanes));
+        let got = radiance.to_vec();
+        let mut want = vec![Rgb::ZERO; 20];
+        want[13] = Rgb::splat(0.25);
+        for i in [0, 2, 3, 4, 5, 6] {
+            want[12 + i] += Rgb::new(i as f32 + 1.0, i as f32 + 1.0, -(i as f32 + 1.0));
+        }
+        assert_eq!(got, want);
     }
 
     #[test]
