@@ -101,10 +101,30 @@ impl Filter {
 pub fn beer_lanes<L: Lanes>(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> V3<L> {
     let n = L::WIDTH;
     let mut ylogx = [[0.0f64; 16]; 3];
-    for (i, f) in filters[..n].iter().enumerate() {
-        if let Some(f) = f {
-            for (c, y) in ylogx.iter_mut().enumerate() {
-                y[i] = f64::from(lengths[i]) * f.log2[c];
+    // Mostly one medium for every lane: its logarithms then go to all lanes at once
+    // (else each lane's are gathered through its filter).
+    let mut media = filters[..n].iter().flatten();
+    let first = media.next();
+    match first.filter(|&&f| media.all(|&g| std::ptr::eq(f, g))) {
+        Some(f) => {
+            for (y, &log2) in ylogx.iter_mut().zip(&f.log2) {
+                for i in 0..n {
+                    let inside = filters[i].is_some();
+                    y[i] = if inside {
+                        f64::from(lengths[i]) * log2
+                    } else {
+                        0.0
+                    };
+                }
+            }
+        }
+        None => {
+            for (i, f) in filters[..n].iter().enumerate() {
+                if let Some(f) = f {
+                    for (c, y) in ylogx.iter_mut().enumerate() {
+                        y[i] = f64::from(lengths[i]) * f.log2[c];
+                    }
+                }
             }
         }
     }
@@ -249,22 +269,26 @@ mod tests {
             0.5,
             12.0,
         ];
-        let lanes: [Option<&Filter>; 16] =
+        // Two media in turn, and one medium (whose logarithms go to every lane at once).
+        let mixed: [Option<&Filter>; 16] =
             std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[i % 2]));
-        let got = beer_lanes::<f32x16>(&lanes, &lengths);
-        let got = [got.x, got.y, got.z].map(|c| c.to_array());
-        for i in 0..16 {
-            let want = lanes[i].map_or(Rgb::ONE, |f| f.over(lengths[i]));
-            for c in 0..3 {
-                assert_eq!(
-                    got[c][i].to_bits(),
-                    want[c].to_bits(),
-                    "lane {i}, channel {c}"
-                );
+        let one: [Option<&Filter>; 16] = std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[0]));
+        for lanes in [mixed, one] {
+            let got = beer_lanes::<f32x16>(&lanes, &lengths);
+            let got = [got.x, got.y, got.z].map(|c| c.to_array());
+            for i in 0..16 {
+                let want = lanes[i].map_or(Rgb::ONE, |f| f.over(lengths[i]));
+                for c in 0..3 {
+                    assert_eq!(
+                        got[c][i].to_bits(),
+                        want[c].to_bits(),
+                        "lane {i}, channel {c}"
+                    );
+                }
             }
+            // Narrower lanes are the first lanes of those.
+            let four = beer_lanes::<f32x4>(&lanes, &lengths);
+            assert_eq!(four.x.to_array(), got[0][..4]);
         }
-        // Narrower lanes are the first lanes of those.
-        let four = beer_lanes::<f32x4>(&lanes, &lengths);
-        assert_eq!(four.x.to_array(), got[0][..4]);
     }
 }
