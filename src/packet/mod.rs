@@ -522,6 +522,9 @@ fn bounce_lanes<L: Lanes>(
     // The random streams, and the media of the refracted rays, ray by ray.
     let mut streams = [[[0.0f32; 16]; 4]; 2];
     let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
+    // The media a refracted ray enters, by the parent's media and the crossing: most
+    // lanes of a packet cross the same surface from the same media, and share an entry.
+    let mut crossed: Option<((u32, bool, ObjectId), (u32, Option<MaterialId>))> = None;
     for i in set_lanes(reflect_bits | refract_bits) {
         let rng = queue.rng(start + i);
         let forks = [whitted::reflected_rng(&rng), whitted::refracted_rng(&rng)];
@@ -533,9 +536,17 @@ fn bounce_lanes<L: Lanes>(
         if refract_bits >> i & 1 == 1 {
             let (material, object) = objects[i];
             let front = f.front.bits() >> i & 1 == 1;
-            let (index, inner) = queues
-                .media
-                .add_changed(queue.media(start + i), |m| m.cross(front, object, material));
+            let crossing = (queue.media(start + i), front, object);
+            let (index, inner) = match crossed {
+                Some((c, entry)) if c == crossing => entry,
+                _ => {
+                    let entry = queues
+                        .media
+                        .add_changed(crossing.0, |m| m.cross(front, object, material));
+                    crossed = Some((crossing, entry));
+                    entry
+                }
+            };
             media[i] = f32::from_bits(index);
             medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
         }
