@@ -38,6 +38,22 @@ impl SampleRng {
         }
     }
 
+    /// [`SampleRng::fork`] by `stream` of 16 streams at once, given and returned as the
+    /// low and high words of their keys (words 0 and 1 of [`SampleRng::to_words`]; a
+    /// fork's words 2 and 3, its position, are 0). The same bits as 16 forks, in lanes
+    /// of 64-bit integers that vectorise.
+    #[inline(always)]
+    pub fn fork_keys(keys: &[[u32; 16]; 2], stream: u64) -> [[u32; 16]; 2] {
+        let label = mix64(stream.wrapping_add(1).wrapping_mul(GOLDEN));
+        let mut forks = [[0u32; 16]; 2];
+        for i in 0..16 {
+            let key = u64::from(keys[0][i]) | u64::from(keys[1][i]) << 32;
+            let fork = mix64(key ^ label);
+            (forks[0][i], forks[1][i]) = (fork as u32, (fork >> 32) as u32);
+        }
+        forks
+    }
+
     /// The stream's state as four 32-bit words (key, then position), for storing it in
     /// columns of numbers; [`SampleRng::from_words`] gives the stream back.
     pub fn to_words(&self) -> [u32; 4] {
@@ -92,6 +108,25 @@ mod tests {
         let mut b = SampleRng::from_words(a.to_words());
         for _ in 0..10 {
             assert_eq!(a.next_u64(), b.next_u64());
+        }
+    }
+
+    #[test]
+    fn forks_of_keys_are_forks_of_streams() {
+        let rngs: [SampleRng; 16] = std::array::from_fn(|i| {
+            let mut r = SampleRng::new(i as u64 * 7919, i as u64 % 3, 11).fork(i as u64);
+            r.next_u64(); // a position other than 0, which forks do not keep
+            r
+        });
+        let words = rngs.map(|r| r.to_words());
+        let keys = [words.map(|w| w[0]), words.map(|w| w[1])];
+        let forks = SampleRng::fork_keys(&keys, 2);
+        for (i, r) in rngs.iter().enumerate() {
+            assert_eq!(
+                [forks[0][i], forks[1][i], 0, 0],
+                r.fork(2).to_words(),
+                "stream {i}"
+            );
         }
     }
 

@@ -519,39 +519,35 @@ fn bounce_lanes<L: Lanes>(
     counts.reflection += u64::from(reflect_bits.count_ones());
     counts.refraction += u64::from(refract_bits.count_ones());
 
-    // The random streams, and the media of the refracted rays, ray by ray.
-    let mut streams = [[[0.0f32; 16]; 4]; 2];
+    // The random streams of both kinds of ray, for every lane at once (a fork's
+    // position words are 0); the media of the refracted rays, ray by ray.
+    let forks = whitted::bounce_rng_keys(&queue.rng_keys(start));
+    let zero = L::splat(0.0);
+    let stream = |k: usize| -> [L; 4] {
+        let word = |w: usize| L::load(&forks[k][w].map(f32::from_bits));
+        [word(0), word(1), zero, zero]
+    };
     let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
     // The media a refracted ray enters, by the parent's media and the crossing: most
     // lanes of a packet cross the same surface from the same media, and share an entry.
     let mut crossed: Option<((u32, bool, ObjectId), (u32, Option<MaterialId>))> = None;
-    for i in set_lanes(reflect_bits | refract_bits) {
-        let rng = queue.rng(start + i);
-        let forks = [whitted::reflected_rng(&rng), whitted::refracted_rng(&rng)];
-        for (stream, fork) in streams.iter_mut().zip(forks) {
-            for (column, word) in stream.iter_mut().zip(fork.to_words()) {
-                column[i] = f32::from_bits(word);
+    for i in set_lanes(refract_bits) {
+        let (material, object) = objects[i];
+        let front = f.front.bits() >> i & 1 == 1;
+        let crossing = (queue.media(start + i), front, object);
+        let (index, inner) = match crossed {
+            Some((c, entry)) if c == crossing => entry,
+            _ => {
+                let entry = queues
+                    .media
+                    .add_changed(crossing.0, |m| m.cross(front, object, material));
+                crossed = Some((crossing, entry));
+                entry
             }
-        }
-        if refract_bits >> i & 1 == 1 {
-            let (material, object) = objects[i];
-            let front = f.front.bits() >> i & 1 == 1;
-            let crossing = (queue.media(start + i), front, object);
-            let (index, inner) = match crossed {
-                Some((c, entry)) if c == crossing => entry,
-                _ => {
-                    let entry = queues
-                        .media
-                        .add_changed(crossing.0, |m| m.cross(front, object, material));
-                    crossed = Some((crossing, entry));
-                    entry
-                }
-            };
-            media[i] = f32::from_bits(index);
-            medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
-        }
+        };
+        media[i] = f32::from_bits(index);
+        medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
     }
-    let stream = |k: usize| -> [L; 4] { std::array::from_fn(|w| L::load(&streams[k][w])) };
 
     let depth = parent.depth + L::splat(1.0);
     let reflected = PathLanes {

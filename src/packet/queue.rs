@@ -451,6 +451,16 @@ impl RayQueue {
         }))
     }
 
+    /// The low and high words of the random streams' keys of the 16 rays from `start`
+    /// (words 0 and 1 of [`SampleRng::to_words`]; those beyond the length mean nothing).
+    #[inline(always)]
+    pub fn rng_keys(&self, start: usize) -> [[u32; 16]; 2] {
+        std::array::from_fn(|k| {
+            let column = &self.0.column(Self::RNG + k)[start..start + 16];
+            std::array::from_fn(|i| column[i].to_bits())
+        })
+    }
+
     /// The sample slot of ray `i`.
     #[inline(always)]
     pub fn slot(&self, i: usize) -> u32 {

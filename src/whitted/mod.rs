@@ -89,6 +89,13 @@ pub fn refracted_rng(rng: &SampleRng) -> SampleRng {
     rng.fork(stream::REFRACT)
 }
 
+/// [`reflected_rng`] and [`refracted_rng`] of 16 streams at once, as their keys' words
+/// ([`SampleRng::fork_keys`]).
+#[inline(always)]
+pub fn bounce_rng_keys(keys: &[[u32; 16]; 2]) -> [[[u32; 16]; 2]; 2] {
+    [stream::REFLECT, stream::REFRACT].map(|s| SampleRng::fork_keys(keys, s))
+}
+
 /// Why a secondary ray was spawned (for the ray counts).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Bounce {
