@@ -530,7 +530,9 @@ fn bounce_lanes<L: Lanes>(
     let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
     // The media a refracted ray enters, by the parent's media and the crossing: most
     // lanes of a packet cross the same surface from the same media, and share an entry.
-    let mut crossed: Option<((u32, bool, ObjectId), (u32, Option<MaterialId>))> = None;
+    // (the parent's entry, the side it came from, the object) → (entry, innermost medium).
+    type Crossed = ((u32, bool, ObjectId), (u32, Option<MaterialId>));
+    let mut crossed: Option<Crossed> = None;
     for i in set_lanes(refract_bits) {
         let (material, object) = objects[i];
         let front = f.front.bits() >> i & 1 == 1;
