@@ -81,6 +81,9 @@ impl<const N: usize> Columns<N> {
     /// behind them land in rows beyond the new length, which later pushes overwrite.
     #[inline(always)]
     pub fn push_where<L: Lanes>(&mut self, keep: L::Mask, rows: [L; N]) -> u64 {
+        if !keep.any() {
+            return 0;
+        }
         if L::all(keep) {
             // By reference: by value, the rows were copied with a call of `memcpy`.
             self.push_lanes(&rows);
