@@ -74,6 +74,23 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
     let zero = L::splat(0.0);
     let tiny = L::splat(TINY);
     let flush = |v: L| L::select(v.lt(tiny), zero, v);
+    // One whole exponent in every lane (a packet on one material): its bits are read
+    // once, with integer shifts, for all lanes. The multiplications are those below (a
+    // lane that does not multiply keeps its flushed product as it is).
+    let mut exponents = [0.0f32; 16];
+    e.store(&mut exponents);
+    let e0 = exponents[0];
+    if e0 == e0.floor() && (0.0..=1024.0).contains(&e0) && L::all(e.same_bits(L::splat(e0))) {
+        let (mut result, mut base, mut bits) = (L::splat(1.0), flush(x), e0 as u32);
+        while bits != 0 {
+            if bits & 1 == 1 {
+                result = flush(result * base);
+            }
+            base = flush(base * base);
+            bits >>= 1;
+        }
+        return result;
+    }
     let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
     let mut result = L::splat(1.0);
     if whole.any() {
@@ -140,18 +157,25 @@ mod tests {
             }
         }
         assert_eq!(power(0.5, 2.5), 0.5f32.powf(2.5));
-        // One lane and sixteen take the same steps, so give the same bits.
-        let xs: [f32; 16] = std::array::from_fn(|i| i as f32 / 15.0);
-        let es: [f32; 16] = std::array::from_fn(|i| [1.0, 40.0, 150.0, 2.5][i % 4]);
-        let wide = power(wide::f32x16::new(xs), wide::f32x16::new(es)).to_array();
-        for i in 0..16 {
-            assert_eq!(
-                power(xs[i], es[i]).to_bits(),
-                wide[i].to_bits(),
-                "{}^{}",
-                xs[i],
-                es[i]
-            );
+        // One lane and sixteen take the same steps, so give the same bits: with
+        // exponents that differ by lane, and with one exponent in every lane.
+        let xs: [f32; 16] = std::array::from_fn(|i| (i as f32 / 15.0).powi(3));
+        let mixed: [f32; 16] = std::array::from_fn(|i| [1.0, 40.0, 150.0, 2.5][i % 4]);
+        let cases = [0.0, -0.0, 1.0, 40.0, 150.0, 1024.0, 2.5, 1025.0, f32::NAN]
+            .map(|e| [e; 16])
+            .into_iter()
+            .chain([mixed]);
+        for es in cases {
+            let wide = power(wide::f32x16::new(xs), wide::f32x16::new(es)).to_array();
+            for i in 0..16 {
+                assert_eq!(
+                    power(xs[i], es[i]).to_bits(),
+                    wide[i].to_bits(),
+                    "{}^{}",
+                    xs[i],
+                    es[i]
+                );
+            }
         }
     }
 
