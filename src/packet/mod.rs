@@ -20,10 +20,12 @@
 //!    glossy, the bounces ([`whitted::split`]). Else ray by ray, as always at W = 1;
 //! 4. **occlude** — any hit of every feeler, W at a time, the area lights' queue first,
 //!    then each point light's, stopping once a packet is all blocked; unblocked feelers
-//!    add their radiance to their sample;
+//!    add their radiance to their sample as each packet is done;
 //! 5. the next generation is traced the same way, its reflected rays, then its
 //!    refracted ones, until it is empty (the depth limit ends every path).
 //!
+//! What the samples gather is kept in columns ([`queue::Radiance`]): a packet whose rays
+//! are of consecutive samples (a camera generation's, mostly) adds to them lane-wise.
 //! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
 //! Every lane computes exactly what the reference tracer computes for its ray (the
 //! kernels are the same functions); only the order in which radiance is summed differs.

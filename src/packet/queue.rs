@@ -3,7 +3,8 @@
 //! with each ray's path state, weight and sample slot, the nearest hits ([`Hits`]), and
 //! for feelers and shading points every field, the sample's slot included. A ray's media
 //! (the objects it is inside) are the one thing kept elsewhere, in a table per batch
-//! ([`MediaTable`]), which its column indexes.
+//! ([`MediaTable`]), which its column indexes. The radiance the batch's samples gather is
+//! in columns too ([`Radiance`]).
 //! Queues hold live rays only, so they are always compact: after a bounce the survivors
 //! are packed densely and every packet but the last is full.
 
