@@ -4,7 +4,7 @@
 //! `e_exp2f_data.c`), with its tables and with the multiply-adds fused as its FMA build
 //! (`__powf_fma`, the one x86-64 machines with FMA run) fuses them.
 //!
-//! `powf(x, y) = exp2(y · log2 x)`, both in f64: [`log2`] is a 16-interval table and a
+//! `powf(x, y) = exp2(y · log2 x)`, both in f64: [`log2_of`] is a 16-interval table and a
 //! degree-5 polynomial, [`exp2`] a 32-entry table of 2^(i/32) and a cubic. The double
 //! arithmetic is accurate enough that the f32 result is correctly rounded in nearly every
 //! case, and it is bit for bit what glibc returns wherever [`pow_with_log2`] says it

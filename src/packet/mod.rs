@@ -24,7 +24,7 @@
 //! 5. the next generation is traced the same way, its reflected rays, then its
 //!    refracted ones, until it is empty (the depth limit ends every path).
 //!
-//! What the samples gather is kept in columns ([`queue::Radiance`]): a packet whose rays
+//! What the samples gather is kept in columns (`queue::Radiance`): a packet whose rays
 //! are of consecutive samples (a camera generation's, mostly) adds to them lane-wise.
 //! Sample generation and reconstruction are the sampler's ([`crate::sampler`]).
 //! Every lane computes exactly what the reference tracer computes for its ray (the
