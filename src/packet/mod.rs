@@ -178,7 +178,8 @@ struct Workspace {
     hits: Hits,
     /// What the batch's samples gather.
     radiance: Radiance,
-    /// The film points of a batch's samples.
+    /// The film points of a batch's samples, and their camera paths' random streams
+    /// (four words), for the pinhole camera pass.
     film: Columns<6>,
     /// The media of the batch's rays.
     media: MediaTable,
