@@ -14,6 +14,12 @@ pub struct SampleRng {
 
 const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
 
+/// What a fork by `stream` mixes into the key it forks.
+#[inline(always)]
+fn fork_label(stream: u64) -> u64 {
+    mix64(stream.wrapping_add(1).wrapping_mul(GOLDEN))
+}
+
 fn mix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -33,7 +39,7 @@ impl SampleRng {
     /// a tracer visits the tree of rays.
     pub fn fork(&self, stream: u64) -> SampleRng {
         SampleRng {
-            key: mix64(self.key ^ mix64(stream.wrapping_add(1).wrapping_mul(GOLDEN))),
+            key: mix64(self.key ^ fork_label(stream)),
             dimension: 0,
         }
     }
@@ -44,7 +50,7 @@ impl SampleRng {
     /// of 64-bit integers that vectorise.
     #[inline(always)]
     pub fn fork_keys(keys: &[[u32; 16]; 2], stream: u64) -> [[u32; 16]; 2] {
-        let label = mix64(stream.wrapping_add(1).wrapping_mul(GOLDEN));
+        let label = fork_label(stream);
         let mut forks = [[0u32; 16]; 2];
         for i in 0..16 {
             let key = u64::from(keys[0][i]) | u64::from(keys[1][i]) << 32;
