@@ -548,6 +548,12 @@ impl BlockSampler {
             "a block of pixels"
         );
         match self.state {
+            State::Fixed { per_pixel: 1 } => {
+                // The mean of one sample, as the sum below makes it (0 + c: -0 is +0).
+                for (p, &c) in out.iter_mut().zip(&self.radiance) {
+                    *p = Rgb::ZERO + c;
+                }
+            }
             State::Fixed { per_pixel } => {
                 // The mean. Dividing by a power of two is multiplying by its reciprocal,
                 // which is exact: the same bits, without the divisions.
