@@ -1,19 +1,18 @@
 //! The linear float framebuffer both tracers render into, and the memory it lives in.
 //!
-//! An image of 640×480 takes 3.5 MiB; in pages of 4 KiB its first touch costs some 900
-//! page faults, about a millisecond of a render of 20 ms. A framebuffer of 2 MiB or more
-//! is therefore allocated aligned to 2 MiB and, on Linux, offered to the kernel's
-//! transparent huge pages (`madvise(MADV_HUGEPAGE)`), which fault it in 2 MiB at a time
-//! wherever the system allows (`/sys/kernel/mm/transparent_hugepage/enabled` set to
-//! `madvise` or `always`); elsewhere it is ordinary memory.
+//! An image of 640×480 takes 3.5 MiB. Its memory is taken zeroed from the system
+//! (fresh pages are zero), not written black by a pass of ours: each page is faulted in
+//! by the tile that first writes it, on that tile's thread. In pages of 4 KiB that is
+//! some 900 faults; a framebuffer of 2 MiB or more is therefore mapped aligned to 2 MiB
+//! and, on Linux, offered to the kernel's transparent huge pages
+//! (`madvise(MADV_HUGEPAGE)`), which fault it in 2 MiB at a time wherever the system
+//! allows (`/sys/kernel/mm/transparent_hugepage/enabled` set to `madvise` or `always`);
+//! elsewhere it is ordinary zeroed memory.
 
 use std::alloc::{self, Layout};
 use std::fmt;
-use std::mem::MaybeUninit;
 use std::ops::{Deref, DerefMut};
 use std::ptr::NonNull;
-
-use rayon::prelude::*;
 
 use crate::math::Rgb;
 
@@ -31,18 +30,7 @@ impl Framebuffer {
         Framebuffer {
             width,
             height,
-            pixels: Pixels::zeroed(width as usize * height as usize, false),
-        }
-    }
-
-    /// [`new`](Framebuffer::new), its zeros written by the current rayon pool's threads.
-    /// The image's pages are first touched (and faulted in) on every core at once, not
-    /// serially before the tiles start.
-    pub fn new_in_parallel(width: u32, height: u32) -> Framebuffer {
-        Framebuffer {
-            width,
-            height,
-            pixels: Pixels::zeroed(width as usize * height as usize, true),
+            pixels: Pixels::zeroed(width as usize * height as usize),
         }
     }
 
@@ -56,8 +44,19 @@ impl Framebuffer {
 pub struct Pixels {
     ptr: NonNull<Rgb>,
     len: usize,
-    /// The allocation; `None` for no pixels (nothing allocated).
-    layout: Option<Layout>,
+    memory: Memory,
+}
+
+/// Where a [`Pixels`]' memory came from, to give it back there.
+enum Memory {
+    /// Nothing: no pixels.
+    None,
+    /// The global allocator, with this layout.
+    Heap(Layout),
+    /// `mmap`: the mapping's start and length (the pixels start at the first huge page
+    /// boundary in it).
+    #[cfg(target_os = "linux")]
+    Mapped(NonNull<u8>, usize),
 }
 
 // SAFETY: `Pixels` owns its memory as a `Vec<Rgb>` would; nothing else refers to it.
@@ -69,8 +68,8 @@ unsafe impl Sync for Pixels {}
 const HUGE_PAGE: usize = 2 << 20;
 
 impl Pixels {
-    /// `len` black pixels, zeroed by the current rayon pool's threads if `parallel`.
-    pub fn zeroed(len: usize, parallel: bool) -> Pixels {
+    /// `len` black pixels.
+    pub fn zeroed(len: usize) -> Pixels {
         let bytes = len
             .checked_mul(size_of::<Rgb>())
             .expect("a framebuffer within the address space");
@@ -78,61 +77,80 @@ impl Pixels {
             return Pixels {
                 ptr: NonNull::dangling(),
                 len,
-                layout: None,
+                memory: Memory::None,
             };
         }
-        let layout = if bytes >= HUGE_PAGE {
-            Layout::from_size_align(bytes.next_multiple_of(HUGE_PAGE), HUGE_PAGE)
-        } else {
-            Layout::array::<Rgb>(len)
+        #[cfg(target_os = "linux")]
+        if bytes >= HUGE_PAGE
+            && let Some((ptr, mapping)) = map_huge(bytes)
+        {
+            return Pixels {
+                ptr: ptr.cast(),
+                len,
+                memory: Memory::Mapped(mapping.0, mapping.1),
+            };
         }
-        .expect("a framebuffer within the address space");
+        let layout = Layout::array::<Rgb>(len).expect("a framebuffer within the address space");
         // SAFETY: the layout's size is not zero.
-        let raw = unsafe { alloc::alloc(layout) };
+        let raw = unsafe { alloc::alloc_zeroed(layout) };
         let Some(ptr) = NonNull::new(raw.cast::<Rgb>()) else {
             alloc::handle_alloc_error(layout);
         };
-        if layout.align() == HUGE_PAGE {
-            advise_huge_pages(raw, layout.size());
-        }
-        // SAFETY: the allocation holds `len` pixels, as yet uninitialised.
-        let memory: &mut [MaybeUninit<Rgb>] =
-            unsafe { std::slice::from_raw_parts_mut(ptr.as_ptr().cast(), len) };
-        let black = MaybeUninit::new(Rgb::ZERO);
-        if parallel {
-            memory
-                .par_chunks_mut(1 << 14)
-                .for_each(|chunk| chunk.fill(black));
-        } else {
-            memory.fill(black);
-        }
-        // Every pixel is written: from here on they are `Rgb`s.
+        // All bits zero is black: every pixel is an `Rgb`.
         Pixels {
             ptr,
             len,
-            layout: Some(layout),
+            memory: Memory::Heap(layout),
         }
     }
 }
 
-/// Asks the kernel to back `len` bytes from `addr` (aligned to [`HUGE_PAGE`]) with huge
-/// pages. Advice only: where it is refused, the memory stays in ordinary pages.
+/// A fresh, zeroed mapping holding `bytes` from a huge page boundary, offered to the
+/// kernel's huge pages: the start of the bytes, and the mapping's start and length.
+/// `None` where the system refuses the mapping (the caller then allocates).
 #[cfg(target_os = "linux")]
-fn advise_huge_pages(addr: *mut u8, len: usize) {
-    // SAFETY: the range is one allocation of ours; madvise neither reads nor moves it.
-    unsafe {
-        libc::madvise(addr.cast(), len, libc::MADV_HUGEPAGE);
+fn map_huge(bytes: usize) -> Option<(NonNull<u8>, (NonNull<u8>, usize))> {
+    let wanted = bytes.checked_next_multiple_of(HUGE_PAGE)?;
+    // Room to start at a boundary: mappings start at a page, not a huge page.
+    let len = wanted.checked_add(HUGE_PAGE)?;
+    // SAFETY: a new private anonymous mapping, which aliases nothing.
+    let raw = unsafe {
+        libc::mmap(
+            std::ptr::null_mut(),
+            len,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+            -1,
+            0,
+        )
+    };
+    if raw == libc::MAP_FAILED {
+        return None;
     }
+    let base = NonNull::new(raw.cast::<u8>())?;
+    let offset = base.as_ptr().align_offset(HUGE_PAGE);
+    // SAFETY: `offset` < HUGE_PAGE, so the bytes from it lie in the mapping.
+    let start = unsafe { base.add(offset) };
+    // SAFETY: a range of our mapping; madvise neither reads nor moves it. Advice only:
+    // where it is refused, the memory stays in ordinary pages.
+    unsafe {
+        libc::madvise(start.as_ptr().cast(), wanted, libc::MADV_HUGEPAGE);
+    }
+    Some((start, (base, len)))
 }
-
-#[cfg(not(target_os = "linux"))]
-fn advise_huge_pages(_addr: *mut u8, _len: usize) {}
 
 impl Drop for Pixels {
     fn drop(&mut self) {
-        if let Some(layout) = self.layout {
+        match self.memory {
+            Memory::None => {}
             // SAFETY: allocated in `zeroed` with this layout; Rgb needs no drop.
-            unsafe { alloc::dealloc(self.ptr.as_ptr().cast(), layout) }
+            Memory::Heap(layout) => unsafe { alloc::dealloc(self.ptr.as_ptr().cast(), layout) },
+            // SAFETY: mapped in `map_huge`, with this start and length; nothing refers
+            // to it any more.
+            #[cfg(target_os = "linux")]
+            Memory::Mapped(base, len) => unsafe {
+                libc::munmap(base.as_ptr().cast(), len);
+            },
         }
     }
 }
@@ -155,7 +173,7 @@ impl DerefMut for Pixels {
 
 impl Clone for Pixels {
     fn clone(&self) -> Pixels {
-        let mut copy = Pixels::zeroed(self.len, false);
+        let mut copy = Pixels::zeroed(self.len);
         copy.copy_from_slice(self);
         copy
     }
@@ -191,11 +209,12 @@ mod tests {
         // Below, at and above a huge page's worth of pixels, and none.
         let huge = HUGE_PAGE / size_of::<Rgb>();
         for len in [0, 1, 1000, huge - 1, huge, huge + 1, 3 * huge + 77] {
-            for parallel in [false, true] {
-                let p = Pixels::zeroed(len, parallel);
-                assert_eq!(p.len(), len);
-                assert!(p.iter().all(|&c| c == Rgb::ZERO), "{len} pixels");
-            }
+            let mut p = Pixels::zeroed(len);
+            assert_eq!(p.len(), len);
+            assert!(p.iter().all(|&c| c == Rgb::ZERO), "{len} pixels");
+            // Every pixel can be written.
+            p.fill(Rgb::ONE);
+            assert!(p.iter().all(|&c| c == Rgb::ONE), "{len} pixels");
         }
     }
 

@@ -185,7 +185,7 @@ pub fn render_cancellable(
 ) -> Result<Rendered, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
-    let mut image = pool.install(|| Framebuffer::new_in_parallel(settings.width, settings.height));
+    let mut image = Framebuffer::new(settings.width, settings.height);
     let width = image.width as usize;
     let tile_rows = threads.tile_rows.max(1);
     let shader = Shader {
