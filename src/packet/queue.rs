@@ -31,6 +31,8 @@ pub const FEELER_BYTES: usize = SHADOW_COLUMNS * size_of::<f32>() + size_of::<bo
 /// has a packet of padding beyond the length, which [`Columns::pad`] zeroes.
 #[derive(Clone, Debug, Default)]
 pub struct Columns<const N: usize> {
+    /// `N` columns of `stride` rows, column after column: always `N * stride` long (the
+    /// unchecked accesses rely on it).
     data: Vec<f32>,
     /// Rows each column has room for, padding included.
     stride: usize,
@@ -66,12 +68,12 @@ impl<const N: usize> Columns<N> {
         if self.len + L::WIDTH + PADDING >= self.stride {
             self.grow();
         }
-        let (len, stride) = (self.len, self.stride);
         // By reference: moving the array into an iterator copied it through the stack,
         // and the loads of the copy stalled on the stores just made (two thirds of the
         // lane-wise shading's time, when it pushed 26 columns so).
         for (c, lanes) in rows.iter().enumerate() {
-            lanes.store(&mut self.data[c * stride + len..]);
+            // SAFETY: the room was made above.
+            lanes.store(unsafe { self.room::<L>(c) });
         }
         self.len += L::WIDTH;
     }
@@ -93,15 +95,27 @@ impl<const N: usize> Columns<N> {
         if self.len + L::WIDTH + PADDING >= self.stride {
             self.grow();
         }
-        let (len, stride) = (self.len, self.stride);
         for (c, lanes) in rows.iter().enumerate() {
-            lanes
-                .compress(keep)
-                .store(&mut self.data[c * stride + len..]);
+            // SAFETY: the room was made above.
+            lanes.compress(keep).store(unsafe { self.room::<L>(c) });
         }
         let kept = keep.bits().count_ones();
         self.len += kept as usize;
         u64::from(kept)
+    }
+
+    /// Rows `len .. len + L::WIDTH` of column `c < N`, unchecked: the 2·`N` bounds
+    /// checks of a packet's stores cost a tenth of a shading pass's instructions.
+    ///
+    /// # Safety
+    /// There must be room for the rows: `len + L::WIDTH <= stride`.
+    #[inline(always)]
+    unsafe fn room<L: Lanes>(&mut self, c: usize) -> &mut [f32] {
+        debug_assert!(c < N && self.len + L::WIDTH <= self.stride);
+        let at = c * self.stride + self.len;
+        // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the rows
+        // lie in column `c`'s, by the caller's promise.
+        unsafe { self.data.get_unchecked_mut(at..at + L::WIDTH) }
     }
 
     /// Appends `rows`, room made once: each row's stores then go to addresses known
@@ -158,22 +172,38 @@ impl<const N: usize> Columns<N> {
         self.len
     }
 
-    /// Column `c`, with its padding.
-    #[inline(always)]
-    pub fn column(&self, c: usize) -> &[f32] {
-        &self.data[c * self.stride..][..self.stride]
-    }
-
     /// Element `i` of column `c`.
     #[inline(always)]
     pub fn get(&self, c: usize, i: usize) -> f32 {
-        self.column(c)[i]
+        self.rows(c, i, 1)[0]
     }
 
     /// Lanes `start .. start + L::WIDTH` of column `c`.
     #[inline(always)]
     pub fn lanes<L: Lanes>(&self, c: usize, start: usize) -> L {
-        L::load(&self.column(c)[start..])
+        L::load(self.rows(c, start, L::WIDTH))
+    }
+
+    /// Rows `start .. start + n` of column `c`. One check, the same for each column
+    /// of a packet (so the compiler keeps one of a packet's loads'): slicing the
+    /// column, then its rows, then a packet of them checked each load three times (a
+    /// tenth of a shading pass's instructions).
+    #[inline(always)]
+    fn rows(&self, c: usize, start: usize, n: usize) -> &[f32] {
+        assert!(c < N && start + n <= self.stride, "rows within the columns");
+        let at = c * self.stride + start;
+        // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the rows
+        // lie in column `c`'s, as just checked.
+        unsafe { self.data.get_unchecked(at..at + n) }
+    }
+
+    /// [`Columns::rows`], to write.
+    #[inline(always)]
+    fn rows_mut(&mut self, c: usize, start: usize, n: usize) -> &mut [f32] {
+        assert!(c < N && start + n <= self.stride, "rows within the columns");
+        let at = c * self.stride + start;
+        // SAFETY: as in `rows`.
+        unsafe { self.data.get_unchecked_mut(at..at + n) }
     }
 
     /// Lanes `start .. start + L::WIDTH` of columns `c .. c + 3`, as vectors.
@@ -460,7 +490,7 @@ impl RayQueue {
     #[inline(always)]
     pub fn rng_keys(&self, start: usize) -> [[u32; 16]; 2] {
         std::array::from_fn(|k| {
-            let column = &self.0.column(Self::RNG + k)[start..start + 16];
+            let column = self.0.rows(Self::RNG + k, start, 16);
             std::array::from_fn(|i| column[i].to_bits())
         })
     }
@@ -732,7 +762,7 @@ impl Radiance {
     pub fn add(&mut self, slot: usize, radiance: Rgb) {
         let c = &mut self.0;
         for (k, x) in radiance.to_array().into_iter().enumerate() {
-            c.data[k * c.stride + slot] += x;
+            c.rows_mut(k, slot, 1)[0] += x;
         }
     }
 
@@ -741,9 +771,9 @@ impl Radiance {
     pub fn add_lanes<L: Lanes>(&mut self, from: usize, mask: L::Mask, radiance: V3<L>) {
         let c = &mut self.0;
         for (k, x) in [radiance.x, radiance.y, radiance.z].into_iter().enumerate() {
-            let column = &mut c.data[k * c.stride + from..];
-            let sum = L::load(column);
-            L::select(mask, sum + x, sum).store(column);
+            let rows = c.rows_mut(k, from, L::WIDTH);
+            let sum = L::load(rows);
+            L::select(mask, sum + x, sum).store(rows);
         }
     }
 
