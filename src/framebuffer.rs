@@ -82,12 +82,12 @@ impl Pixels {
         }
         #[cfg(target_os = "linux")]
         if bytes >= HUGE_PAGE
-            && let Some((ptr, mapping)) = map_huge(bytes)
+            && let Some((ptr, memory)) = map_huge(bytes)
         {
             return Pixels {
                 ptr: ptr.cast(),
                 len,
-                memory: Memory::Mapped(mapping.0, mapping.1),
+                memory,
             };
         }
         let layout = Layout::array::<Rgb>(len).expect("a framebuffer within the address space");
@@ -106,10 +106,10 @@ impl Pixels {
 }
 
 /// A fresh, zeroed mapping holding `bytes` from a huge page boundary, offered to the
-/// kernel's huge pages: the start of the bytes, and the mapping's start and length.
+/// kernel's huge pages: the start of the bytes, and the mapping.
 /// `None` where the system refuses the mapping (the caller then allocates).
 #[cfg(target_os = "linux")]
-fn map_huge(bytes: usize) -> Option<(NonNull<u8>, (NonNull<u8>, usize))> {
+fn map_huge(bytes: usize) -> Option<(NonNull<u8>, Memory)> {
     let wanted = bytes.checked_next_multiple_of(HUGE_PAGE)?;
     // Room to start at a boundary: mappings start at a page, not a huge page.
     let len = wanted.checked_add(HUGE_PAGE)?;
@@ -136,7 +136,7 @@ fn map_huge(bytes: usize) -> Option<(NonNull<u8>, (NonNull<u8>, usize))> {
     unsafe {
         libc::madvise(start.as_ptr().cast(), wanted, libc::MADV_HUGEPAGE);
     }
-    Some((start, (base, len)))
+    Some((start, Memory::Mapped(base, len)))
 }
 
 impl Drop for Pixels {
