@@ -82,8 +82,8 @@ pub trait Lanes:
     fn select_int(mask: Self::Mask, if_true: Self::Int, if_false: Self::Int) -> Self::Int;
 
     /// The lanes set in `keep`, moved to the front in lane order; the lanes behind them
-    /// are unspecified. One instruction (`vcompressps`) in a build for AVX-512, else lane
-    /// by lane.
+    /// are unspecified. A permutation by the compressed lane numbers in a build for
+    /// AVX-512, else lane by lane.
     fn compress(self, keep: Self::Mask) -> Self;
 
     /// Whether every lane of `mask` is set.
@@ -249,29 +249,50 @@ fn compress_by_lane<L: Lanes>(v: L, keep: L::Mask) -> L {
 ))]
 mod compress {
     use std::arch::x86_64::{
-        __m128, __m256, __m512, _mm_maskz_compress_ps, _mm256_maskz_compress_ps,
-        _mm512_maskz_compress_ps,
+        __m128, __m128i, __m256, __m256i, __m512, __m512i, _mm_maskz_compress_epi32,
+        _mm_permutevar_ps, _mm256_maskz_compress_epi32, _mm256_permutevar8x32_ps,
+        _mm512_maskz_compress_epi32, _mm512_permutexvar_ps,
     };
 
-    use wide::{f32x4, f32x8, f32x16};
+    use wide::{f32x4, f32x8, f32x16, i32x4, i32x8, i32x16};
+
+    // Each compresses the lane numbers (`vpcompressd`) and permutes the lanes by them
+    // (`vpermps`): a packet's columns share the mask, so the compiler compresses the
+    // numbers once and each column costs one permutation, where `vcompressps` costs
+    // each column twice the shuffle unit's time.
 
     #[inline(always)]
     pub fn f32x4(v: f32x4, keep: f32x4) -> f32x4 {
+        let lanes = __m128i::from(i32x4::new([0, 1, 2, 3]));
         // SAFETY: the build targets AVX-512 F and VL (the `cfg` of this module), as
         // every vector instruction it emits does.
-        unsafe { _mm_maskz_compress_ps(keep.to_bitmask() as u8, __m128::from(v)) }.into()
+        unsafe {
+            let order = _mm_maskz_compress_epi32(keep.to_bitmask() as u8, lanes);
+            _mm_permutevar_ps(__m128::from(v), order)
+        }
+        .into()
     }
 
     #[inline(always)]
     pub fn f32x8(v: f32x8, keep: f32x8) -> f32x8 {
+        let lanes = __m256i::from(i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]));
         // SAFETY: as for `f32x4`.
-        unsafe { _mm256_maskz_compress_ps(keep.to_bitmask() as u8, __m256::from(v)) }.into()
+        unsafe {
+            let order = _mm256_maskz_compress_epi32(keep.to_bitmask() as u8, lanes);
+            _mm256_permutevar8x32_ps(__m256::from(v), order)
+        }
+        .into()
     }
 
     #[inline(always)]
     pub fn f32x16(v: f32x16, keep: f32x16) -> f32x16 {
+        let lanes = __m512i::from(i32x16::new(std::array::from_fn(|i| i as i32)));
         // SAFETY: as for `f32x4`.
-        unsafe { _mm512_maskz_compress_ps(keep.to_bitmask() as u16, __m512::from(v)) }.into()
+        unsafe {
+            let order = _mm512_maskz_compress_epi32(keep.to_bitmask() as u16, lanes);
+            _mm512_permutexvar_ps(order, __m512::from(v))
+        }
+        .into()
     }
 }
 
