@@ -16,7 +16,8 @@
 //!    Lane-wise, object by object, where every object the packet hits is an
 //!    untransformed plane, or sphere of an untextured material, without a bump map or
 //!    image texture (`--stats` counts those hits; the packet's misses take the
-//!    background): the surfaces, the point lights' feelers and, unless a material is
+//!    background, lane-wise where it is constant, as do packets that hit nothing): the
+//!    surfaces, the point lights' feelers and, unless a material is
 //!    glossy, the bounces ([`whitted::split`]). Else ray by ray, as always at W = 1;
 //! 4. **occlude** — any hit of every feeler, W at a time, the area lights' queue first,
 //!    then each point light's, stopping once a packet is all blocked; unblocked feelers
@@ -300,9 +301,9 @@ struct Queues<'a> {
 /// object by object, then its frames ([`whitted::frame`]), ambient light and point
 /// lights' feelers at once, then its bounces ([`bounce_lanes`]; ray by ray by
 /// [`whitted::bounce`] if a material is glossy) and each hit's area lights; its misses
-/// take the background. Any other packet, one that hits nothing (the background
-/// costs no more ray by ray), and every ray at W = 1, is shaded ray by ray by
-/// [`whitted::shade`] itself.
+/// take the background. A packet that hits nothing takes a constant background
+/// lane-wise too (the sky of scene 3, say). Any other packet, and
+/// every ray at W = 1, is shaded ray by ray by [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
 /// from the rays one by one, in the same order. Returns how many hits it shaded
 /// lane-wise, and how many rays it spawned lane-wise. Not inlined, so that profiles show
@@ -326,13 +327,27 @@ fn shade<L: Lanes>(
     let mut objects = [(0, 0); 16];
     for start in (0..len).step_by(L::WIDTH) {
         let used = lanes_used::<L>(start, len);
+        let used_lanes = first_lanes::<L>(used);
         let rays = queue.packet::<L>(start);
+        let (t, id) = hits.lanes::<L>(start);
+        let hit = !id.same_bits(L::splat(f32::from_bits(NO_HIT))) & used_lanes;
+        let background = scene.background.constant();
         // At W = 1 every ray goes ray by ray, so that the tests' comparison of every
         // width with W = 1, bit for bit, compares lane-wise shading with `whitted::shade`
         // (lane-wise, one lane would take 3 % less time: measured on scene 3).
-        let points = match L::WIDTH {
-            1 => None,
-            _ => hit_points(scene, &rays, queue, used, hits, start, &mut objects),
+        let by_lanes = L::WIDTH > 1;
+        if by_lanes
+            && !hit.any()
+            && let Some(c) = background
+        {
+            // Every ray misses, into a constant background: lane-wise.
+            let arriving = queue.weights::<L>(start) * V3::broadcast(c);
+            add_arriving(queue, start, used_lanes, arriving, radiance, &mut spill);
+            continue;
+        }
+        let points = match by_lanes {
+            false => None,
+            true => hit_points(scene, &rays, queue, (t, id, hit), hits, start, &mut objects),
         };
         let Some(h) = points else {
             for r in start..start + used {
@@ -360,34 +375,19 @@ fn shade<L: Lanes>(
         let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
         let weights = queue.weights(start);
         let ambient = whitted::ambient(h.absorbed, scene.ambient, h.diffuse);
-        let background = scene.background.constant();
-        let arriving = match background {
-            Some(c) => V3::select(h.hit, ambient, V3::broadcast(c)),
-            None => ambient,
-        };
-        let lanewise_misses = background.is_some();
-        let used_lanes = first_lanes::<L>(used);
         let slots = queue.slots(start);
-        let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
-        if let Some(from) = queue::consecutive(slots, used_lanes, |i| queue.slot_f32(start + i)) {
-            // One ray per sample: lane-wise, the misses then one by one.
-            let arriving = weights * arriving;
-            if lanewise_misses {
-                radiance.add_lanes(from, used_lanes, arriving);
-            } else {
-                radiance.add_lanes(from, h.hit, arriving);
-                for i in set_lanes(!hit_bits & (used_lanes.bits())) {
-                    radiance.add(from + i, miss(start + i));
-                }
+        match background {
+            Some(c) => {
+                let arriving = weights * V3::select(h.hit, ambient, V3::broadcast(c));
+                add_arriving(queue, start, used_lanes, arriving, radiance, &mut spill);
             }
-        } else {
-            spill.store(Spill::ARRIVING, weights * arriving);
-            for i in 0..used {
-                let (r, slot) = (start + i, queue.slot(start + i) as usize);
-                if lanewise_misses || hit_bits >> i & 1 == 1 {
-                    radiance.add(slot, spill.get(Spill::ARRIVING, i));
-                } else {
-                    radiance.add(slot, miss(r));
+            None => {
+                // The hits' ambient light lane-wise, the misses' background ray by ray.
+                add_arriving(queue, start, h.hit, weights * ambient, radiance, &mut spill);
+                for i in set_lanes(!hit_bits & used_lanes.bits()) {
+                    let r = start + i;
+                    let miss = queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+                    radiance.add(queue.slot(r) as usize, miss);
                 }
             }
         }
@@ -483,6 +483,30 @@ fn shade<L: Lanes>(
         }
     }
     (lanewise, spawned)
+}
+
+/// Adds lane `i` of `arriving` to the sample of ray `start + i` of `queue`, for the lanes
+/// of `lanes`: lane-wise where their samples are consecutive (one ray per sample),
+/// else ray by ray, in lane order, through `spill`.
+#[inline(always)]
+fn add_arriving<L: Lanes>(
+    queue: &RayQueue,
+    start: usize,
+    lanes: L::Mask,
+    arriving: V3<L>,
+    radiance: &mut Radiance,
+    spill: &mut Spill,
+) {
+    let slots = queue.slots::<L>(start);
+    if let Some(from) = queue::consecutive(slots, lanes, |i| queue.slot_f32(start + i)) {
+        radiance.add_lanes(from, lanes, arriving);
+    } else {
+        spill.store(Spill::ARRIVING, arriving);
+        for i in set_lanes(lanes.bits()) {
+            let slot = queue.slot(start + i) as usize;
+            radiance.add(slot, spill.get(Spill::ARRIVING, i));
+        }
+    }
 }
 
 /// [`whitted::bounce`] of the hits `h.spawning` of the packet of `queue` from `start`,
@@ -607,10 +631,10 @@ struct HitPoints<L: Lanes> {
     shininess: L,
 }
 
-/// [`whitted::hit_point`] of every ray of a packet that hit something — the `used` rays
-/// of `queue` from `start`, `rays`, whose nearest hits are `hits` from `start` —
-/// lane-wise, object by object: the
-/// lanes of each object the packet hits at once, where every such object's shape and
+/// [`whitted::hit_point`] of every ray of a packet that hit something — the rays of
+/// `queue` from `start`, `rays`, whose nearest hits are `hits` from `start`: their
+/// distances `t` and ids `id`, and the lanes `hit` that hit — lane-wise, object by
+/// object: the lanes of each object the packet hits at once, where every such object's shape and
 /// material have a lane-wise surface and diffuse colour, without a bump map; else (or
 /// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
 /// its ray. Each hit's material and object go to its lane of `objects` (only those of
@@ -620,14 +644,11 @@ fn hit_points<L: Lanes>(
     scene: &Scene,
     rays: &Rays<V3<L>>,
     queue: &RayQueue,
-    used: usize,
+    (t, id, hit): (L, L, L::Mask),
     hits: &Hits,
     start: usize,
     objects: &mut [(MaterialId, ObjectId); 16],
 ) -> Option<HitPoints<L>> {
-    let (t, id) = hits.lanes::<L>(start);
-    let used_lanes = first_lanes::<L>(used);
-    let hit = !id.same_bits(L::splat(f32::from_bits(NO_HIT))) & used_lanes;
     let mut rest = hit.bits();
     if rest == 0 {
         return None; // the background, ray by ray, costs no more
