@@ -12,7 +12,7 @@
 //! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
 //! | SoA buffers | [`soa`] | primitives as structure-of-arrays, packet traversal |
 //! | passes | [`packet`] | the packet tracer: camera → intersect → shade → occlude, over queues |
-//! | frame | [`render`], [`framebuffer`] | tiles in parallel into a linear float framebuffer (in huge pages) |
+//! | frame | [`render`], [`framebuffer`] | tiles in parallel into a linear float framebuffer |
 //! | limits | [`budget`] | the memory a render will need, estimated and refused past a limit |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
 //! | numbers | [`stats`] | ray counts and timings for `--stats` |
