@@ -44,15 +44,16 @@ impl SampleRng {
         }
     }
 
-    /// [`SampleRng::fork`] by `stream` of 16 streams at once, given and returned as the
-    /// low and high words of their keys (words 0 and 1 of [`SampleRng::to_words`]; a
-    /// fork's words 2 and 3, its position, are 0). The same bits as 16 forks, in lanes
-    /// of 64-bit integers that vectorise.
+    /// [`SampleRng::fork`] by `stream` of the first `lanes` (at most 16) streams at once,
+    /// given and returned as the low and high words of their keys (words 0 and 1 of
+    /// [`SampleRng::to_words`]; a fork's words 2 and 3, its position, are 0; the lanes
+    /// beyond are 0). The same bits as the forks one by one, in lanes of 64-bit integers
+    /// that vectorise.
     #[inline(always)]
-    pub fn fork_keys(keys: &[[u32; 16]; 2], stream: u64) -> [[u32; 16]; 2] {
+    pub fn fork_keys(keys: &[[u32; 16]; 2], lanes: usize, stream: u64) -> [[u32; 16]; 2] {
         let label = fork_label(stream);
         let mut forks = [[0u32; 16]; 2];
-        for i in 0..16 {
+        for i in 0..lanes.min(16) {
             let key = u64::from(keys[0][i]) | u64::from(keys[1][i]) << 32;
             let fork = mix64(key ^ label);
             (forks[0][i], forks[1][i]) = (fork as u32, (fork >> 32) as u32);
@@ -126,7 +127,9 @@ mod tests {
         });
         let words = rngs.map(|r| r.to_words());
         let keys = [words.map(|w| w[0]), words.map(|w| w[1])];
-        let forks = SampleRng::fork_keys(&keys, 2);
+        let forks = SampleRng::fork_keys(&keys, 16, 2);
+        assert_eq!(SampleRng::fork_keys(&keys, 5, 2)[1][..5], forks[1][..5]);
+        assert_eq!(SampleRng::fork_keys(&keys, 5, 2)[0][5..], [0; 11]);
         for (i, r) in rngs.iter().enumerate() {
             assert_eq!(
                 [forks[0][i], forks[1][i], 0, 0],

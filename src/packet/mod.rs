@@ -546,52 +546,33 @@ fn bounce_lanes<L: Lanes>(
     counts.reflection += u64::from(reflect_bits.count_ones());
     counts.refraction += u64::from(refract_bits.count_ones());
 
-    // The random streams of both kinds of ray, for every lane at once (a fork's
-    // position words are 0); the media of the refracted rays, ray by ray.
-    let forks = whitted::bounce_rng_keys(&queue.rng_keys(start));
+    // The random streams of each kind of ray spawned, for every lane at once (a fork's
+    // position words are 0).
+    let keys = queue.rng_keys(start);
     let zero = L::splat(0.0);
-    let stream = |k: usize| -> [L; 4] {
-        let word = |w: usize| L::load(&forks[k][w].map(f32::from_bits));
+    let stream = |forks: [[u32; 16]; 2]| -> [L; 4] {
+        let word = |w: usize| L::load(&forks[w].map(f32::from_bits));
         [word(0), word(1), zero, zero]
     };
-    let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
-    // The media a refracted ray enters, by the parent's media and the crossing: most
-    // lanes of a packet cross the same surface from the same media, and share an entry.
-    // (the parent's entry, the side it came from, the object) → (entry, innermost medium).
-    type Crossed = ((u32, bool, ObjectId), (u32, Option<MaterialId>));
-    let mut crossed: Option<Crossed> = None;
-    for i in set_lanes(refract_bits) {
-        let (material, object) = objects[i];
-        let front = f.front.bits() >> i & 1 == 1;
-        let crossing = (queue.media(start + i), front, object);
-        let (index, inner) = match crossed {
-            Some((c, entry)) if c == crossing => entry,
-            _ => {
-                let entry = queues
-                    .media
-                    .add_changed(crossing.0, |m| m.cross(front, object, material));
-                crossed = Some((crossing, entry));
-                entry
-            }
-        };
-        media[i] = f32::from_bits(index);
-        medium[i] = f32::from_bits(inner.map_or(NO_MEDIUM, |m| m));
-    }
-
     let depth = parent.depth + L::splat(1.0);
-    let reflected = PathLanes {
-        rays: Rays {
-            origin: f.above,
-            dir: whitted::above_lanes(s.mirror, f.n),
-        },
-        weight: parent.weight * reflect_weight,
-        attenuation: reflected_attenuation,
-        depth,
-        rng: stream(0),
-        ..parent
-    };
-    let mut spawned = queues.next[REFLECTED].push_where(reflects, &reflected);
+    let mut spawned = 0;
+    if reflect_bits != 0 {
+        let reflected = PathLanes {
+            rays: Rays {
+                origin: f.above,
+                dir: whitted::above_lanes(s.mirror, f.n),
+            },
+            weight: parent.weight * reflect_weight,
+            attenuation: reflected_attenuation,
+            depth,
+            rng: stream(whitted::reflected_rng_keys(&keys, L::WIDTH)),
+            ..parent
+        };
+        spawned += queues.next[REFLECTED].push_where(reflects, &reflected);
+    }
     if refract_bits != 0 {
+        let (media, medium) =
+            refracted_media(queue, start, h, f, &parent, refracts, objects, queues);
         let refracted = PathLanes {
             rays: Rays {
                 origin: f.below,
@@ -600,14 +581,73 @@ fn bounce_lanes<L: Lanes>(
             weight: parent.weight * refract_weight,
             attenuation: refracted_attenuation,
             depth,
-            media: L::load(&media),
-            medium: L::load(&medium),
-            rng: stream(1),
+            media,
+            medium,
+            rng: stream(whitted::refracted_rng_keys(&keys, L::WIDTH)),
             ..parent
         };
         spawned += queues.next[REFRACTED].push_where(refracts, &refracted);
     }
     spawned
+}
+
+/// The media that the rays refracted in the lanes `refracts` of the packet of `queue`
+/// from `start` enter (indices into the batch's table, as bits), and their innermost
+/// medium (as bits, [`NO_MEDIUM`] in the open), by the parent's media and the crossing
+/// ([`crate::whitted::Media::cross`]). Once for the packet where its refracted rays
+/// cross one object from one side, coming from the same media (as mostly); else ray by
+/// ray, lanes that cross alike sharing an entry.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn refracted_media<L: Lanes>(
+    queue: &RayQueue,
+    start: usize,
+    h: &HitPoints<L>,
+    f: &whitted::Frame<L>,
+    parent: &PathLanes<L>,
+    refracts: L::Mask,
+    objects: &[(MaterialId, ObjectId); 16],
+    queues: &mut Queues,
+) -> (L, L) {
+    let refract_bits = refracts.bits();
+    let first = refract_bits.trailing_zeros() as usize;
+    let front_bits = f.front.bits() & refract_bits;
+    let from = queue.media(start + first);
+    let alike = h.spawners == 1
+        && (front_bits == 0 || front_bits == refract_bits)
+        && L::all(parent.media.same_bits(L::splat(f32::from_bits(from))) | !refracts);
+    let entry = |queues: &mut Queues, from: u32, front: bool, (material, object)| {
+        let (index, inner) = queues
+            .media
+            .add_changed(from, |m| m.cross(front, object, material));
+        (index, inner.map_or(NO_MEDIUM, |m| m))
+    };
+    if alike {
+        let (index, inner) = entry(queues, from, front_bits != 0, objects[first]);
+        return (
+            L::splat(f32::from_bits(index)),
+            L::splat(f32::from_bits(inner)),
+        );
+    }
+    // (the parent's entry, the side it came from, the object) → (entry, innermost medium).
+    type Crossed = ((u32, bool, ObjectId), (u32, u32));
+    let mut crossed: Option<Crossed> = None;
+    let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
+    for i in set_lanes(refract_bits) {
+        let front = f.front.bits() >> i & 1 == 1;
+        let crossing = (queue.media(start + i), front, objects[i].1);
+        let (index, inner) = match crossed {
+            Some((c, e)) if c == crossing => e,
+            _ => {
+                let e = entry(queues, crossing.0, front, objects[i]);
+                crossed = Some((crossing, e));
+                e
+            }
+        };
+        media[i] = f32::from_bits(index);
+        medium[i] = f32::from_bits(inner);
+    }
+    (L::load(&media), L::load(&medium))
 }
 
 /// What [`whitted::hit_point`] finds for each ray of a packet that hit something, in
@@ -620,6 +660,8 @@ struct HitPoints<L: Lanes> {
     spawning: L::Mask,
     /// Of those, the lanes (bits) whose material is glossy.
     glossy: u32,
+    /// How many of the objects hit have a material that reflects or transmits.
+    spawners: u32,
     /// What [`whitted::split`] needs of each lane's material.
     optics: whitted::Optics<L>,
     p: V3<L>,
@@ -676,6 +718,7 @@ fn hit_points<L: Lanes>(
         shininess: L::splat(0.0),
         spawning: !hit & hit,
         glossy: 0,
+        spawners: 0,
         optics: whitted::Optics {
             reflect: zero,
             transmit: L::splat(0.0),
@@ -708,6 +751,7 @@ fn hit_points<L: Lanes>(
         h.shininess = L::select(on, L::splat(material.shininess), h.shininess);
         if material.may_spawn() {
             h.spawning = h.spawning | on;
+            h.spawners += 1;
             if material.is_glossy() {
                 h.glossy |= lanes;
             }

@@ -89,11 +89,17 @@ pub fn refracted_rng(rng: &SampleRng) -> SampleRng {
     rng.fork(stream::REFRACT)
 }
 
-/// [`reflected_rng`] and [`refracted_rng`] of 16 streams at once, as their keys' words
+/// [`reflected_rng`] of the first `lanes` streams at once, as their keys' words
 /// ([`SampleRng::fork_keys`]).
 #[inline(always)]
-pub fn bounce_rng_keys(keys: &[[u32; 16]; 2]) -> [[[u32; 16]; 2]; 2] {
-    [stream::REFLECT, stream::REFRACT].map(|s| SampleRng::fork_keys(keys, s))
+pub fn reflected_rng_keys(keys: &[[u32; 16]; 2], lanes: usize) -> [[u32; 16]; 2] {
+    SampleRng::fork_keys(keys, lanes, stream::REFLECT)
+}
+
+/// [`refracted_rng`] of the first `lanes` streams at once, as their keys' words.
+#[inline(always)]
+pub fn refracted_rng_keys(keys: &[[u32; 16]; 2], lanes: usize) -> [[u32; 16]; 2] {
+    SampleRng::fork_keys(keys, lanes, stream::REFRACT)
 }
 
 /// Why a secondary ray was spawned (for the ray counts).
