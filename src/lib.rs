@@ -9,7 +9,7 @@
 //! | camera, sampling | [`camera`], [`sampler`] | primary rays, pixel sample patterns |
 //! | lights, surfaces | [`light`], [`shading`], [`texture`], [`background`] | SPEC.md §2: lights, materials, bump maps, image maps, probes |
 //! | shading step | [`whitted`] | what a hit contributes and spawns, shared by both tracers |
-//! | tracing | [`reference`] | the scalar reference tracer (recursive, one ray at a time) |
+//! | tracing | [`reference`](mod@reference) | the scalar reference tracer (recursive, one ray at a time) |
 //! | SoA buffers | [`soa`] | primitives as structure-of-arrays, packet traversal |
 //! | passes | [`packet`] | the packet tracer: camera → intersect → shade → occlude, over queues |
 //! | frame | [`render`], [`framebuffer`] | tiles in parallel into a linear float framebuffer |

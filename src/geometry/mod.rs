@@ -3,7 +3,7 @@
 //! uv) at a hit point. World placement (transforms, materials) is the scene model's.
 //!
 //! Each intersection test is written once, as a `hit` function generic over
-//! [`Lanes`](crate::math::lanes::Lanes): the reference tracer calls it on one `f32` lane
+//! [`Lanes`]: the reference tracer calls it on one `f32` lane
 //! through [`Shape::intersect`], the packet tracer on 4, 8 or 16 rays at a time.
 
 pub mod boxes;

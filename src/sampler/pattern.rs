@@ -4,7 +4,7 @@
 use super::Sampler;
 use crate::math::{SampleRng, Vec2};
 
-/// SCENES.md's 8-rooks permutation: sample i sits in row p[i] of the 8×8 grid.
+/// SCENES.md's 8-rooks permutation: sample i sits in row `p[i]` of the 8×8 grid.
 const ROOKS8: [u32; 8] = [0, 4, 7, 5, 2, 6, 1, 3];
 /// Rotated-grid supersampling, 4 samples.
 const RGSS: [(f32, f32); 4] = [

@@ -8,7 +8,7 @@
 //! [`shade`] for a whole packet at once (`packet::shade`): it calls the same functions
 //! on lanes, adds the ambient light of its hits and the background of its misses to
 //! their samples and writes the point lights' feelers and the rays [`bounce`] spawns to
-//! its queues itself, as its sink would, so a change to [`direct_light`],
+//! its queues itself, as its sink would, so a change to `direct_light`,
 //! [`light_sample`] or [`bounce`] must be made there too (`packet::shade`,
 //! `packet::bounce_lanes`; [`light_geometry`], [`light_radiance`], [`split`],
 //! [`survives`] and the random streams of the bounces are shared).
@@ -366,7 +366,7 @@ pub fn area_lights(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl
 /// refraction (Bec, Fresnel, total internal reflection). In steps which a packet tracer
 /// may take for many rays at once: what is at the hit ([`hit_point`]), the frame of the
 /// ray's side ([`frame`], written over lanes, here one), the direct light
-/// ([`direct_light`]), then the bounces ([`bounce`]).
+/// (`direct_light`), then the bounces ([`bounce`]).
 pub fn shade(scene: &Scene, path: &PathRay, hit: Hit, sink: &mut impl Sink) {
     let h = hit_point(scene, path, hit);
     let f = frame::<f32>(
@@ -639,7 +639,7 @@ fn above(dir: Vec3, n: Vec3) -> Vec3 {
     above_lanes::<f32>(dir.into(), n.into()).into()
 }
 
-/// [`above`] lane by lane.
+/// `above` lane by lane.
 #[inline(always)]
 pub fn above_lanes<L: Lanes>(dir: V3<L>, n: V3<L>) -> V3<L> {
     let d = dir.dot(n);
