@@ -184,7 +184,9 @@ fn random_transformed_scenes_match_the_reference() {
 /// lane-wise, so that its packets hit several objects at once and miss in some lanes:
 /// matte, mirror, glossy and glass spheres (some nested in others' glass), a checker
 /// floor and a bump-mapped wall (shaded ray by ray), two point lights and an area light,
-/// and for odd seeds a thin lens of two samples (two rays of one sample per packet).
+/// for odd seeds a thin lens of two samples (two rays of one sample per packet), and for
+/// seeds 2 and 3 the shipped probe as background (not constant: misses go ray by ray).
+/// The scene is read as one in `scenes/`, where the probe is.
 fn random_sphere_scene(seed: u64, n: usize) -> String {
     let mut rng = SampleRng::new(seed, 1, 0x5EED);
     let mut r = move |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
@@ -192,10 +194,14 @@ fn random_sphere_scene(seed: u64, n: usize) -> String {
         1 => "aperture = 0.08\nfocus_distance = 8\nlens_samples = 2\n",
         _ => "",
     };
+    let background = match seed / 2 % 2 {
+        1 => "probe = { file = \"probes/sky.hdr\", mapping = \"latlong\" }\n",
+        _ => "color = [0.3, 0.4, 0.6]\n",
+    };
     let mut s = format!(
         "ambient = 0.1\n[render]\nwidth = 96\nheight = 72\nmax_depth = 5\n\
          [camera]\nposition = [0, 2, 9]\nlook_at = [0, 0.8, 0]\nfov = 55\n{lens}\
-         [background]\ncolor = [0.3, 0.4, 0.6]\n\
+         [background]\n{background}\
          [[light]]\nposition = [-5, 8, 6]\ncolor = [0.8, 0.8, 0.8]\n\
          [[light]]\nposition = [6, 5, 2]\ncolor = [0.4, 0.4, 0.3]\n\
          [[area_light]]\ncenter = [1, 6, 3]\nu = [1, 0, 0]\nv = [0, 0, 1]\n\
@@ -239,7 +245,7 @@ fn random_sphere_scene(seed: u64, n: usize) -> String {
 fn random_sphere_scenes_match_the_reference() {
     for seed in 0..4 {
         let text = random_sphere_scene(seed, 10 + 4 * seed as usize);
-        let scene = parse_scene(&text, Path::new(&format!("spheres-{seed}.toml")))
+        let scene = parse_scene(&text, Path::new(&format!("scenes/spheres-{seed}.toml")))
             .unwrap_or_else(|e| panic!("random sphere scene {seed}: {e}\n{text}"));
         check_all_widths(&scene, &format!("random sphere scene {seed}"));
         // The scene is for the lane-wise steps: a good share of its rays must take them

@@ -382,12 +382,26 @@ fn shade<L: Lanes>(
                 add_arriving(queue, start, used_lanes, arriving, radiance, &mut spill);
             }
             None => {
-                // The hits' ambient light lane-wise, the misses' background ray by ray.
-                add_arriving(queue, start, h.hit, weights * ambient, radiance, &mut spill);
-                for i in set_lanes(!hit_bits & used_lanes.bits()) {
-                    let r = start + i;
-                    let miss = queue.weight(r) * whitted::miss(scene, &queue.ray(r));
-                    radiance.add(queue.slot(r) as usize, miss);
+                // The hits' ambient light, the misses' background ray by ray: in lane
+                // order, unless each ray is of its own sample (two rays of one sample
+                // must add in the order ray-by-ray shading adds them).
+                let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+                let arriving = weights * ambient;
+                let slot = |i| queue.slot_f32(start + i);
+                if let Some(from) = queue::consecutive(slots, used_lanes, slot) {
+                    radiance.add_lanes(from, h.hit, arriving);
+                    for i in set_lanes(!hit_bits & used_lanes.bits()) {
+                        radiance.add(from + i, miss(start + i));
+                    }
+                } else {
+                    spill.store(Spill::ARRIVING, arriving);
+                    for i in 0..used {
+                        let (r, slot) = (start + i, queue.slot(start + i) as usize);
+                        match hit_bits >> i & 1 == 1 {
+                            true => radiance.add(slot, spill.get(Spill::ARRIVING, i)),
+                            false => radiance.add(slot, miss(r)),
+                        }
+                    }
                 }
             }
         }
