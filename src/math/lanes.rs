@@ -258,8 +258,8 @@ mod compress {
 
     // Each compresses the lane numbers (`vpcompressd`) and permutes the lanes by them
     // (`vpermps`): a packet's columns share the mask, so the compiler compresses the
-    // numbers once and each column costs one permutation, where `vcompressps` costs
-    // each column twice the shuffle unit's time.
+    // numbers once and each column costs one permutation (one shuffle µop, where
+    // `vcompressps` is two).
 
     #[inline(always)]
     pub fn f32x4(v: f32x4, keep: f32x4) -> f32x4 {

@@ -342,7 +342,8 @@ fn shade<L: Lanes>(
         {
             // Every ray misses, into a constant background: lane-wise.
             let arriving = queue.weights::<L>(start) * V3::broadcast(c);
-            add_arriving(queue, start, used_lanes, arriving, radiance, &mut spill);
+            let added = (used_lanes, used_lanes, arriving);
+            add_arriving(queue, start, added, |_| Rgb::ZERO, radiance, &mut spill);
             continue;
         }
         let points = match by_lanes {
@@ -376,35 +377,14 @@ fn shade<L: Lanes>(
         let weights = queue.weights(start);
         let ambient = whitted::ambient(h.absorbed, scene.ambient, h.diffuse);
         let slots = queue.slots(start);
-        match background {
-            Some(c) => {
-                let arriving = weights * V3::select(h.hit, ambient, V3::broadcast(c));
-                add_arriving(queue, start, used_lanes, arriving, radiance, &mut spill);
-            }
-            None => {
-                // The hits' ambient light, the misses' background ray by ray: in lane
-                // order, unless each ray is of its own sample (two rays of one sample
-                // must add in the order ray-by-ray shading adds them).
-                let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
-                let arriving = weights * ambient;
-                let slot = |i| queue.slot_f32(start + i);
-                if let Some(from) = queue::consecutive(slots, used_lanes, slot) {
-                    radiance.add_lanes(from, h.hit, arriving);
-                    for i in set_lanes(!hit_bits & used_lanes.bits()) {
-                        radiance.add(from + i, miss(start + i));
-                    }
-                } else {
-                    spill.store(Spill::ARRIVING, arriving);
-                    for i in 0..used {
-                        let (r, slot) = (start + i, queue.slot(start + i) as usize);
-                        match hit_bits >> i & 1 == 1 {
-                            true => radiance.add(slot, spill.get(Spill::ARRIVING, i)),
-                            false => radiance.add(slot, miss(r)),
-                        }
-                    }
-                }
-            }
-        }
+        // The misses take a constant background lane-wise, another ray by ray.
+        let (from_lanes, arriving) = match background {
+            Some(c) => (used_lanes, V3::select(h.hit, ambient, V3::broadcast(c))),
+            None => (h.hit, ambient),
+        };
+        let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+        let added = (used_lanes, from_lanes, weights * arriving);
+        add_arriving(queue, start, added, miss, radiance, &mut spill);
         // A feeler to each point light, as `whitted::light_sample` makes one ray's.
         for (l, light) in scene.lights.iter().enumerate() {
             let (dir, distance) = whitted::light_geometry(h.p, V3::broadcast(light.position));
@@ -499,26 +479,35 @@ fn shade<L: Lanes>(
     (lanewise, spawned)
 }
 
-/// Adds lane `i` of `arriving` to the sample of ray `start + i` of `queue`, for the lanes
-/// of `lanes`: lane-wise where their samples are consecutive (one ray per sample),
-/// else ray by ray, in lane order, through `spill`.
+/// Adds to the sample of each ray `start + i` of `queue` in the lanes `lanes` what
+/// arrives along it: lane `i` of `arriving` where `from_lanes` has that lane, else
+/// `by_ray(start + i)`. Lane-wise where the lanes' samples are consecutive (one ray per
+/// sample); else ray by ray in lane order, through `spill`, as two rays of one sample
+/// add when shaded ray by ray.
 #[inline(always)]
 fn add_arriving<L: Lanes>(
     queue: &RayQueue,
     start: usize,
-    lanes: L::Mask,
-    arriving: V3<L>,
+    (lanes, from_lanes, arriving): (L::Mask, L::Mask, V3<L>),
+    by_ray: impl Fn(usize) -> Rgb,
     radiance: &mut Radiance,
     spill: &mut Spill,
 ) {
+    let (bits, lanewise) = (lanes.bits(), from_lanes.bits());
     let slots = queue.slots::<L>(start);
     if let Some(from) = queue::consecutive(slots, lanes, |i| queue.slot_f32(start + i)) {
-        radiance.add_lanes(from, lanes, arriving);
+        radiance.add_lanes(from, lanes & from_lanes, arriving);
+        for i in set_lanes(bits & !lanewise) {
+            radiance.add(from + i, by_ray(start + i));
+        }
     } else {
         spill.store(Spill::ARRIVING, arriving);
-        for i in set_lanes(lanes.bits()) {
+        for i in set_lanes(bits) {
             let slot = queue.slot(start + i) as usize;
-            radiance.add(slot, spill.get(Spill::ARRIVING, i));
+            match lanewise >> i & 1 == 1 {
+                true => radiance.add(slot, spill.get(Spill::ARRIVING, i)),
+                false => radiance.add(slot, by_ray(start + i)),
+            }
         }
     }
 }
@@ -609,8 +598,8 @@ fn bounce_lanes<L: Lanes>(
 /// from `start` enter (indices into the batch's table, as bits), and their innermost
 /// medium (as bits, [`NO_MEDIUM`] in the open), by the parent's media and the crossing
 /// ([`crate::whitted::Media::cross`]). Once for the packet where its refracted rays
-/// cross one object from one side, coming from the same media (as mostly); else ray by
-/// ray, lanes that cross alike sharing an entry.
+/// cross one object from one side, coming from the same media; else ray by ray, lanes
+/// that cross alike sharing an entry.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn refracted_media<L: Lanes>(
