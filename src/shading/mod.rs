@@ -64,32 +64,42 @@ pub fn blinn_lanes<L: Lanes>(
 /// lane) where `e` is a whole number up to 1024, as shininess usually is — a few
 /// multiplies instead of libm's `powf` — else by `powf`. Each squaring doubles the
 /// relative error, so the cut-off keeps it below 2e-4 (far below what 8 bits show).
-/// Partial products below 1.1e-19 are taken as 0, which keeps the arithmetic out of (very
-/// slow) subnormal numbers; no highlight that faint is visible.
+/// A result below [`TINY`] is 0: no highlight that faint is visible.
+///
+/// The partial products are kept at or above [`FLOOR`] (one `max` each), which keeps the
+/// arithmetic out of (very slow) subnormal numbers, and only the result is flushed to 0.
+/// That gives the bits of flushing every partial product below `TINY` to 0 (as this did
+/// before, with a compare and a blend each): for `x ≤ 1` every partial product that the
+/// result is made of is at least the result (a rounded product of factors in [0, 1] is at
+/// most each factor), so where one falls below `TINY` the result is below it too, and is
+/// 0 either way; where none does, nothing was raised and both compute the same products.
+/// (For `x > 1` no partial product is below 1.) A NaN `x` gives 0, where the flushes
+/// gave NaN.
 #[inline(never)] // a call, not inlined: the scalar tracer's light loop stays small
 pub fn power<L: Lanes>(x: L, e: L) -> L {
     if L::WIDTH == 1 {
         return x.zip_map(e, power_of_one);
     }
     let zero = L::splat(0.0);
-    let tiny = L::splat(TINY);
-    let flush = |v: L| L::select(v.lt(tiny), zero, v);
+    let floor = L::splat(FLOOR);
+    let raise = |v: L| v.max(floor);
+    let flush = |v: L| L::select(v.lt(L::splat(TINY)), zero, v);
     // One whole exponent in every lane (a packet on one material): its bits are read
     // once, with integer shifts, for all lanes. The multiplications are those below (a
-    // lane that does not multiply keeps its flushed product as it is).
+    // lane that does not multiply keeps its product as it is).
     let mut exponents = [0.0f32; 16];
     e.store(&mut exponents);
     let e0 = exponents[0];
     if e0 == e0.floor() && (0.0..=1024.0).contains(&e0) && L::all(e.same_bits(L::splat(e0))) {
-        let (mut result, mut base, mut bits) = (L::splat(1.0), flush(x), e0 as u32);
+        let (mut result, mut base, mut bits) = (L::splat(1.0), raise(x), e0 as u32);
         while bits != 0 {
             if bits & 1 == 1 {
-                result = flush(result * base);
+                result = raise(result * base);
             }
-            base = flush(base * base);
+            base = raise(base * base);
             bits >>= 1;
         }
-        return result;
+        return flush(result);
     }
     let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
     let mut result = L::splat(1.0);
@@ -97,14 +107,15 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
         // The bits of e from the lowest: bit k is set where ⌊e / 2^k⌋ is odd, and each
         // quotient is half the one before, rounded down (all exact in f32).
         let mut q = L::select(whole, e, zero);
-        let mut base = flush(x);
+        let mut base = raise(x);
         while q.gt(zero).any() {
             let half = (q * L::splat(0.5)).floor();
             let odd = q.ne(half + half);
-            result = flush(L::select(odd, result * base, result));
-            base = flush(base * base);
+            result = L::select(odd, raise(result * base), result);
+            base = raise(base * base);
             q = half;
         }
+        result = flush(result);
     }
     if L::all(whole) {
         return result;
@@ -112,8 +123,13 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
     L::select(whole, result, x.zip_map(e, f32::powf))
 }
 
-/// Partial products of [`power`] below this are taken as 0.
+/// Results of [`power`] below this are taken as 0.
 const TINY: f32 = 1.1e-19;
+
+/// [`power`]'s partial products are raised to at least this: 2^-63, at most [`TINY`], and
+/// whose square is still a normal number (2^-126).
+const FLOOR: f32 = f32::from_bits(0x2000_0000);
+const _: () = assert!(FLOOR <= TINY && FLOOR * FLOOR >= f32::MIN_POSITIVE);
 
 /// [`power`] of one lane: the same multiplications in the same order, the bits of `e`
 /// read with integer shifts and branches (cheaper than the lane-wise bit tests when there
@@ -122,16 +138,16 @@ fn power_of_one(x: f32, e: f32) -> f32 {
     if !(e == e.floor() && (0.0..=1024.0).contains(&e)) {
         return x.powf(e);
     }
-    let flush = |v: f32| if v < TINY { 0.0 } else { v };
-    let (mut result, mut base, mut bits) = (1.0, flush(x), e as u32);
+    let raise = |v: f32| v.max(FLOOR);
+    let (mut result, mut base, mut bits) = (1.0, raise(x), e as u32);
     while bits != 0 {
         if bits & 1 == 1 {
-            result = flush(result * base);
+            result = raise(result * base);
         }
-        base = flush(base * base);
+        base = raise(base * base);
         bits >>= 1;
     }
-    result
+    if result < TINY { 0.0 } else { result }
 }
 
 #[cfg(test)]
@@ -175,6 +191,53 @@ mod tests {
                     xs[i],
                     es[i]
                 );
+            }
+        }
+    }
+
+    /// What `power` gave when it flushed every partial product below `TINY` to 0.
+    fn power_flushing_each_product(x: f32, e: u32) -> f32 {
+        let flush = |v: f32| if v < TINY { 0.0 } else { v };
+        let (mut result, mut base, mut bits) = (1.0f32, flush(x), e);
+        while bits != 0 {
+            if bits & 1 == 1 {
+                result = flush(result * base);
+            }
+            base = flush(base * base);
+            bits >>= 1;
+        }
+        result
+    }
+
+    #[test]
+    fn raising_partial_products_gives_the_bits_of_flushing_them() {
+        // Bases across [0, 1] (and just above 1, as a rounded n·h can be), dense where the
+        // result crosses TINY for the large exponents; every whole exponent to 1024.
+        let bases: Vec<f32> = (0..=4000)
+            .map(|i| i as f32 / 4000.0)
+            .chain((0..2000).map(|i| 0.95 + i as f32 * 2.5e-5))
+            .chain([
+                1.0 + f32::EPSILON,
+                1.0 + 4.0 * f32::EPSILON,
+                f32::MIN_POSITIVE,
+            ])
+            .collect();
+        for e in 0..=1024u32 {
+            for &x in &bases {
+                let old = power_flushing_each_product(x, e);
+                assert_eq!(power(x, e as f32).to_bits(), old.to_bits(), "{x}^{e}");
+            }
+            // Lane-wise, with the exponent in every lane and with lanes' exponents mixed.
+            for chunk in bases.chunks(16).filter(|c| c.len() == 16) {
+                let x = wide::f32x16::new(chunk.try_into().unwrap());
+                let mixed: [f32; 16] = std::array::from_fn(|i| ((e + 37 * i as u32) % 1025) as f32);
+                for es in [[e as f32; 16], mixed] {
+                    let got = power(x, wide::f32x16::new(es)).to_array();
+                    for i in 0..16 {
+                        let old = power_flushing_each_product(chunk[i], es[i] as u32);
+                        assert_eq!(got[i].to_bits(), old.to_bits(), "{}^{}", chunk[i], es[i]);
+                    }
+                }
             }
         }
     }
