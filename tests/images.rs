@@ -316,22 +316,22 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scenes/scene1.toml",
             small("scenes/scene1.toml", 64, 48),
-            0x18fc_25b8_ac79_e44b_u64,
+            0x350c_990c_df4e_19d0_u64,
         ),
         (
             "scenes/scene3.toml",
             small("scenes/scene3.toml", 64, 48),
-            0x9ebe_ad29_f3af_b843_u64,
+            0x85c1_920e_5314_b158_u64,
         ),
         (
             "scenes/scene5.toml",
             small("scenes/scene5.toml", 64, 48),
-            0xf6c8_0e63_86db_3d2c_u64,
+            0xe15e_2a2d_d781_bd08_u64,
         ),
         (
             "scene 3, lens and glossy",
             blurred,
-            0x0aae_41d8_6e46_a357_u64,
+            0x9716_054f_5568_3ba2_u64,
         ),
     ];
     let bless = std::env::var_os("RAYPACK_BLESS").is_some();

@@ -41,14 +41,15 @@ pub fn hit<L: Lanes, V: Vector<L>>(center: V, r2: L, rays: &Rays<V>, t_max: L) -
     L::select(found, t, L::splat(MISS))
 }
 
-/// The unit normal `(p − c)/r` at points `p` on the sphere of centre `center` and radius
-/// `radius`, normalised as glam's `normalize` does: each coordinate times `1/|·|`.
+/// The unit normal `(p − c)/r` at points `p` on the sphere of centre `center`, as
+/// `p − c` normalised the way glam's `normalize` does (each coordinate times `1/|·|`):
+/// `p` lies on the sphere only to rounding, so `|p − c|` is the `r` that makes the
+/// normal unit, and one division serves the three coordinates.
 #[inline(always)]
-pub fn normal<L: Lanes, V: Vector<L>>(center: V, radius: L, p: V) -> V {
+pub fn normal<L: Lanes, V: Vector<L>>(center: V, p: V) -> V {
     let d = p - center;
-    let q = V::new(d.x() / radius, d.y() / radius, d.z() / radius);
-    let rcp = L::splat(1.0) / q.length_squared().sqrt();
-    V::new(q.x() * rcp, q.y() * rcp, q.z() * rcp)
+    let rcp = L::splat(1.0) / d.length_squared().sqrt();
+    V::new(d.x() * rcp, d.y() * rcp, d.z() * rcp)
 }
 
 impl Shape for Sphere {
@@ -72,14 +73,14 @@ impl Shape for Sphere {
     }
 
     fn normal(&self, p: Vec3) -> Vec3 {
-        normal(self.center, self.radius, p)
+        normal(self.center, p)
     }
 
     /// The normal only: the uv of a globe take an arc tangent and cosine lane by lane.
     fn surface_lanes<L: Lanes>(&self, p: V3<L>, with_uv: bool) -> Option<LaneSurface<L>> {
         let center = V3::broadcast(self.center);
         (!with_uv).then(|| LaneSurface {
-            normal: normal(center, L::splat(self.radius), p),
+            normal: normal(center, p),
             u: L::splat(0.0),
             v: L::splat(0.0),
         })

@@ -496,12 +496,6 @@ impl<L: Lanes> V3<L> {
         self.scale(L::splat(1.0) / self.length())
     }
 
-    /// Every coordinate divided by `s`.
-    #[inline(always)]
-    pub fn over(self, s: L) -> V3<L> {
-        V3::new(self.x / s, self.y / s, self.z / s)
-    }
-
     /// The largest coordinate, as glam's `max_element` finds it: `max(max(x, y), z)`,
     /// where `max(a, b)` is `a` if `a > b`, else `b`.
     #[inline(always)]

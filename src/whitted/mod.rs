@@ -180,12 +180,13 @@ pub struct LitPoint {
     pub absorbed: Rgb,
 }
 
-/// The unit direction `l` from points `p` to light samples `x`, and their distance.
+/// The unit direction `l` from points `p` to light samples `x`, and their distance: the
+/// offset times the distance's reciprocal (one division for the three coordinates).
 #[inline(always)]
 pub fn light_geometry<L: Lanes>(p: V3<L>, x: V3<L>) -> (V3<L>, L) {
     let to_light = x - p;
     let distance = to_light.length();
-    (to_light.over(distance), distance)
+    (to_light.scale(L::splat(1.0) / distance), distance)
 }
 
 /// The radiance a light sample of colour `light` in direction `l` sends the viewer if
