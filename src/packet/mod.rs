@@ -46,7 +46,6 @@ use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{ObjectId, Scene};
 use crate::shading::MaterialId;
-use crate::shading::optics::beer_lanes;
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
@@ -698,17 +697,23 @@ fn hit_points<L: Lanes>(
     if rest == 0 {
         return None; // the background, ray by ray, costs no more
     }
-    // Beer's law first, in f64 lanes: its lanes are loaded after the surfaces, once
-    // these stores have retired (a load right after them would stall).
-    let in_media = (queue.in_media::<L>(start) & hit).bits();
-    let absorbed = (in_media != 0).then(|| {
-        let mut lengths = [0.0f32; 16];
-        whitted::segment_lengths(t, rays.dir).store(&mut lengths);
-        let mut filters = [None; 16];
-        for i in set_lanes(in_media) {
-            filters[i] = whitted::medium_filter(scene, queue.medium(start + i));
+    // Beer's law, medium by medium (mostly one): the lanes inside each at once.
+    let in_media = queue.in_media::<L>(start) & hit;
+    let absorbed = in_media.any().then(|| {
+        let lengths = whitted::segment_lengths(t, rays.dir);
+        let mediums = queue.medium_lanes::<L>(start);
+        let mut absorbed = V3::broadcast(Rgb::ONE);
+        let mut rest = in_media.bits();
+        while rest != 0 {
+            let medium = queue.medium(start + rest.trailing_zeros() as usize);
+            let inside = mediums.same_bits(L::splat(f32::from_bits(medium.expect("inside"))));
+            let inside = inside & in_media;
+            rest &= !inside.bits();
+            if let Some(filter) = whitted::medium_filter(scene, medium) {
+                absorbed = V3::select(inside, filter.over_lanes(inside, lengths), absorbed);
+            }
         }
-        beer_lanes::<L>(&filters, &lengths)
+        absorbed
     });
     let zero = V3::broadcast(Vec3::ZERO);
     let mut h = HitPoints {

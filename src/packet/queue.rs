@@ -535,8 +535,16 @@ impl RayQueue {
     /// lanes beyond the queue's length, those the padding left).
     #[inline(always)]
     pub fn in_media<L: Lanes>(&self, start: usize) -> L::Mask {
-        let medium: L = self.0.lanes(Self::MEDIUM, start);
-        !medium.same_bits(L::splat(f32::from_bits(NO_MEDIUM)))
+        !self
+            .medium_lanes::<L>(start)
+            .same_bits(L::splat(f32::from_bits(NO_MEDIUM)))
+    }
+
+    /// The innermost medium of each ray from `start`: its material, as bits ([`NO_MEDIUM`]
+    /// in the open).
+    #[inline(always)]
+    pub fn medium_lanes<L: Lanes>(&self, start: usize) -> L {
+        self.0.lanes(Self::MEDIUM, start)
     }
 
     /// Keeps the first `len` rays.

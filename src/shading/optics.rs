@@ -93,61 +93,39 @@ impl Filter {
     }
 }
 
-/// [`Filter::over`] lane by lane: lane `i` of the result is
-/// `filters[i].over(lengths[i])`, or 1 where `filters[i]` is `None` (the open), for the
-/// lanes of `L`. The powers are taken in f64 lanes ([`powf::exp2`]), and again by `powf`
-/// only where that falls back.
-#[inline(always)]
-pub fn beer_lanes<L: Lanes>(filters: &[Option<&Filter>; 16], lengths: &[f32; 16]) -> V3<L> {
-    let n = L::WIDTH;
-    let mut ylogx = [[0.0f64; 16]; 3];
-    // Mostly one medium for every lane: its logarithms then go to all lanes at once
-    // (else each lane's are gathered through its filter).
-    let mut media = filters[..n].iter().flatten();
-    let first = media.next();
-    match first.filter(|&&f| media.all(|&g| std::ptr::eq(f, g))) {
-        Some(f) => {
-            for (y, &log2) in ylogx.iter_mut().zip(&f.log2) {
-                for i in 0..n {
-                    let inside = filters[i].is_some();
-                    y[i] = if inside {
-                        f64::from(lengths[i]) * log2
-                    } else {
-                        0.0
-                    };
-                }
+impl Filter {
+    /// [`Filter::over`] lane by lane, in the lanes `inside` (1 in the others): lane `i` is
+    /// `self.over(lengths[i])`, bit for bit. The powers are taken in f64 lanes
+    /// ([`powf::exp2`]; its table lookups vectorise as gathers), and again by `powf` only
+    /// where that falls back.
+    #[inline(always)]
+    pub fn over_lanes<L: Lanes>(&self, inside: L::Mask, lengths: L) -> V3<L> {
+        let n = L::WIDTH;
+        // Lanes outside count a length of 0, whose power is 1 (or falls back, for a
+        // channel of 0, and is replaced below).
+        let mut length = [0.0f32; 16];
+        L::select(inside, lengths, L::splat(0.0)).store(&mut length);
+        let mut out = [[0.0f32; 16]; 3];
+        let mut fallback = false;
+        for (o, &log2) in out.iter_mut().zip(&self.log2) {
+            for (o, &d) in o[..n].iter_mut().zip(&length[..n]) {
+                let ylogx = f64::from(d) * log2;
+                *o = powf::exp2(ylogx);
+                fallback |= !powf::in_range(ylogx);
             }
         }
-        None => {
-            for (i, f) in filters[..n].iter().enumerate() {
-                if let Some(f) = f {
-                    for (c, y) in ylogx.iter_mut().enumerate() {
-                        y[i] = f64::from(lengths[i]) * f.log2[c];
+        if fallback {
+            for (c, o) in out.iter_mut().enumerate() {
+                for (o, &d) in o[..n].iter_mut().zip(&length[..n]) {
+                    if !powf::in_range(f64::from(d) * self.log2[c]) {
+                        *o = self.color[c].powf(d);
                     }
                 }
             }
         }
+        let powers = V3::new(L::load(&out[0]), L::load(&out[1]), L::load(&out[2]));
+        V3::select(inside, powers, V3::broadcast(Rgb::ONE))
     }
-    let mut out = [[0.0f32; 16]; 3];
-    let mut fallback = false;
-    for (o, y) in out.iter_mut().zip(&ylogx) {
-        for (o, &y) in o[..n].iter_mut().zip(&y[..n]) {
-            *o = powf::exp2(y);
-            fallback |= !powf::in_range(y);
-        }
-    }
-    if fallback {
-        for (i, f) in filters[..n].iter().enumerate() {
-            if let Some(f) = f {
-                for (c, (o, y)) in out.iter_mut().zip(&ylogx).enumerate() {
-                    if !powf::in_range(y[i]) {
-                        o[i] = f.color[c].powf(lengths[i]);
-                    }
-                }
-            }
-        }
-    }
-    V3::new(L::load(&out[0]), L::load(&out[1]), L::load(&out[2]))
 }
 
 #[cfg(test)]
@@ -243,10 +221,10 @@ mod tests {
         assert!((f.over(2.0) - Rgb::new(0.25, 1.0, 0.0625)).length() < 1e-6);
     }
 
-    /// Each lane is its filter's [`Filter::over`], the open's 1, also where `powf` is
-    /// taken again (an underflow, a NaN, a filter of 0).
+    /// Each lane inside is [`Filter::over`], each outside 1, also where `powf` is taken
+    /// again (an underflow, a NaN, a filter of 0).
     #[test]
-    fn beer_lanes_are_each_lanes_beer() {
+    fn over_lanes_is_each_lanes_over() {
         let filters = [
             Filter::new(Rgb::new(0.95, 0.25, 0.25)),
             Filter::new(Rgb::new(0.0, 1.0, 0.5)),
@@ -269,15 +247,17 @@ mod tests {
             0.5,
             12.0,
         ];
-        // Two media in turn, and one medium (whose logarithms go to every lane at once).
-        let mixed: [Option<&Filter>; 16] =
-            std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[i % 2]));
-        let one: [Option<&Filter>; 16] = std::array::from_fn(|i| (i % 5 != 3).then(|| &filters[0]));
-        for lanes in [mixed, one] {
-            let got = beer_lanes::<f32x16>(&lanes, &lengths);
+        let inside: [f32; 16] = std::array::from_fn(|i| if i % 5 != 3 { 1.0 } else { 0.0 });
+        let mask = <f32x16 as Lanes>::eq(f32x16::new(inside), f32x16::splat(1.0));
+        for f in &filters {
+            let got = f.over_lanes::<f32x16>(mask, f32x16::new(lengths));
             let got = [got.x, got.y, got.z].map(|c| c.to_array());
             for i in 0..16 {
-                let want = lanes[i].map_or(Rgb::ONE, |f| f.over(lengths[i]));
+                let want = if inside[i] == 1.0 {
+                    f.over(lengths[i])
+                } else {
+                    Rgb::ONE
+                };
                 for c in 0..3 {
                     assert_eq!(
                         got[c][i].to_bits(),
@@ -287,7 +267,12 @@ mod tests {
                 }
             }
             // Narrower lanes are the first lanes of those.
-            let four = beer_lanes::<f32x4>(&lanes, &lengths);
+            let four_lengths = f32x4::new(lengths[..4].try_into().unwrap());
+            let four_inside = <f32x4 as Lanes>::eq(
+                f32x4::new(inside[..4].try_into().unwrap()),
+                f32x4::splat(1.0),
+            );
+            let four = f.over_lanes::<f32x4>(four_inside, four_lengths);
             assert_eq!(four.x.to_array(), got[0][..4]);
         }
     }
