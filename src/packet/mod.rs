@@ -902,7 +902,7 @@ fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, radiance: &mut Radian
         // Lanes without a feeler count as blocked already, so they never hold a packet up.
         let used = first_lanes::<L>(lanes_used::<L>(start, len));
         let blocked = soa.occluded(&rays, t_max, !used);
-        shadows.add_unblocked::<L>(start, !blocked & used, radiance);
+        shadows.add_unblocked::<L>(start, (used, !blocked & used), radiance);
     }
     Occupancy {
         active: len as u64,

@@ -700,17 +700,19 @@ impl ShadowQueue {
     }
 
     /// Adds the radiance of the feelers of the packet from `start` in the lanes
-    /// `unblocked` to their samples', in lane order.
+    /// `unblocked` (of the lanes `used`) to their samples', in lane order. Lane-wise where
+    /// the used lanes are of consecutive samples: a test of what the queue holds, which
+    /// does not wait for the occlusion test.
     #[inline(always)]
     pub fn add_unblocked<L: Lanes>(
         &self,
         start: usize,
-        unblocked: L::Mask,
+        (used, unblocked): (L::Mask, L::Mask),
         radiance: &mut Radiance,
     ) {
         let c = &self.columns;
         let slots = c.lanes(Self::SLOT, start);
-        match consecutive::<L>(slots, unblocked, |i| c.get(Self::SLOT, start + i)) {
+        match consecutive::<L>(slots, used, |i| c.get(Self::SLOT, start + i)) {
             Some(from) => {
                 radiance.add_lanes::<L>(from, unblocked, c.vectors(Self::RADIANCE, start))
             }
@@ -980,12 +982,23 @@ mod tests {
         }
         let mut radiance = Radiance::default();
         radiance.reset(1024);
+        // Then a packet of consecutive samples, lane-wise.
+        for slot in [7, 8, 9, 10] {
+            shadows.push(&ray, 1.0, slot, Rgb::new(slot as f32, 1.0, 0.5));
+        }
+        let used = wide::f32x4::splat(1.0).eq(wide::f32x4::splat(1.0));
         let unblocked = wide::f32x4::new([1.0, 1.0, 0.0, 1.0]).eq(wide::f32x4::splat(1.0));
-        shadows.add_unblocked::<wide::f32x4>(0, unblocked, &mut radiance);
+        for start in [0, 4] {
+            shadows.add_unblocked::<wide::f32x4>(start, (used, unblocked), &mut radiance);
+        }
         let radiance = radiance.to_vec();
         assert_eq!(radiance[0], Rgb::new(0.0, 1.0, 0.5));
         assert_eq!(radiance[5], Rgb::new(10.0, 2.0, 1.0));
         assert_eq!(radiance[1023], Rgb::ZERO, "blocked");
+        assert_eq!(radiance[7], Rgb::new(7.0, 1.0, 0.5));
+        assert_eq!(radiance[8], Rgb::new(8.0, 1.0, 0.5));
+        assert_eq!(radiance[9], Rgb::ZERO, "blocked");
+        assert_eq!(radiance[10], Rgb::new(10.0, 1.0, 0.5));
     }
 
     /// Consecutive slots in the lanes of the mask, from a first sample at or above 0.
