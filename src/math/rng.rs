@@ -61,6 +61,27 @@ impl SampleRng {
         forks
     }
 
+    /// This stream at its start: the same key, nothing drawn. It forks as this stream
+    /// does ([`SampleRng::fork`] depends on the key alone).
+    pub fn restarted(&self) -> SampleRng {
+        SampleRng {
+            key: self.key,
+            dimension: 0,
+        }
+    }
+
+    /// The low and high words of the key (the first two of [`SampleRng::to_words`]):
+    /// all of a stream at its start.
+    pub fn key_words(&self) -> [u32; 2] {
+        let [lo, hi, _, _] = self.to_words();
+        [lo, hi]
+    }
+
+    /// The stream at the start of the key whose words [`SampleRng::key_words`] gave.
+    pub fn from_key_words([lo, hi]: [u32; 2]) -> SampleRng {
+        SampleRng::from_words([lo, hi, 0, 0])
+    }
+
     /// The stream's state as four 32-bit words (key, then position), for storing it in
     /// columns of numbers; [`SampleRng::from_words`] gives the stream back.
     pub fn to_words(&self) -> [u32; 4] {

@@ -179,8 +179,8 @@ struct Workspace {
     /// What the batch's samples gather.
     radiance: Radiance,
     /// The film points of a batch's samples, and their camera paths' random streams
-    /// (four words), for the pinhole camera pass.
-    film: Columns<6>,
+    /// (two words), for the pinhole camera pass.
+    film: Columns<4>,
     /// The media of the batch's rays.
     media: MediaTable,
 }
@@ -548,13 +548,11 @@ fn bounce_lanes<L: Lanes>(
     counts.reflection += u64::from(reflect_bits.count_ones());
     counts.refraction += u64::from(refract_bits.count_ones());
 
-    // The random streams of each kind of ray spawned, for every lane at once (a fork's
-    // position words are 0).
+    // The random streams of each kind of ray spawned, for every lane at once.
     let keys = queue.rng_keys(start);
-    let zero = L::splat(0.0);
-    let stream = |forks: [[u32; 16]; 2]| -> [L; 4] {
+    let stream = |forks: [[u32; 16]; 2]| -> [L; 2] {
         let word = |w: usize| L::load(&forks[w].map(f32::from_bits));
-        [word(0), word(1), zero, zero]
+        [word(0), word(1)]
     };
     let depth = parent.depth + L::splat(1.0);
     let mut spawned = 0;
@@ -825,7 +823,7 @@ impl Default for Spill {
 fn pinhole_rays<L: Lanes>(
     scene: &Scene,
     samples: &[Sample],
-    film: &mut Columns<6>,
+    film: &mut Columns<4>,
     queue: &mut RayQueue,
     media: &MediaTable,
 ) {
@@ -833,10 +831,10 @@ fn pinhole_rays<L: Lanes>(
     debug_assert!(queue.is_empty());
     let (len, s) = (samples.len(), &scene.settings);
     film.clear();
-    // Each sample's film position and its path's random stream (four words).
+    // Each sample's film position and its path's random stream (two words).
     film.extend(samples.iter().map(|s| {
-        let w = whitted::pinhole_rng(&s.rng).to_words().map(f32::from_bits);
-        [s.film.x, s.film.y, w[0], w[1], w[2], w[3]]
+        let w = whitted::pinhole_rng(&s.rng).key_words().map(f32::from_bits);
+        [s.film.x, s.film.y, w[0], w[1]]
     }));
     film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
     // Every camera path starts alike but for its ray and random stream.

@@ -320,7 +320,7 @@ pub struct PathLanes<L: Lanes> {
     pub split: L,
     pub media: L,
     pub medium: L,
-    pub rng: [L; 4],
+    pub rng: [L; 2],
 }
 
 /// The bits of the medium column of a ray in the open.
@@ -333,7 +333,8 @@ pub const NO_MEDIUM: u32 = u32::MAX;
 /// ([`slot_to_f32`]); then what its [`PathRay`] holds — attenuation (three), depth,
 /// whether it has split (0 or 1), its media (an index into the batch's [`MediaTable`],
 /// as bits), the material of the innermost medium (as bits, [`NO_MEDIUM`] in the open)
-/// and its random stream (four words, as bits). Whole numbers are exact in f32: depths
+/// and its random stream's key (two words, as bits: a path's stream is at its start,
+/// [`PathRay::rng`]). Whole numbers are exact in f32: depths
 /// are bounded by [`crate::scene::RenderSettings::check_depth`]. The columns held as bits
 /// are only ever moved (loaded, stored, selected, compressed), never computed with, so
 /// every bit pattern survives, signalling NaNs included, on x86-64 and AArch64 (an x87
@@ -342,7 +343,7 @@ pub const NO_MEDIUM: u32 = u32::MAX;
 pub struct RayQueue(Columns<RAY_COLUMNS>);
 
 /// Columns of a ray in a [`RayQueue`].
-const RAY_COLUMNS: usize = 21;
+const RAY_COLUMNS: usize = 19;
 
 impl RayQueue {
     /// The first column of each field.
@@ -361,7 +362,7 @@ impl RayQueue {
         let (o, d, w, a, rng) = (p.rays.origin, p.rays.dir, p.weight, p.attenuation, p.rng);
         [
             o.x, o.y, o.z, d.x, d.y, d.z, w.x, w.y, w.z, p.slot, a.x, a.y, a.z, p.depth, p.split,
-            p.media, p.medium, rng[0], rng[1], rng[2], rng[3],
+            p.media, p.medium, rng[0], rng[1],
         ]
     }
 
@@ -369,6 +370,11 @@ impl RayQueue {
     /// `slot` with `weight`.
     #[inline(always)]
     fn path_lanes(path: &PathRay, media: u32, slot: u32, weight: Rgb) -> PathLanes<f32> {
+        debug_assert_eq!(
+            path.rng,
+            path.rng.restarted(),
+            "a path's stream at its start"
+        );
         let medium = path.media.current().map_or(NO_MEDIUM, |m| m);
         PathLanes {
             rays: Rays {
@@ -382,7 +388,7 @@ impl RayQueue {
             split: if path.split { 1.0 } else { 0.0 },
             media: f32::from_bits(media),
             medium: f32::from_bits(medium),
-            rng: path.rng.to_words().map(f32::from_bits),
+            rng: path.rng.key_words().map(f32::from_bits),
         }
     }
 
@@ -396,7 +402,7 @@ impl RayQueue {
 
     /// Appends a packet of rays of the samples `first_slot`, `first_slot + 1`, …, each
     /// of weight `weight` and on a path in the state of `like` (of media `media`) but for
-    /// its ray and its random stream (four word columns, as [`RayQueue::rng`] reads them).
+    /// its ray and its random stream (two word columns, as [`RayQueue::rng`] reads them).
     #[inline(always)]
     pub fn push_lanes<L: Lanes>(
         &mut self,
@@ -405,7 +411,7 @@ impl RayQueue {
         media: u32,
         first_slot: u32,
         weight: f32,
-        rng: [L; 4],
+        rng: [L; 2],
     ) {
         let p = Self::path_lanes(like, media, first_slot, Rgb::splat(weight));
         self.0.push_lanes(&Self::row(&PathLanes {
@@ -480,7 +486,7 @@ impl RayQueue {
     /// The random stream of ray `i`.
     #[inline(always)]
     pub fn rng(&self, i: usize) -> SampleRng {
-        SampleRng::from_words(std::array::from_fn(|k| {
+        SampleRng::from_key_words(std::array::from_fn(|k| {
             self.0.get(Self::RNG + k, i).to_bits()
         }))
     }
@@ -902,10 +908,7 @@ mod tests {
 
     /// A path of every kind of state, in and out of a medium.
     fn a_path(i: u32) -> PathRay {
-        let mut rng = SampleRng::new(u64::from(i), 3, 9).fork(u64::from(i));
-        for _ in 0..i % 3 {
-            rng.next_f32();
-        }
+        let rng = SampleRng::new(u64::from(i), 3, 9).fork(u64::from(i));
         PathRay {
             ray: Ray::new(Vec3::new(i as f32, -0.5, 2.0), Vec3::new(0.0, -1.0, 0.25)),
             depth: i % 6,

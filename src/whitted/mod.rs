@@ -42,6 +42,9 @@ pub struct PathRay {
     /// bounces then follow one lobe sample each (see [`shade`]).
     pub split: bool,
     pub media: Media,
+    /// The stream the path's random numbers come from, at its start: a path draws only
+    /// from its forks (by bounce, light, lobe sample), never from it, so its key is all
+    /// of it (all that the packet tracer's queues keep).
     pub rng: SampleRng,
 }
 
@@ -255,7 +258,8 @@ pub fn pinhole_rng(rng: &SampleRng) -> SampleRng {
 /// The weight of a pinhole camera's ray in its sample's estimate: all of it.
 pub const PINHOLE_WEIGHT: f32 = 1.0;
 
-/// The path a camera ray starts, drawing from the lens sample's stream `rng`.
+/// The path a camera ray starts, forking from the lens sample's stream `rng` (at its
+/// start: what the lens sample drew is not the path's).
 fn camera_path(ray: Ray, rng: SampleRng) -> PathRay {
     PathRay {
         ray,
@@ -263,7 +267,7 @@ fn camera_path(ray: Ray, rng: SampleRng) -> PathRay {
         attenuation: Rgb::ONE,
         split: false,
         media: Media::default(),
-        rng,
+        rng: rng.restarted(),
     }
 }
 
