@@ -64,17 +64,16 @@ pub fn blinn_lanes<L: Lanes>(
 /// lane) where `e` is a whole number up to 1024, as shininess usually is — a few
 /// multiplies instead of libm's `powf` — else by `powf`. Each squaring doubles the
 /// relative error, so the cut-off keeps it below 2e-4 (far below what 8 bits show).
-/// A result below [`TINY`] is 0: no highlight that faint is visible.
+/// A result below 1.1e-19 (`TINY`) is 0: no highlight that faint is visible.
 ///
-/// The partial products are kept at or above [`FLOOR`] (one `max` each), which keeps the
-/// arithmetic out of (very slow) subnormal numbers, and only the result is flushed to 0.
-/// That gives the bits of flushing every partial product below `TINY` to 0 (as this did
-/// before, with a compare and a blend each): for `x ≤ 1` every partial product that the
-/// result is made of is at least the result (a rounded product of factors in [0, 1] is at
-/// most each factor), so where one falls below `TINY` the result is below it too, and is
-/// 0 either way; where none does, nothing was raised and both compute the same products.
-/// (For `x > 1` no partial product is below 1.) A NaN `x` gives 0, where the flushes
-/// gave NaN.
+/// The partial products are kept at or above 2^-63 (`FLOOR`; one `max` each), which keeps
+/// the arithmetic out of (very slow) subnormal numbers, and only the result is flushed to
+/// 0. That gives the bits of flushing every partial product below `TINY` to 0 (a compare
+/// and a blend each): for `x ≤ 1` every partial product that the result is made of is at
+/// least the result (a rounded product of factors in [0, 1] is at most each factor), so
+/// where one falls below `TINY` the result is below it too, and is 0 either way; where
+/// none does, nothing was raised and both compute the same products. (For `x > 1` no
+/// partial product is below 1.) A NaN `x` gives 0.
 #[inline(never)] // a call, not inlined: the scalar tracer's light loop stays small
 pub fn power<L: Lanes>(x: L, e: L) -> L {
     if L::WIDTH == 1 {
