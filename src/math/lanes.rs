@@ -240,6 +240,14 @@ fn compress_by_lane<L: Lanes>(v: L, keep: L::Mask) -> L {
     L::load(&kept)
 }
 
+/// Whether [`Lanes::compress`] is one permutation of the lanes (in builds for AVX-512 F
+/// and VL), not a loop over them.
+pub const COMPRESS_PERMUTES: bool = cfg!(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+));
+
 /// [`Lanes::compress`] of each vector type: AVX-512's instruction where the build has
 /// it (AVX-512 F, and VL for the 128- and 256-bit registers).
 #[cfg(all(

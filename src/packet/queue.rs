@@ -10,7 +10,7 @@
 
 use std::mem::size_of;
 
-use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
+use crate::math::lanes::{COMPRESS_PERMUTES, LaneMask, Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::scene::Hit;
 use crate::shading::MaterialId;
@@ -87,7 +87,11 @@ impl<const N: usize> Columns<N> {
         if !keep.any() {
             return 0;
         }
-        if L::all(keep) {
+        // A packet whose lanes are all kept is stored as it is, unless compressing is a
+        // permutation a column (AVX-512): then it is compressed too, as a branch on the
+        // mask (which comes late) cost more than the permutations (3–5 % of a shading
+        // pass, measured on scene 3).
+        if !COMPRESS_PERMUTES && L::all(keep) {
             // By reference: by value, the rows were copied with a call of `memcpy`.
             self.push_lanes(&rows);
             return L::WIDTH as u64;
