@@ -679,8 +679,9 @@ struct HitPoints<L: Lanes> {
 /// object: the lanes of each object the packet hits at once, where every such object's shape and
 /// material have a lane-wise surface and diffuse colour, without a bump map; else (or
 /// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
-/// its ray. Each hit's material and object go to its lane of `objects` (only those of
-/// the lanes that hit, of a packet that returns `Some`, mean anything).
+/// its ray. Each hit's material and object go to its lane of `objects` where that
+/// material reflects or transmits, and in scenes with area lights, for every hit (only
+/// those lanes, of a packet that returns `Some`, mean anything).
 #[inline(always)]
 fn hit_points<L: Lanes>(
     scene: &Scene,
@@ -769,8 +770,11 @@ fn hit_points<L: Lanes>(
                 o.fresnel = o.fresnel | on;
             }
         }
-        for i in set_lanes(lanes) {
-            objects[i] = (material_id, object_id);
+        // Read only by the bounces and by area lights' feelers.
+        if material.may_spawn() || !scene.area_lights.is_empty() {
+            for i in set_lanes(lanes) {
+                objects[i] = (material_id, object_id);
+            }
         }
     }
     if let Some(absorbed) = absorbed {
