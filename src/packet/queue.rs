@@ -89,8 +89,8 @@ impl<const N: usize> Columns<N> {
         }
         // A packet whose lanes are all kept is stored as it is, unless compressing is a
         // permutation a column (AVX-512): then it is compressed too, as a branch on the
-        // mask (which comes late) cost more than the permutations (3–5 % of a shading
-        // pass, measured on scene 3).
+        // mask (which comes late) cost more than the permutations (1–8 % of a shading
+        // pass's fastest time in three measurements on scene 3, W = 8).
         if !COMPRESS_PERMUTES && L::all(keep) {
             // By reference: by value, the rows were copied with a call of `memcpy`.
             self.push_lanes(&rows);
