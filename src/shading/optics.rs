@@ -91,9 +91,7 @@ impl Filter {
         };
         Rgb::new(channel(0), channel(1), channel(2))
     }
-}
 
-impl Filter {
     /// [`Filter::over`] lane by lane, in the lanes `inside` (1 in the others): lane `i` is
     /// `self.over(lengths[i])`, bit for bit. The powers are taken in f64 lanes
     /// ([`powf::exp2`]; its table lookups vectorise as gathers), and again by `powf` only
