@@ -45,9 +45,8 @@ impl SampleRng {
     }
 
     /// [`SampleRng::fork`] by `stream` of the first `lanes` (at most 16) streams at once,
-    /// given and returned as the low and high words of their keys (words 0 and 1 of
-    /// [`SampleRng::to_words`]; a fork's words 2 and 3, its position, are 0; the lanes
-    /// beyond are 0). The same bits as the forks one by one, in lanes of 64-bit integers
+    /// given and returned as the low and high words of their keys
+    /// ([`SampleRng::key_words`]; the lanes beyond are 0). The same bits as the forks one by one, in lanes of 64-bit integers
     /// that vectorise.
     #[inline(always)]
     pub fn fork_keys(keys: &[[u32; 16]; 2], lanes: usize, stream: u64) -> [[u32; 16]; 2] {
@@ -70,31 +69,17 @@ impl SampleRng {
         }
     }
 
-    /// The low and high words of the key (the first two of [`SampleRng::to_words`]):
-    /// all of a stream at its start.
+    /// The low and high words of the key: all of a stream at its start, for storing it
+    /// in columns of numbers ([`SampleRng::from_key_words`] gives it back).
     pub fn key_words(&self) -> [u32; 2] {
-        let [lo, hi, _, _] = self.to_words();
-        [lo, hi]
+        [self.key as u32, (self.key >> 32) as u32]
     }
 
     /// The stream at the start of the key whose words [`SampleRng::key_words`] gave.
     pub fn from_key_words([lo, hi]: [u32; 2]) -> SampleRng {
-        SampleRng::from_words([lo, hi, 0, 0])
-    }
-
-    /// The stream's state as four 32-bit words (key, then position), for storing it in
-    /// columns of numbers; [`SampleRng::from_words`] gives the stream back.
-    pub fn to_words(&self) -> [u32; 4] {
-        let (k, d) = (self.key, self.dimension);
-        [k as u32, (k >> 32) as u32, d as u32, (d >> 32) as u32]
-    }
-
-    /// The stream whose state [`SampleRng::to_words`] gave.
-    pub fn from_words(w: [u32; 4]) -> SampleRng {
-        let word = |lo: u32, hi: u32| u64::from(lo) | u64::from(hi) << 32;
         SampleRng {
-            key: word(w[0], w[1]),
-            dimension: word(w[2], w[3]),
+            key: u64::from(lo) | u64::from(hi) << 32,
+            dimension: 0,
         }
     }
 
@@ -130,10 +115,13 @@ mod tests {
     }
 
     #[test]
-    fn a_stream_comes_back_from_its_words() {
+    fn a_stream_at_its_start_comes_back_from_its_key_words() {
         let mut a = SampleRng::new(u64::MAX, 7, 3).fork(5);
+        let mut b = SampleRng::from_key_words(a.key_words());
+        assert_eq!(b, a.restarted());
         a.next_u64();
-        let mut b = SampleRng::from_words(a.to_words());
+        assert_eq!(b.fork(4), a.fork(4), "a fork does not keep the position");
+        let mut a = a.restarted();
         for _ in 0..10 {
             assert_eq!(a.next_u64(), b.next_u64());
         }
@@ -146,15 +134,15 @@ mod tests {
             r.next_u64(); // a position other than 0, which forks do not keep
             r
         });
-        let words = rngs.map(|r| r.to_words());
+        let words = rngs.map(|r| r.key_words());
         let keys = [words.map(|w| w[0]), words.map(|w| w[1])];
         let forks = SampleRng::fork_keys(&keys, 16, 2);
         assert_eq!(SampleRng::fork_keys(&keys, 5, 2)[1][..5], forks[1][..5]);
         assert_eq!(SampleRng::fork_keys(&keys, 5, 2)[0][5..], [0; 11]);
         for (i, r) in rngs.iter().enumerate() {
             assert_eq!(
-                [forks[0][i], forks[1][i], 0, 0],
-                r.fork(2).to_words(),
+                [forks[0][i], forks[1][i]],
+                r.fork(2).key_words(),
                 "stream {i}"
             );
         }

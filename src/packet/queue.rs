@@ -496,7 +496,7 @@ impl RayQueue {
     }
 
     /// The low and high words of the random streams' keys of the 16 rays from `start`
-    /// (words 0 and 1 of [`SampleRng::to_words`]; those beyond the length mean nothing).
+    /// ([`SampleRng::key_words`]; those beyond the length mean nothing).
     #[inline(always)]
     pub fn rng_keys(&self, start: usize) -> [[u32; 16]; 2] {
         std::array::from_fn(|k| {
