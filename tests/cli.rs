@@ -453,6 +453,37 @@ fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
 }
 
 #[test]
+fn ctrl_c_during_a_sampler_that_shares_samples_keeps_its_last_whole_round() {
+    // Adaptive samples the whole image in rounds (not tile by tile); stopped in a round,
+    // the partial image is the estimate of the rounds before it (black before the first).
+    let dir = scratch("sigint-adaptive");
+    let s5 = scene("scene5.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(&dir)
+        .args(["render", &s5, "-o", "out.png", "--sampler", "adaptive"])
+        .arg("--partial")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the finished part is in out.partial.png"),
+        "{}",
+        stderr(&out)
+    );
+    let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (640, 480));
+    assert!(!dir.join("out.png").exists());
+}
+
+#[test]
 fn the_same_flags_and_seed_give_the_same_bytes_whatever_the_threads() {
     let dir = scratch("determinism");
     let s5 = scene("scene5.toml");

@@ -279,6 +279,25 @@ fn random_sphere_scenes_match_the_reference() {
 }
 
 #[test]
+fn a_render_cancelled_before_it_starts_is_black_and_incomplete() {
+    let mut scene = small("scenes/scene3.toml");
+    let cancelled = AtomicBool::new(true);
+    for name in Sampler::NAMES {
+        scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
+        for tracer in [Tracer::reference(), Tracer::packet()] {
+            let done =
+                render_cancellable(&scene, tracer, Threads::new(2), &|| {}, &cancelled).unwrap();
+            let what = format!("{name}, {}", tracer.name());
+            assert!(!done.complete, "{what}");
+            assert!(
+                done.image.pixels.iter().all(|p| p.to_array() == [0.0; 3]),
+                "{what}: black"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_image_does_not_depend_on_threads_pinning_or_tiles() {
     for path in ["scenes/scene5.toml", "scenes/scene1.toml"] {
         let mut scene = small(path);

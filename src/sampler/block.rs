@@ -143,6 +143,8 @@ pub struct BlockSampler {
     radiance: Vec<Rgb>,
     round_start: usize,
     shot: u64,
+    /// Rounds whose radiance has been submitted.
+    rounds_shaded: u32,
     state: State,
 }
 
@@ -157,6 +159,7 @@ impl BlockSampler {
             radiance: Vec::new(),
             round_start: 0,
             shot: 0,
+            rounds_shaded: 0,
             state: State::Fixed { per_pixel: 0 },
         };
         match *sampler {
@@ -321,6 +324,7 @@ impl BlockSampler {
             self.round().len(),
             "one radiance per sample of the round"
         );
+        self.rounds_shaded += 1;
         match &mut self.state {
             State::Fixed { .. } => {
                 self.radiance.extend_from_slice(radiance);
@@ -532,21 +536,28 @@ impl BlockSampler {
         }
     }
 
-    /// The block's pixels, row-major, once sampling is done.
+    /// The block's pixels, row-major ([`BlockSampler::write_pixels`]).
     pub fn pixels(&self) -> Vec<Rgb> {
         let mut out = vec![Rgb::ZERO; (self.width * self.rows()) as usize];
         self.write_pixels(&mut out);
         out
     }
 
-    /// [`BlockSampler::pixels`], written into `out` (one per pixel of the block).
+    /// The block's pixels from the rounds shaded so far, written into `out` (one per
+    /// pixel of the block). Once sampling is done, that is the sampler's image; before
+    /// (a cancelled render), the estimate of the whole rounds: the lattice refined as
+    /// deep as its shaded points reach, each statistical pixel the mean of its samples so
+    /// far, and black before the first round.
     pub fn write_pixels(&self, out: &mut [Rgb]) {
-        assert!(self.is_done(), "all rounds shaded");
         assert_eq!(
             out.len(),
             (self.width * self.rows()) as usize,
             "a block of pixels"
         );
+        if self.rounds_shaded == 0 {
+            out.fill(Rgb::ZERO);
+            return;
+        }
         match self.state {
             State::Fixed { per_pixel: 1 } => {
                 // The mean of one sample, as the sum below makes it (0 + c: -0 is +0).
@@ -573,6 +584,13 @@ impl BlockSampler {
                 scale,
                 ..
             } => {
+                // Round r shoots the points of the level-r squares: while round r is in
+                // flight (r rounds shaded), squares refine down to level r − 1 only.
+                let depth = if self.is_done() {
+                    depth
+                } else {
+                    depth.min(self.rounds_shaded - 1)
+                };
                 for (i, p) in out.iter_mut().enumerate() {
                     let i = i as u32;
                     let (x, y) = (i % self.width, self.block.y0 + i / self.width);
@@ -776,6 +794,73 @@ mod tests {
         let (_, edge) = run(&s, 8, 8, split);
         assert!(edge > 64 * 16, "{edge} samples for 64 pixels");
         assert!(edge <= 64 * 64);
+    }
+
+    /// Shades the first `rounds` rounds of `sampler` over a `w × h` image whose radiance
+    /// is `f(film)` and stops there, as a cancelled render does; returns the pixels and
+    /// whether sampling was done.
+    fn stop_after(
+        sampler: &Sampler,
+        (w, h): (u32, u32),
+        rounds: usize,
+        f: impl Fn(Vec2) -> Rgb,
+    ) -> (Vec<Rgb>, bool) {
+        let mut s = BlockSampler::new(sampler, w, Block { y0: 0, y1: h }, 7);
+        for _ in 0..rounds {
+            let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+            s.submit(&r);
+        }
+        (s.pixels(), s.is_done())
+    }
+
+    #[test]
+    fn a_stopped_sampler_gives_the_estimate_of_its_whole_rounds() {
+        let edge = |f: Vec2| {
+            if f.x + 0.4 * f.y < 3.1 {
+                Rgb::ONE
+            } else {
+                Rgb::ZERO
+            }
+        };
+        let size = (6, 4);
+        for name in Sampler::NAMES {
+            let (pixels, done) = stop_after(&sampler(name), size, 0, edge);
+            assert!(!done, "{name}");
+            assert!(pixels.iter().all(|&p| p == Rgb::ZERO), "{name}: black");
+        }
+        // The lattice after round r is the lattice of depth r − 1, finished.
+        let Sampler::Adaptive { threshold, depth } = sampler("adaptive") else {
+            unreachable!()
+        };
+        for rounds in 1..=depth as usize {
+            let (pixels, done) = stop_after(&sampler("adaptive"), size, rounds, edge);
+            assert!(!done, "the edge refines to depth {depth}");
+            let shallower = Sampler::Adaptive {
+                threshold,
+                depth: rounds as u32 - 1,
+            };
+            assert_eq!(
+                pixels,
+                run(&shallower, size.0, size.1, edge).0,
+                "round {rounds}"
+            );
+        }
+        assert_eq!(
+            stop_after(&sampler("adaptive"), size, 1, edge).0,
+            run(&sampler("quincunx"), size.0, size.1, edge).0
+        );
+        // Each statistical pixel, the mean of its first batch.
+        let Sampler::Statistical { threshold, .. } = sampler("statistical") else {
+            unreachable!()
+        };
+        let one_batch = Sampler::Statistical {
+            threshold,
+            max: Sampler::STATISTICAL_BATCH,
+        };
+        let split = |f: Vec2| Rgb::splat(f.x.fract());
+        let (pixels, done) = stop_after(&sampler("statistical"), size, 1, split);
+        assert!(!done);
+        assert_eq!(pixels, run(&one_batch, size.0, size.1, split).0);
     }
 
     #[test]
