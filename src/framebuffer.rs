@@ -1,15 +1,24 @@
-//! The linear float framebuffer both tracers render into.
+//! The linear float framebuffer both tracers render into, and the unwritten one a render
+//! fills tile by tile.
 //!
-//! An image of 640×480 takes 3.5 MiB. Its memory is taken zeroed from the allocator
-//! (`calloc`: fresh pages from the system are zero already), not written black by a pass
-//! of ours, so each page is first touched by the tile that writes its pixels, on that
-//! tile's thread. Huge pages (`madvise(MADV_HUGEPAGE)`) were tried and dropped: on this
-//! machine their first touch sometimes stalled a render for 15 ms while the kernel
-//! compacted memory, and over 40 alternated renders of scene 3 (W = 8, one thread)
-//! they were no faster: 14.6 against 14.4 ms at the fastest, 19.7 against 19.3 in the
-//! median.
+//! An image of 640×480 takes 3.5 MiB. A render takes its memory unwritten
+//! ([`Unwritten`]): each tile writes each of its pixels once, on its own thread, so no
+//! pass of ours writes the image black first. That matters in a process that renders
+//! again and again (a benchmark): after the first images are freed, glibc keeps such
+//! blocks in its heap, and memory taken zeroed from there is cleared by `calloc` on the
+//! calling thread, 0.12 ms a 640×480 image on this machine, while the workers wait. In a
+//! fresh process the pages come from the system either way and are first touched by the
+//! tile that writes them. Huge pages (`madvise(MADV_HUGEPAGE)`) were tried and dropped:
+//! on this machine their first touch sometimes stalled a render for 15 ms while the
+//! kernel compacted memory, and over 40 alternated renders of scene 3 (W = 8, one
+//! thread) they were no faster: 14.6 against 14.4 ms at the fastest, 19.7 against 19.3
+//! in the median.
 
 use std::alloc::{self, Layout};
+use std::mem::MaybeUninit;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
 
 use crate::math::Rgb;
 
@@ -33,6 +42,89 @@ impl Framebuffer {
 
     pub fn pixel(&self, x: u32, y: u32) -> Rgb {
         self.pixels[y as usize * self.width as usize + x as usize]
+    }
+}
+
+/// A framebuffer being rendered: its pixels not written yet, handed out in disjoint
+/// chunks, each of which is written whole, once ([`UnwrittenChunk::write`]).
+pub struct Unwritten {
+    width: u32,
+    height: u32,
+    pixels: Box<[MaybeUninit<Rgb>]>,
+    /// Pixels the chunks have written.
+    written: AtomicUsize,
+}
+
+impl Unwritten {
+    pub fn new(width: u32, height: u32) -> Unwritten {
+        Unwritten {
+            width,
+            height,
+            pixels: Box::new_uninit_slice(width as usize * height as usize),
+            written: AtomicUsize::new(0),
+        }
+    }
+
+    /// The whole image as one chunk.
+    pub fn all(&mut self) -> UnwrittenChunk<'_> {
+        UnwrittenChunk {
+            pixels: &mut self.pixels,
+            written: &self.written,
+        }
+    }
+
+    /// The image in chunks of `len` pixels (the last may be shorter), in parallel.
+    pub fn par_chunks(
+        &mut self,
+        len: usize,
+    ) -> impl IndexedParallelIterator<Item = UnwrittenChunk<'_>> {
+        let written = &self.written;
+        self.pixels
+            .par_chunks_mut(len)
+            .map(move |pixels| UnwrittenChunk { pixels, written })
+    }
+
+    /// The image, once every pixel is written.
+    ///
+    /// # Panics
+    /// If a chunk of it was not written.
+    pub fn finish(self) -> Framebuffer {
+        let len = self.pixels.len();
+        let written = self.written.into_inner();
+        assert_eq!(written, len, "every pixel of the image written");
+        // SAFETY: chunks are disjoint (taken from one `&mut` borrow of the pixels), each
+        // written whole by `UnwrittenChunk::write`, which takes it by value, so at most
+        // once; their lengths add up to every pixel of the image, so each was written.
+        let pixels = unsafe { self.pixels.assume_init() };
+        Framebuffer {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
+}
+
+/// Pixels of an [`Unwritten`] framebuffer, row-major.
+pub struct UnwrittenChunk<'a> {
+    pixels: &'a mut [MaybeUninit<Rgb>],
+    written: &'a AtomicUsize,
+}
+
+impl UnwrittenChunk<'_> {
+    pub fn len(&self) -> usize {
+        self.pixels.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pixels.is_empty()
+    }
+
+    /// Writes pixel `i` of the chunk as `pixel(i)`, for every `i`, in order.
+    pub fn write(self, mut pixel: impl FnMut(usize) -> Rgb) {
+        for (i, p) in self.pixels.iter_mut().enumerate() {
+            p.write(pixel(i));
+        }
+        self.written.fetch_add(self.pixels.len(), Ordering::Relaxed);
     }
 }
 
@@ -69,6 +161,40 @@ mod tests {
             fb.pixels.fill(Rgb::ONE);
             assert!(fb.pixels.iter().all(|&c| c == Rgb::ONE), "{width}×{height}");
         }
+    }
+
+    #[test]
+    fn unwritten_framebuffers_take_each_chunks_pixels() {
+        for (width, height, chunk) in [(640, 480, 640 * 4), (7, 5, 3), (3, 0, 2), (1, 1, 1)] {
+            let mut image = Unwritten::new(width, height);
+            image
+                .par_chunks(chunk)
+                .enumerate()
+                .for_each(|(c, pixels)| pixels.write(|i| Rgb::splat((c * chunk + i) as f32)));
+            let fb = image.finish();
+            assert_eq!((fb.width, fb.height), (width, height));
+            assert!(
+                fb.pixels
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &p)| p == Rgb::splat(i as f32))
+            );
+        }
+        let mut whole = Unwritten::new(4, 2);
+        whole.all().write(|i| Rgb::splat(i as f32 + 0.5));
+        assert_eq!(whole.finish().pixel(3, 1), Rgb::splat(7.5));
+    }
+
+    #[test]
+    #[should_panic(expected = "every pixel of the image written")]
+    fn an_unwritten_chunk_is_caught() {
+        let mut image = Unwritten::new(8, 8);
+        image.par_chunks(16).enumerate().for_each(|(c, pixels)| {
+            if c != 2 {
+                pixels.write(|_| Rgb::ONE);
+            }
+        });
+        image.finish();
     }
 
     #[test]

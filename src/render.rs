@@ -18,6 +18,7 @@ use crate::soa::Soa;
 use crate::stats::{PassStats, RayCounts};
 
 pub use crate::framebuffer::Framebuffer;
+use crate::framebuffer::Unwritten;
 
 /// Which tracer renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -185,8 +186,8 @@ pub fn render_cancellable(
 ) -> Result<Rendered, rayon::ThreadPoolBuildError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
-    let mut image = Framebuffer::new(settings.width, settings.height);
-    let width = image.width as usize;
+    let mut image = Unwritten::new(settings.width, settings.height);
+    let width = settings.width as usize;
     let tile_rows = threads.tile_rows.max(1);
     let shader = Shader {
         scene,
@@ -232,17 +233,17 @@ pub fn render_cancellable(
                     sampler.submit(&radiance)
                 });
             }
-            sampler.write_pixels(&mut image.pixels);
+            image.all().write(|i| sampler.pixel(i));
             (0..settings.height).for_each(|_| on_row());
             (totals, sampler.is_done())
         } else {
             let totals = image
-                .pixels
-                .par_chunks_mut(width * tile_rows as usize)
+                .par_chunks(width * tile_rows as usize)
                 .enumerate()
                 .map(|(tile, pixels)| {
                     let mut t = (RayCounts::default(), PassStats::default(), 0);
                     if cancelled() {
+                        pixels.write(|_| Rgb::ZERO);
                         return t;
                     }
                     let y0 = tile as u32 * tile_rows;
@@ -261,7 +262,7 @@ pub fn render_cancellable(
                             sampler.submit(&radiance)
                         });
                     }
-                    sampler.write_pixels(pixels);
+                    pixels.write(|i| sampler.pixel(i));
                     (block.y0..block.y1).for_each(|_| on_row());
                     t.2 = block.y1 - block.y0;
                     t
@@ -275,7 +276,7 @@ pub fn render_cancellable(
     });
     let ((counts, passes), complete) = totals;
     Ok(Rendered {
-        image,
+        image: image.finish(),
         counts,
         passes,
         complete,

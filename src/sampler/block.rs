@@ -536,46 +536,35 @@ impl BlockSampler {
         }
     }
 
-    /// The block's pixels, row-major ([`BlockSampler::write_pixels`]).
+    /// The block's pixels, row-major ([`BlockSampler::pixel`]).
     pub fn pixels(&self) -> Vec<Rgb> {
-        let mut out = vec![Rgb::ZERO; (self.width * self.rows()) as usize];
-        self.write_pixels(&mut out);
-        out
+        (0..(self.width * self.rows()) as usize)
+            .map(|i| self.pixel(i))
+            .collect()
     }
 
-    /// The block's pixels from the rounds shaded so far, written into `out` (one per
-    /// pixel of the block). Once sampling is done, that is the sampler's image; before
-    /// (a cancelled render), the estimate of the whole rounds: the lattice refined as
-    /// deep as its shaded points reach, each statistical pixel the mean of its samples so
-    /// far, and black before the first round.
-    pub fn write_pixels(&self, out: &mut [Rgb]) {
-        assert_eq!(
-            out.len(),
-            (self.width * self.rows()) as usize,
-            "a block of pixels"
-        );
+    /// Pixel `i` of the block (row-major) from the rounds shaded so far. Once sampling is
+    /// done, that is the sampler's image; before (a cancelled render), the estimate of
+    /// the whole rounds: the lattice refined as deep as its shaded points reach, each
+    /// statistical pixel the mean of its samples so far, and black before the first round.
+    #[inline]
+    pub fn pixel(&self, i: usize) -> Rgb {
         if self.rounds_shaded == 0 {
-            out.fill(Rgb::ZERO);
-            return;
+            return Rgb::ZERO;
         }
         match self.state {
-            State::Fixed { per_pixel: 1 } => {
-                // The mean of one sample, as the sum below makes it (0 + c: -0 is +0).
-                for (p, &c) in out.iter_mut().zip(&self.radiance) {
-                    *p = Rgb::ZERO + c;
-                }
-            }
+            // The mean of one sample, as the sum below makes it (0 + c: -0 is +0).
+            State::Fixed { per_pixel: 1 } => Rgb::ZERO + self.radiance[i],
             State::Fixed { per_pixel } => {
                 // The mean. Dividing by a power of two is multiplying by its reciprocal,
-                // which is exact: the same bits, without the divisions.
+                // which is exact: the same bits, without the division.
+                let sum = self.radiance[i * per_pixel..(i + 1) * per_pixel]
+                    .iter()
+                    .sum::<Rgb>();
                 let n = per_pixel as f32;
-                let exact = per_pixel.is_power_of_two().then(|| 1.0 / n);
-                for (p, c) in out.iter_mut().zip(self.radiance.chunks(per_pixel)) {
-                    let sum = c.iter().sum::<Rgb>();
-                    *p = match exact {
-                        Some(reciprocal) => sum * reciprocal,
-                        None => sum / n,
-                    };
+                match per_pixel.is_power_of_two() {
+                    true => sum * (1.0 / n),
+                    false => sum / n,
                 }
             }
             State::Lattice {
@@ -591,23 +580,17 @@ impl BlockSampler {
                 } else {
                     depth.min(self.rounds_shaded - 1)
                 };
-                for (i, p) in out.iter_mut().enumerate() {
-                    let i = i as u32;
-                    let (x, y) = (i % self.width, self.block.y0 + i / self.width);
-                    let sq = Square {
-                        x: x * scale,
-                        y: y * scale,
-                        size: scale,
-                        depth: 0,
-                    };
-                    *p = self.square_value(sq, threshold, depth);
-                }
+                let i = i as u32;
+                let (x, y) = (i % self.width, self.block.y0 + i / self.width);
+                let sq = Square {
+                    x: x * scale,
+                    y: y * scale,
+                    size: scale,
+                    depth: 0,
+                };
+                self.square_value(sq, threshold, depth)
             }
-            State::Statistical { ref stats, .. } => {
-                for (p, s) in out.iter_mut().zip(stats) {
-                    *p = s.sum / s.n as f32;
-                }
-            }
+            State::Statistical { ref stats, .. } => stats[i].sum / stats[i].n as f32,
         }
     }
 }
