@@ -4,8 +4,8 @@
 use std::sync::Arc;
 
 use crate::math::spherical::{angular_from_direction, latlong_from_direction};
-use crate::math::{Mat3, Rgb, Vec3, from_glam, to_glam};
-use crate::texture::{ImageMap, Wrap};
+use crate::math::{Mat3, Rgb, Vec2, Vec3, from_glam, to_glam};
+use crate::texture::{Footprint, ImageMap, Wrap};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mapping {
@@ -51,31 +51,87 @@ impl Background {
         self.constant().unwrap_or_else(|| self.probe_radiance(dir))
     }
 
+    /// [`Background::radiance`] of each direction of `dirs`, into `out` (the same bits).
+    /// A probe finds every direction's texels first, asking the caches for them, then
+    /// filters them: a lookup into a large probe (6 MiB at 1024 × 512) mostly misses the
+    /// caches, and this way the misses overlap instead of each waiting for the last.
+    pub fn radiance_of_each(&self, dirs: &[Vec3], out: &mut [Rgb]) {
+        assert_eq!(dirs.len(), out.len(), "a radiance for each direction");
+        let (map, wrap_u, intensity) = match self {
+            Background::Constant(c) => return out.fill(*c),
+            Background::Probe {
+                map,
+                mapping,
+                intensity,
+                ..
+            } => (map, mapping.wrap_u(), *intensity),
+        };
+        const BATCH: usize = 16;
+        let mut footprints = [Footprint::default(); BATCH];
+        for (dirs, out) in dirs.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
+            for (f, &dir) in footprints.iter_mut().zip(dirs) {
+                let footprint = map.footprint(self.probe_uv(dir), wrap_u, Wrap::Clamp);
+                map.prefetch(footprint);
+                *f = footprint;
+            }
+            for (out, &f) in out.iter_mut().zip(&footprints) {
+                *out = intensity * map.filter(f);
+            }
+        }
+    }
+
     /// [`Background::radiance`] of a probe.
     #[inline(never)]
     fn probe_radiance(&self, dir: Vec3) -> Rgb {
+        self.probe_lookup(self.probe_uv(dir))
+    }
+
+    /// Where a probe looks up direction `dir`.
+    #[inline(always)]
+    fn probe_uv(&self, dir: Vec3) -> Vec2 {
         let Background::Probe {
-            map,
-            mapping,
-            to_probe,
-            intensity,
+            mapping, to_probe, ..
         } = self
         else {
             unreachable!("a probe");
         };
         let d = from_glam(*to_probe * to_glam(dir));
-        let texel = match mapping {
-            Mapping::LatLong => map.bilinear(latlong_from_direction(d), Wrap::Repeat, Wrap::Clamp),
-            Mapping::Angular => map.bilinear(angular_from_direction(d), Wrap::Clamp, Wrap::Clamp),
+        match mapping {
+            Mapping::LatLong => latlong_from_direction(d),
+            Mapping::Angular => angular_from_direction(d),
+        }
+    }
+
+    /// A probe's radiance at `uv` ([`Background::probe_uv`]).
+    #[inline(always)]
+    fn probe_lookup(&self, uv: Vec2) -> Rgb {
+        let Background::Probe {
+            map,
+            mapping,
+            intensity,
+            ..
+        } = self
+        else {
+            unreachable!("a probe");
         };
-        *intensity * texel
+        *intensity * map.bilinear(uv, mapping.wrap_u(), Wrap::Clamp)
+    }
+}
+
+impl Mapping {
+    /// How a map of this mapping wraps across u: a lat-long map's u is the longitude,
+    /// which goes round; an angular map's is a coordinate on its disc. Both clamp in v.
+    fn wrap_u(self) -> Wrap {
+        match self {
+            Mapping::LatLong => Wrap::Repeat,
+            Mapping::Angular => Wrap::Clamp,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Vec2;
 
     /// A probe whose texel (x, y) holds (x, y, 0): the lookup says where it landed.
     fn coordinates(width: u32, height: u32) -> Arc<ImageMap> {
@@ -116,6 +172,42 @@ mod tests {
         assert_eq!(landed(&ang, -Vec3::Y), Vec2::new(4.5, 7.0));
         // +z is the rim: the bottom row, clamped.
         assert_eq!(landed(&ang, Vec3::Z), Vec2::new(4.5, 9.0));
+    }
+
+    #[test]
+    fn the_radiance_of_each_direction_is_its_radiance() {
+        // A map with different texels everywhere, so that any wrong texel or weight shows.
+        let texels = (0..64 * 32)
+            .map(|i| Rgb::new((i % 97) as f32, (i % 89) as f32 * 0.5, (i / 64) as f32))
+            .collect();
+        let map = Arc::new(ImageMap::new(64, 32, texels));
+        // Directions everywhere, the poles, the seam and the axes among them; more than
+        // one batch, and a last one that is not full.
+        let mut dirs: Vec<Vec3> = (0..237)
+            .map(|i| {
+                let (a, b) = (i as f32 * 0.731, i as f32 * 0.377);
+                Vec3::new(a.cos() * b.sin(), b.cos(), a.sin() * b.sin()).normalize()
+            })
+            .collect();
+        dirs.extend([Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]);
+        for mapping in [Mapping::LatLong, Mapping::Angular] {
+            let bg = Background::probe(Arc::clone(&map), mapping, 33.0, 1.5);
+            for n in [0, 1, 16, dirs.len()] {
+                let mut out = vec![Rgb::splat(-1.0); n];
+                bg.radiance_of_each(&dirs[..n], &mut out);
+                for (d, c) in dirs.iter().zip(&out) {
+                    let one = bg.radiance(*d);
+                    assert_eq!(
+                        c.to_array().map(f32::to_bits),
+                        one.to_array().map(f32::to_bits)
+                    );
+                }
+            }
+        }
+        let sky = Background::Constant(Rgb::new(0.1, 0.2, 0.3));
+        let mut out = vec![Rgb::ZERO; 20];
+        sky.radiance_of_each(&dirs[..20], &mut out);
+        assert!(out.iter().all(|&c| c == Rgb::new(0.1, 0.2, 0.3)));
     }
 
     #[test]

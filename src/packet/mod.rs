@@ -349,12 +349,18 @@ fn shade<L: Lanes>(
             false => None,
             true => hit_points(scene, &rays, queue, (t, id, hit), hits, start, &mut objects),
         };
+        // The misses' backgrounds, all looked up before any is added: a probe's, or any
+        // for ray-by-ray shading (a constant one is added lane-wise below).
+        let missed = match background.is_none() || points.is_none() {
+            true => misses(scene, queue, start, (used_lanes & !hit).bits()),
+            false => [Rgb::ZERO; 16],
+        };
         let Some(h) = points else {
             for r in start..start + used {
                 match hits.get(r) {
                     // As `QueueSink::radiance` adds it.
                     None => {
-                        let miss = whitted::miss(scene, &queue.ray(r));
+                        let miss = missed[r - start];
                         radiance.add(queue.slot(r) as usize, queue.weight(r) * miss);
                     }
                     Some(hit) => {
@@ -381,7 +387,7 @@ fn shade<L: Lanes>(
             Some(c) => (used_lanes, V3::select(h.hit, ambient, V3::broadcast(c))),
             None => (h.hit, ambient),
         };
-        let miss = |r: usize| queue.weight(r) * whitted::miss(scene, &queue.ray(r));
+        let miss = |r: usize| queue.weight(r) * missed[r - start];
         let added = (used_lanes, from_lanes, weights * arriving);
         add_arriving(queue, start, added, miss, radiance, &mut spill);
         // A feeler to each point light, as `whitted::light_sample` makes one ray's.
@@ -476,6 +482,30 @@ fn shade<L: Lanes>(
         }
     }
     (lanewise, spawned)
+}
+
+/// [`whitted::miss`] of each ray `start + i` of `queue` whose lane is set in `lanes`, in
+/// lane `i` (black in the others; the same bits): the background of every miss of a
+/// packet at once ([`Background::radiance_of_each`](crate::background::Background)), so
+/// that a probe's lookups overlap.
+#[inline(always)]
+fn misses(scene: &Scene, queue: &RayQueue, start: usize, lanes: u32) -> [Rgb; 16] {
+    let mut out = [Rgb::ZERO; 16];
+    if lanes == 0 {
+        return out;
+    }
+    let (mut dirs, mut missed) = ([Vec3::ZERO; 16], [Rgb::ZERO; 16]);
+    let n = lanes.count_ones() as usize;
+    for (k, i) in set_lanes(lanes).enumerate() {
+        dirs[k] = queue.ray(start + i).dir;
+    }
+    scene
+        .background
+        .radiance_of_each(&dirs[..n], &mut missed[..n]);
+    for (k, i) in set_lanes(lanes).enumerate() {
+        out[i] = missed[k];
+    }
+    out
 }
 
 /// Adds to the sample of each ray `start + i` of `queue` in the lanes `lanes` what

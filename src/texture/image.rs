@@ -97,10 +97,15 @@ impl ImageMap {
     /// The bilinearly filtered value at `uv` (v down; texel (x, y) has its centre at
     /// ((x + ½)/width, (y + ½)/height), where the lookup returns it exactly).
     pub fn bilinear(&self, uv: Vec2, wrap_u: Wrap, wrap_v: Wrap) -> Rgb {
+        self.filter(self.footprint(uv, wrap_u, wrap_v))
+    }
+
+    /// The texels [`ImageMap::bilinear`] reads at `uv`, and their weights.
+    #[inline]
+    pub fn footprint(&self, uv: Vec2, wrap_u: Wrap, wrap_v: Wrap) -> Footprint {
         let x = uv.x * self.width as f32 - 0.5;
         let y = uv.y * self.height as f32 - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
         let index = |i: f32, n: u32, wrap: Wrap| -> u32 {
             let i = i as i64;
             match wrap {
@@ -110,18 +115,60 @@ impl ImageMap {
                 Wrap::Clamp => i.clamp(0, n as i64 - 1) as u32,
             }
         };
-        let (xa, xb) = (
-            index(x0, self.width, wrap_u),
-            index(x0 + 1.0, self.width, wrap_u),
-        );
-        let (ya, yb) = (
-            index(y0, self.height, wrap_v),
-            index(y0 + 1.0, self.height, wrap_v),
-        );
+        Footprint {
+            x: [
+                index(x0, self.width, wrap_u),
+                index(x0 + 1.0, self.width, wrap_u),
+            ],
+            y: [
+                index(y0, self.height, wrap_v),
+                index(y0 + 1.0, self.height, wrap_v),
+            ],
+            fx: x - x0,
+            fy: y - y0,
+        }
+    }
+
+    /// The weighted sum of a footprint's texels.
+    #[inline]
+    pub fn filter(&self, f: Footprint) -> Rgb {
+        let ([xa, xb], [ya, yb], fx, fy) = (f.x, f.y, f.fx, f.fy);
         let top = self.texel(xa, ya) * (1.0 - fx) + self.texel(xb, ya) * fx;
         let bottom = self.texel(xa, yb) * (1.0 - fx) + self.texel(xb, yb) * fx;
         top * (1.0 - fy) + bottom * fy
     }
+
+    /// Asks for a footprint's texels to be brought into the caches ahead of
+    /// [`ImageMap::filter`], which does not then wait for them one lookup after another
+    /// (x86-64; elsewhere nothing).
+    #[inline]
+    pub fn prefetch(&self, f: Footprint) {
+        #[cfg(target_arch = "x86_64")]
+        for y in f.y {
+            for x in f.x {
+                let texel: *const Rgb = &self.texels[y as usize * self.width as usize + x as usize];
+                // SAFETY: a prefetch only hints; it reads nothing and cannot fault (and
+                // the address is a texel's).
+                unsafe {
+                    std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                        texel.cast(),
+                    )
+                };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = f;
+    }
+}
+
+/// The four texels of a bilinear lookup, columns `x` and rows `y`, and the weights of
+/// the second column and row.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Footprint {
+    x: [u32; 2],
+    y: [u32; 2],
+    fx: f32,
+    fy: f32,
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@ mod image;
 
 use std::sync::Arc;
 
-pub use image::{Encoding, ImageMap, Wrap};
+pub use image::{Encoding, Footprint, ImageMap, Wrap};
 
 use crate::math::lanes::{Lanes, V3};
 use crate::math::{Rgb, Vec2};
