@@ -212,7 +212,7 @@ pub fn render_cancellable(
             });
             let chunk = width * tile_rows as usize;
             while !sampler.is_done() {
-                let round = timed(&mut totals.1.sample, 0, || sampler.round());
+                let round = sampler.round();
                 totals.1.sample.rays += round.len() as u64;
                 let (radiance, t): (Vec<Vec<Rgb>>, Vec<(RayCounts, PassStats)>) = round
                     .par_chunks(chunk)
@@ -255,7 +255,7 @@ pub fn render_cancellable(
                         BlockSampler::new(&settings.sampler, settings.width, block, settings.seed)
                     });
                     while !sampler.is_done() {
-                        let samples = timed(&mut t.1.sample, 0, || sampler.round());
+                        let samples = sampler.round();
                         t.1.sample.rays += samples.len() as u64;
                         let radiance = shader.shade(samples, &mut t.0, &mut t.1);
                         timed(&mut t.1.reconstruct, radiance.len(), || {
