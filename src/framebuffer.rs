@@ -45,12 +45,14 @@ impl Framebuffer {
     }
 }
 
-/// A framebuffer being rendered: its pixels not written yet, handed out in disjoint
-/// chunks, each of which is written whole, once ([`UnwrittenChunk::write`]).
+/// A framebuffer being rendered: its pixels not written yet, handed out once, in
+/// disjoint chunks, each of which is written whole, once ([`UnwrittenChunk::write`]).
 pub struct Unwritten {
     width: u32,
     height: u32,
     pixels: Box<[MaybeUninit<Rgb>]>,
+    /// Whether the pixels have been handed out.
+    handed_out: bool,
     /// Pixels the chunks have written.
     written: AtomicUsize,
 }
@@ -61,12 +63,17 @@ impl Unwritten {
             width,
             height,
             pixels: Box::new_uninit_slice(width as usize * height as usize),
+            handed_out: false,
             written: AtomicUsize::new(0),
         }
     }
 
     /// The whole image as one chunk.
+    ///
+    /// # Panics
+    /// If the pixels were handed out before.
     pub fn all(&mut self) -> UnwrittenChunk<'_> {
+        self.hand_out();
         UnwrittenChunk {
             pixels: &mut self.pixels,
             written: &self.written,
@@ -74,14 +81,28 @@ impl Unwritten {
     }
 
     /// The image in chunks of `len` pixels (the last may be shorter), in parallel.
+    ///
+    /// # Panics
+    /// If the pixels were handed out before.
     pub fn par_chunks(
         &mut self,
         len: usize,
     ) -> impl IndexedParallelIterator<Item = UnwrittenChunk<'_>> {
+        self.hand_out();
         let written = &self.written;
         self.pixels
             .par_chunks_mut(len)
             .map(move |pixels| UnwrittenChunk { pixels, written })
+    }
+
+    /// Once only: a chunk handed out twice could be written twice, and the count of
+    /// pixels written would then no longer say that each was.
+    fn hand_out(&mut self) {
+        assert!(
+            !self.handed_out,
+            "an unwritten image's pixels are handed out once"
+        );
+        self.handed_out = true;
     }
 
     /// The image, once every pixel is written.
@@ -92,9 +113,10 @@ impl Unwritten {
         let len = self.pixels.len();
         let written = self.written.into_inner();
         assert_eq!(written, len, "every pixel of the image written");
-        // SAFETY: chunks are disjoint (taken from one `&mut` borrow of the pixels), each
-        // written whole by `UnwrittenChunk::write`, which takes it by value, so at most
-        // once; their lengths add up to every pixel of the image, so each was written.
+        // SAFETY: the pixels were handed out once (`hand_out`), so the chunks are
+        // disjoint, and each is written whole by `UnwrittenChunk::write`, which takes it
+        // by value, so at most once; the lengths written add up to every pixel of the
+        // image, so each was written.
         let pixels = unsafe { self.pixels.assume_init() };
         Framebuffer {
             width: self.width,
@@ -111,14 +133,6 @@ pub struct UnwrittenChunk<'a> {
 }
 
 impl UnwrittenChunk<'_> {
-    pub fn len(&self) -> usize {
-        self.pixels.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.pixels.is_empty()
-    }
-
     /// Writes pixel `i` of the chunk as `pixel(i)`, for every `i`, in order.
     pub fn write(self, mut pixel: impl FnMut(usize) -> Rgb) {
         for (i, p) in self.pixels.iter_mut().enumerate() {
@@ -194,6 +208,21 @@ mod tests {
                 pixels.write(|_| Rgb::ONE);
             }
         });
+        image.finish();
+    }
+
+    #[test]
+    #[should_panic(expected = "handed out once")]
+    fn an_unwritten_image_is_handed_out_once() {
+        // Half the chunks written twice would count as every pixel written.
+        let mut image = Unwritten::new(8, 8);
+        for _ in 0..2 {
+            image.par_chunks(16).enumerate().for_each(|(c, pixels)| {
+                if c < 2 {
+                    pixels.write(|_| Rgb::ONE);
+                }
+            });
+        }
         image.finish();
     }
 

@@ -486,8 +486,8 @@ fn shade<L: Lanes>(
 
 /// [`whitted::miss`] of each ray `start + i` of `queue` whose lane is set in `lanes`, in
 /// lane `i` (black in the others; the same bits): the background of every miss of a
-/// packet at once ([`Background::radiance_of_each`](crate::background::Background)), so
-/// that a probe's lookups overlap.
+/// packet at once ([`radiance_of_each`](crate::background::Background::radiance_of_each)),
+/// so that a probe's lookups overlap.
 #[inline(always)]
 fn misses(scene: &Scene, queue: &RayQueue, start: usize, lanes: u32) -> [Rgb; 16] {
     let mut out = [Rgb::ZERO; 16];
