@@ -32,6 +32,24 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs raypack with `args` in `dir`, sends it SIGINT (Ctrl-C) after `after_ms`
+/// milliseconds, and returns what it left when it stopped.
+fn interrupted(dir: &Path, args: &[&str], after_ms: u64) -> Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(dir)
+        .args(args)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(after_ms));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    child.wait_with_output().unwrap()
+}
+
 #[test]
 fn render_without_a_scene_writes_scene3_png() {
     let dir = scratch("default");
@@ -372,20 +390,9 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
     std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
     let s5 = scene("scene5.toml");
     // Scene 5 under grid4 runs for tens of seconds in a test build.
-    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
-        .current_dir(&dir)
-        .args(["render", &s5, "-o", "out.png", "--sampler", "grid4"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
     let started = std::time::Instant::now();
-    let out = child.wait_with_output().unwrap();
+    let args = ["render", &s5, "-o", "out.png", "--sampler", "grid4"];
+    let out = interrupted(&dir, &args, 1500);
     assert!(
         started.elapsed().as_secs() < 20,
         "the workers stop at the next row"
@@ -408,28 +415,18 @@ fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
     let dir = scratch("sigint-partial");
     std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
     let s5 = scene("scene5.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
-        .current_dir(&dir)
-        .args([
-            "render",
-            &s5,
-            "-o",
-            "out.png",
-            "--sampler",
-            "grid4",
-            "--partial",
-        ])
-        .args(["--threads", "1"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
+    let args = [
+        "render",
+        &s5,
+        "-o",
+        "out.png",
+        "--sampler",
+        "grid4",
+        "--partial",
+        "--threads",
+        "1",
+    ];
+    let out = interrupted(&dir, &args, 2500);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("the finished part is in out.partial.png"),
@@ -458,20 +455,17 @@ fn ctrl_c_during_a_sampler_that_shares_samples_keeps_its_last_whole_round() {
     // the partial image is the estimate of the rounds before it (black before the first).
     let dir = scratch("sigint-adaptive");
     let s5 = scene("scene5.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_raypack"))
-        .current_dir(&dir)
-        .args(["render", &s5, "-o", "out.png", "--sampler", "adaptive"])
-        .arg("--partial")
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
+    // About 4 s in a test build on this machine: stopped in its first rounds.
+    let args = [
+        "render",
+        &s5,
+        "-o",
+        "out.png",
+        "--sampler",
+        "adaptive",
+        "--partial",
+    ];
+    let out = interrupted(&dir, &args, 700);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("the finished part is in out.partial.png"),
