@@ -175,7 +175,8 @@ struct RenderArgs {
     #[arg(long, default_value_t = Threads::TILE_ROWS, value_name = "ROWS")]
     tile_rows: u32,
     /// On Ctrl-C, write what is finished to NAME.partial.EXT beside the output (finished
-    /// tiles, black elsewhere) instead of nothing; the output itself is left as it was.
+    /// tiles, black elsewhere; for quincunx and adaptive the estimate after the last whole
+    /// round) instead of nothing; the output itself is left as it was.
     #[arg(long)]
     partial: bool,
     /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).

@@ -233,7 +233,9 @@ pub fn render_cancellable(
                     sampler.submit(&radiance)
                 });
             }
-            image.all().write(|i| sampler.pixel(i));
+            timed(&mut totals.1.reconstruct, 0, || {
+                image.all().write(|i| sampler.pixel(i))
+            });
             (0..settings.height).for_each(|_| on_row());
             (totals, sampler.is_done())
         } else {
@@ -262,7 +264,9 @@ pub fn render_cancellable(
                             sampler.submit(&radiance)
                         });
                     }
-                    pixels.write(|i| sampler.pixel(i));
+                    timed(&mut t.1.reconstruct, 0, || {
+                        pixels.write(|i| sampler.pixel(i))
+                    });
                     (block.y0..block.y1).for_each(|_| on_row());
                     t.2 = block.y1 - block.y0;
                     t

@@ -180,8 +180,9 @@ pub struct PassStats {
     pub spawned_lanewise: u64,
     /// Any hit of every feeler; unblocked ones add their radiance.
     pub occlude: Pass,
-    /// The sampler taking a round's radiance: pixel estimates, and for the feedback
-    /// samplers the refinement decisions and the next round's samples.
+    /// The sampler taking a round's radiance (for the feedback samplers the refinement
+    /// decisions and the next round's samples), and the pixel estimates written into the
+    /// framebuffer at the end (whose memory a fresh process first touches there).
     pub reconstruct: Pass,
     pub intersect_occupancy: Occupancies,
     pub occlude_occupancy: Occupancies,

@@ -185,7 +185,8 @@ fn random_transformed_scenes_match_the_reference() {
 /// matte, mirror, glossy and glass spheres (some nested in others' glass), a checker
 /// floor and a bump-mapped wall (shaded ray by ray), two point lights and an area light,
 /// for odd seeds a thin lens of two samples (two rays of one sample per packet), and for
-/// seeds 2 and 3 the shipped probe as background (not constant: misses go ray by ray).
+/// seeds 2 and 3 the shipped probe as background (not constant: a packet's misses are
+/// looked up together, then added ray by ray).
 /// The scene is read as one in `scenes/`, where the probe is.
 fn random_sphere_scene(seed: u64, n: usize) -> String {
     let mut rng = SampleRng::new(seed, 1, 0x5EED);

@@ -382,7 +382,8 @@ fn shade<L: Lanes>(
         let weights = queue.weights(start);
         let ambient = whitted::ambient(h.absorbed, scene.ambient, h.diffuse);
         let slots = queue.slots(start);
-        // The misses take a constant background lane-wise, another ray by ray.
+        // The misses take a constant background lane-wise; a probe's (looked up above
+        // for the whole packet) is added ray by ray.
         let (from_lanes, arriving) = match background {
             Some(c) => (used_lanes, V3::select(h.hit, ambient, V3::broadcast(c))),
             None => (h.hit, ambient),
@@ -724,7 +725,7 @@ fn hit_points<L: Lanes>(
 ) -> Option<HitPoints<L>> {
     let mut rest = hit.bits();
     if rest == 0 {
-        return None; // the background, ray by ray, costs no more
+        return None; // misses only: the caller's ray-by-ray loop adds them, at no cost
     }
     // Beer's law, medium by medium (mostly one): the lanes inside each at once.
     let in_media = queue.in_media::<L>(start) & hit;
