@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use image::RgbImage;
+
 fn raypack(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_raypack"))
         .current_dir(dir)
@@ -48,6 +50,33 @@ fn interrupted(dir: &Path, args: &[&str], after_ms: u64) -> Output {
         .unwrap();
     assert!(killed.success());
     child.wait_with_output().unwrap()
+}
+
+/// Renders scene 5 under `sampler` (and `more` flags) with `--partial` into `out.png` in
+/// `dir`, stops it with Ctrl-C after `after_ms` milliseconds, and checks that it says so
+/// and wrote the whole partial image; returns that image.
+fn stopped_with_partial(dir: &Path, sampler: &str, more: &[&str], after_ms: u64) -> RgbImage {
+    let s5 = scene("scene5.toml");
+    let mut args = vec![
+        "render",
+        &s5,
+        "-o",
+        "out.png",
+        "--sampler",
+        sampler,
+        "--partial",
+    ];
+    args.extend_from_slice(more);
+    let out = interrupted(dir, &args, after_ms);
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the finished part is in out.partial.png"),
+        "{}",
+        stderr(&out)
+    );
+    let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (640, 480));
+    img
 }
 
 #[test]
@@ -414,32 +443,12 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
 fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
     let dir = scratch("sigint-partial");
     std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
-    let s5 = scene("scene5.toml");
-    let args = [
-        "render",
-        &s5,
-        "-o",
-        "out.png",
-        "--sampler",
-        "grid4",
-        "--partial",
-        "--threads",
-        "1",
-    ];
-    let out = interrupted(&dir, &args, 2500);
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("the finished part is in out.partial.png"),
-        "{}",
-        stderr(&out)
-    );
+    let img = stopped_with_partial(&dir, "grid4", &["--threads", "1"], 2500);
     assert_eq!(
         std::fs::read(dir.join("out.png")).unwrap(),
         b"the previous render"
     );
     // The top rows are rendered, the bottom ones (never reached) black.
-    let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
-    assert_eq!((img.width(), img.height()), (640, 480));
     let row_sum = |y: u32| {
         (0..640)
             .map(|x| img.get_pixel(x, y).0.iter().map(|&c| c as u32).sum::<u32>())
@@ -454,26 +463,8 @@ fn ctrl_c_during_a_sampler_that_shares_samples_keeps_its_last_whole_round() {
     // Adaptive samples the whole image in rounds (not tile by tile); stopped in a round,
     // the partial image is the estimate of the rounds before it (black before the first).
     let dir = scratch("sigint-adaptive");
-    let s5 = scene("scene5.toml");
     // About 4 s in a test build on this machine: stopped in its first rounds.
-    let args = [
-        "render",
-        &s5,
-        "-o",
-        "out.png",
-        "--sampler",
-        "adaptive",
-        "--partial",
-    ];
-    let out = interrupted(&dir, &args, 700);
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("the finished part is in out.partial.png"),
-        "{}",
-        stderr(&out)
-    );
-    let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
-    assert_eq!((img.width(), img.height()), (640, 480));
+    stopped_with_partial(&dir, "adaptive", &[], 700);
     assert!(!dir.join("out.png").exists());
 }
 
