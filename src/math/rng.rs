@@ -46,8 +46,8 @@ impl SampleRng {
 
     /// [`SampleRng::fork`] by `stream` of the first `lanes` (at most 16) streams at once,
     /// given and returned as the low and high words of their keys
-    /// ([`SampleRng::key_words`]; the lanes beyond are 0). The same bits as the forks one by one, in lanes of 64-bit integers
-    /// that vectorise.
+    /// ([`SampleRng::key_words`]; the lanes beyond are 0). The same bits as the forks one
+    /// by one, in lanes of 64-bit integers that vectorise.
     #[inline(always)]
     pub fn fork_keys(keys: &[[u32; 16]; 2], lanes: usize, stream: u64) -> [[u32; 16]; 2] {
         let label = fork_label(stream);
