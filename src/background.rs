@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::math::spherical::{angular_from_direction, latlong_from_direction};
-use crate::math::{Mat3, Rgb, Vec2, Vec3, from_glam, to_glam};
+use crate::math::{Mat3, Rgb, Vec3, from_glam, to_glam};
 use crate::texture::{Footprint, ImageMap, Wrap};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,20 +57,15 @@ impl Background {
     /// caches, and this way the misses overlap instead of each waiting for the last.
     pub fn radiance_of_each(&self, dirs: &[Vec3], out: &mut [Rgb]) {
         assert_eq!(dirs.len(), out.len(), "a radiance for each direction");
-        let (map, wrap_u, intensity) = match self {
+        let (map, intensity) = match self {
             Background::Constant(c) => return out.fill(*c),
-            Background::Probe {
-                map,
-                mapping,
-                intensity,
-                ..
-            } => (map, mapping.wrap_u(), *intensity),
+            Background::Probe { map, intensity, .. } => (map, *intensity),
         };
         const BATCH: usize = 16;
         let mut footprints = [Footprint::default(); BATCH];
         for (dirs, out) in dirs.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
             for (f, &dir) in footprints.iter_mut().zip(dirs) {
-                let footprint = map.footprint(self.probe_uv(dir), wrap_u, Wrap::Clamp);
+                let footprint = self.probe_footprint(dir);
                 map.prefetch(footprint);
                 *f = footprint;
             }
@@ -80,58 +75,42 @@ impl Background {
         }
     }
 
-    /// [`Background::radiance`] of a probe.
+    /// [`Background::radiance`] of a probe: its filtered texels at `dir`, scaled.
     #[inline(never)]
     fn probe_radiance(&self, dir: Vec3) -> Rgb {
-        self.probe_lookup(self.probe_uv(dir))
-    }
-
-    /// Where a probe looks up direction `dir`.
-    #[inline(always)]
-    fn probe_uv(&self, dir: Vec3) -> Vec2 {
-        let Background::Probe {
-            mapping, to_probe, ..
-        } = self
-        else {
+        let Background::Probe { map, intensity, .. } = self else {
             unreachable!("a probe");
         };
-        let d = from_glam(*to_probe * to_glam(dir));
-        match mapping {
-            Mapping::LatLong => latlong_from_direction(d),
-            Mapping::Angular => angular_from_direction(d),
-        }
+        *intensity * map.filter(self.probe_footprint(dir))
     }
 
-    /// A probe's radiance at `uv` ([`Background::probe_uv`]).
+    /// The texels a probe filters for direction `dir`.
     #[inline(always)]
-    fn probe_lookup(&self, uv: Vec2) -> Rgb {
+    fn probe_footprint(&self, dir: Vec3) -> Footprint {
         let Background::Probe {
             map,
             mapping,
-            intensity,
+            to_probe,
             ..
         } = self
         else {
             unreachable!("a probe");
         };
-        *intensity * map.bilinear(uv, mapping.wrap_u(), Wrap::Clamp)
-    }
-}
-
-impl Mapping {
-    /// How a map of this mapping wraps across u: a lat-long map's u is the longitude,
-    /// which goes round; an angular map's is a coordinate on its disc. Both clamp in v.
-    fn wrap_u(self) -> Wrap {
-        match self {
-            Mapping::LatLong => Wrap::Repeat,
-            Mapping::Angular => Wrap::Clamp,
-        }
+        let d = from_glam(*to_probe * to_glam(dir));
+        let (uv, wrap_u) = match mapping {
+            // u is the longitude, which goes round.
+            Mapping::LatLong => (latlong_from_direction(d), Wrap::Repeat),
+            // u is a coordinate on the map's disc.
+            Mapping::Angular => (angular_from_direction(d), Wrap::Clamp),
+        };
+        map.footprint(uv, wrap_u, Wrap::Clamp)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec2;
 
     /// A probe whose texel (x, y) holds (x, y, 0): the lookup says where it landed.
     fn coordinates(width: u32, height: u32) -> Arc<ImageMap> {
