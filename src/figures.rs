@@ -81,7 +81,7 @@ pub fn sampler_patterns(seed: u64) -> RgbImage {
         let mut s = BlockSampler::new(&sampler, 1, Block { y0: 0, y1: 1 }, seed);
         while !s.is_done() {
             let radiance: Vec<Rgb> = s.round().iter().map(|q| figure_edge(q.film)).collect();
-            s.submit(&radiance);
+            s.submit(radiance);
         }
         for (q, w) in s.weights(0, 0) {
             let (px, py) = to_panel(q);

@@ -134,9 +134,16 @@ pub struct UnwrittenChunk<'a> {
 
 impl UnwrittenChunk<'_> {
     /// Writes pixel `i` of the chunk as `pixel(i)`, for every `i`, in order.
-    pub fn write(self, mut pixel: impl FnMut(usize) -> Rgb) {
-        for (i, p) in self.pixels.iter_mut().enumerate() {
-            p.write(pixel(i));
+    pub fn write(self, pixel: impl FnMut(usize) -> Rgb) {
+        let len = self.pixels.len();
+        self.write_each((0..len).map(pixel));
+    }
+
+    /// Writes the chunk's pixels from `pixels`, in order: one colour for each.
+    pub fn write_each(self, pixels: impl ExactSizeIterator<Item = Rgb>) {
+        assert_eq!(pixels.len(), self.pixels.len(), "a colour for each pixel");
+        for (p, c) in self.pixels.iter_mut().zip(pixels) {
+            p.write(c);
         }
         self.written.fetch_add(self.pixels.len(), Ordering::Relaxed);
     }
@@ -197,6 +204,17 @@ mod tests {
         let mut whole = Unwritten::new(4, 2);
         whole.all().write(|i| Rgb::splat(i as f32 + 0.5));
         assert_eq!(whole.finish().pixel(3, 1), Rgb::splat(7.5));
+        let mut each = Unwritten::new(4, 2);
+        each.all()
+            .write_each((0..8).map(|i| Rgb::splat(i as f32 - 0.5)));
+        assert_eq!(each.finish().pixel(3, 1), Rgb::splat(6.5));
+    }
+
+    #[test]
+    #[should_panic(expected = "a colour for each pixel")]
+    fn a_chunk_takes_a_colour_for_each_pixel_no_fewer() {
+        let mut image = Unwritten::new(4, 2);
+        image.all().write_each(std::iter::repeat_n(Rgb::ONE, 7));
     }
 
     #[test]

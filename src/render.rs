@@ -230,7 +230,7 @@ pub fn render_cancellable(
                 totals = t.into_iter().fold(totals, add);
                 let radiance = radiance.concat();
                 timed(&mut totals.1.reconstruct, radiance.len(), || {
-                    sampler.submit(&radiance)
+                    sampler.submit(radiance)
                 });
             }
             timed(&mut totals.1.reconstruct, 0, || {
@@ -261,11 +261,12 @@ pub fn render_cancellable(
                         t.1.sample.rays += samples.len() as u64;
                         let radiance = shader.shade(samples, &mut t.0, &mut t.1);
                         timed(&mut t.1.reconstruct, radiance.len(), || {
-                            sampler.submit(&radiance)
+                            sampler.submit(radiance)
                         });
                     }
-                    timed(&mut t.1.reconstruct, 0, || {
-                        pixels.write(|i| sampler.pixel(i))
+                    timed(&mut t.1.reconstruct, 0, || match sampler.fixed_pixels() {
+                        Some(each) => pixels.write_each(each),
+                        None => pixels.write(|i| sampler.pixel(i)),
                     });
                     (block.y0..block.y1).for_each(|_| on_row());
                     t.2 = block.y1 - block.y0;

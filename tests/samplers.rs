@@ -49,7 +49,7 @@ fn rms_error(sampler: &Sampler, slope: f32) -> f32 {
     let mut s = BlockSampler::new(sampler, W, Block { y0: 0, y1: H }, 11);
     while !s.is_done() {
         let radiance: Vec<Rgb> = s.round().iter().map(|q| f(q.film)).collect();
-        s.submit(&radiance);
+        s.submit(radiance);
     }
     rms(&s.pixels(), slope)
 }

@@ -107,12 +107,13 @@ pub fn trace_samples(
     let mut radiance = Vec::with_capacity(samples.len());
     WORKSPACE.with_borrow_mut(|w| {
         for batch in samples.chunks(BATCH) {
-            radiance.extend(match width {
-                Width::W1 => trace::<f32>(w, scene, soa, batch, counts, stats),
-                Width::W4 => trace::<f32x4>(w, scene, soa, batch, counts, stats),
-                Width::W8 => trace::<f32x8>(w, scene, soa, batch, counts, stats),
-                Width::W16 => trace::<f32x16>(w, scene, soa, batch, counts, stats),
-            });
+            let out = &mut radiance;
+            match width {
+                Width::W1 => trace::<f32>(w, scene, soa, batch, counts, stats, out),
+                Width::W4 => trace::<f32x4>(w, scene, soa, batch, counts, stats, out),
+                Width::W8 => trace::<f32x8>(w, scene, soa, batch, counts, stats, out),
+                Width::W16 => trace::<f32x16>(w, scene, soa, batch, counts, stats, out),
+            }
         }
     });
     radiance
@@ -198,6 +199,8 @@ thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::default();
 }
 
+/// Traces one batch of samples through the passes, generation by generation, and
+/// appends each sample's radiance to `out`.
 fn trace<L: Lanes>(
     w: &mut Workspace,
     scene: &Scene,
@@ -205,7 +208,8 @@ fn trace<L: Lanes>(
     samples: &[Sample],
     counts: &mut RayCounts,
     stats: &mut PassStats,
-) -> Vec<Rgb> {
+    out: &mut Vec<Rgb>,
+) {
     let Workspace {
         queue,
         next,
@@ -280,7 +284,7 @@ fn trace<L: Lanes>(
         shadows.iter_mut().for_each(ShadowQueue::clear);
         primary = false;
     }
-    radiance.to_vec()
+    radiance.append_to(out);
 }
 
 /// The queues the shading pass writes.

@@ -797,12 +797,20 @@ impl Radiance {
         }
     }
 
-    /// Each sample's radiance.
-    pub fn to_vec(&self) -> Vec<Rgb> {
+    /// Appends each sample's radiance to `out`, in order.
+    pub fn append_to(&self, out: &mut Vec<Rgb>) {
         let c = &self.0;
         let column = |k: usize| &c.data[k * c.stride..][..c.len];
         let (r, g, b) = (column(0), column(1), column(2));
-        (0..c.len).map(|i| Rgb::new(r[i], g[i], b[i])).collect()
+        out.extend((0..c.len).map(|i| Rgb::new(r[i], g[i], b[i])));
+    }
+
+    /// Each sample's radiance.
+    #[cfg(test)]
+    pub fn to_vec(&self) -> Vec<Rgb> {
+        let mut out = Vec::with_capacity(self.0.len);
+        self.append_to(&mut out);
+        out
     }
 }
 

@@ -317,8 +317,10 @@ impl BlockSampler {
         }
     }
 
-    /// Takes the radiance of the current round, in its order, and prepares the next.
-    pub fn submit(&mut self, radiance: &[Rgb]) {
+    /// Takes the radiance of the current round, in its order, and prepares the next. The
+    /// first round's radiance is kept as it is given, not copied (a fixed pattern has
+    /// only that round).
+    pub fn submit(&mut self, radiance: Vec<Rgb>) {
         assert_eq!(
             radiance.len(),
             self.round().len(),
@@ -327,11 +329,11 @@ impl BlockSampler {
         self.rounds_shaded += 1;
         match &mut self.state {
             State::Fixed { .. } => {
-                self.radiance.extend_from_slice(radiance);
+                self.keep(radiance);
                 self.round_start = self.samples.len();
             }
             State::Lattice { .. } => {
-                self.radiance.extend_from_slice(radiance);
+                self.keep(radiance);
                 self.round_start = self.samples.len();
                 self.refine();
             }
@@ -341,7 +343,7 @@ impl BlockSampler {
                 stats,
                 owners,
             } => {
-                for (&p, &c) in owners.iter().zip(radiance) {
+                for (&p, &c) in owners.iter().zip(&radiance) {
                     let s = &mut stats[p as usize];
                     let l = luminance(c) as f64;
                     s.n += 1;
@@ -360,6 +362,14 @@ impl BlockSampler {
                 });
                 self.statistical_round(&active);
             }
+        }
+    }
+
+    /// Appends a round's radiance to the rounds' before it.
+    fn keep(&mut self, radiance: Vec<Rgb>) {
+        match self.radiance.is_empty() {
+            true => self.radiance = radiance,
+            false => self.radiance.extend_from_slice(&radiance),
         }
     }
 
@@ -543,6 +553,18 @@ impl BlockSampler {
             .collect()
     }
 
+    /// Every pixel of a fixed pattern's block once it is shaded, in order, as
+    /// [`BlockSampler::pixel`] gives them one by one; `None` for the other samplers, and
+    /// before the round is shaded.
+    pub fn fixed_pixels(&self) -> Option<impl ExactSizeIterator<Item = Rgb> + '_> {
+        match self.state {
+            State::Fixed { per_pixel } if self.rounds_shaded > 0 => {
+                Some(self.radiance.chunks_exact(per_pixel).map(mean))
+            }
+            _ => None,
+        }
+    }
+
     /// Pixel `i` of the block (row-major) from the rounds shaded so far. Once sampling is
     /// done, that is the sampler's image; before (a cancelled render), the estimate of
     /// the whole rounds: the lattice refined as deep as its shaded points reach, each
@@ -553,20 +575,7 @@ impl BlockSampler {
             return Rgb::ZERO;
         }
         match self.state {
-            // The mean of one sample, as the sum below makes it (0 + c: -0 is +0).
-            State::Fixed { per_pixel: 1 } => Rgb::ZERO + self.radiance[i],
-            State::Fixed { per_pixel } => {
-                // The mean. Dividing by a power of two is multiplying by its reciprocal,
-                // which is exact: the same bits, without the division.
-                let sum = self.radiance[i * per_pixel..(i + 1) * per_pixel]
-                    .iter()
-                    .sum::<Rgb>();
-                let n = per_pixel as f32;
-                match per_pixel.is_power_of_two() {
-                    true => sum * (1.0 / n),
-                    false => sum / n,
-                }
-            }
+            State::Fixed { per_pixel } => mean(&self.radiance[i * per_pixel..][..per_pixel]),
             State::Lattice {
                 threshold,
                 depth,
@@ -595,6 +604,22 @@ impl BlockSampler {
     }
 }
 
+/// The mean of a pixel's samples' radiance: their sum from black (so one sample's −0 is
+/// +0), divided by their count. Dividing by a power of two is multiplying by its
+/// reciprocal, which is exact: the same bits, without the division.
+#[inline]
+fn mean(samples: &[Rgb]) -> Rgb {
+    if let [c] = samples {
+        return Rgb::ZERO + *c; // the sum below, times 1
+    }
+    let sum = samples.iter().sum::<Rgb>();
+    let n = samples.len() as f32;
+    match samples.len().is_power_of_two() {
+        true => sum * (1.0 / n),
+        false => sum / n,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -606,7 +631,7 @@ mod tests {
         let mut s = BlockSampler::new(sampler, w, Block { y0: 0, y1: h }, 7);
         while !s.is_done() {
             let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
-            s.submit(&r);
+            s.submit(r);
         }
         (s.pixels(), s.samples_shot())
     }
@@ -642,7 +667,7 @@ mod tests {
             let mut s = BlockSampler::new(&sampler(name), 4, Block { y0: 0, y1: 3 }, 2);
             while !s.is_done() {
                 let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
-                s.submit(&r);
+                s.submit(r);
             }
             let pixels = s.pixels();
             for y in 0..3 {
@@ -675,7 +700,7 @@ mod tests {
                     assert!(inside, "{name}: {}", q.film);
                 }
                 let black = vec![Rgb::ZERO; s.round().len()];
-                s.submit(&black);
+                s.submit(black);
             }
         }
     }
@@ -733,7 +758,7 @@ mod tests {
         let mut s = BlockSampler::new(&sampler("adaptive"), 8, Block { y0: 0, y1: 1 }, 7);
         while !s.is_done() {
             let r: Vec<Rgb> = s.round().iter().map(|x| edge(x.film)).collect();
-            s.submit(&r);
+            s.submit(r);
         }
         let (pixels, shot) = (s.pixels(), s.samples_shot());
         assert!(shot > 9 * 2 + 8);
@@ -791,7 +816,7 @@ mod tests {
         let mut s = BlockSampler::new(sampler, w, Block { y0: 0, y1: h }, 7);
         for _ in 0..rounds {
             let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
-            s.submit(&r);
+            s.submit(r);
         }
         (s.pixels(), s.is_done())
     }
@@ -847,6 +872,33 @@ mod tests {
     }
 
     #[test]
+    fn fixed_patterns_give_their_pixels_at_once_as_one_by_one() {
+        let bits = |p: &[Rgb]| -> Vec<[u32; 3]> {
+            p.iter().map(|c| c.to_array().map(f32::to_bits)).collect()
+        };
+        // Negative zeros (black from −0), and values whose sums round.
+        let f = |q: Vec2| Rgb::new(-0.0, q.x.fract() * 0.1, 1.0 / (1.0 + q.y));
+        for name in Sampler::NAMES {
+            let mut s = BlockSampler::new(&sampler(name), 5, Block { y0: 1, y1: 4 }, 3);
+            assert!(s.fixed_pixels().is_none(), "{name}: nothing shaded yet");
+            while !s.is_done() {
+                let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+                s.submit(r);
+            }
+            let one_by_one = s.pixels();
+            match s.fixed_pixels() {
+                Some(at_once) => {
+                    assert!(matches!(s.state, State::Fixed { .. }), "{name}");
+                    let at_once: Vec<Rgb> = at_once.collect();
+                    assert_eq!(bits(&at_once), bits(&one_by_one), "{name}");
+                    assert!(at_once.iter().all(|c| c.x.to_bits() == 0), "{name}: +0");
+                }
+                None => assert!(!matches!(s.state, State::Fixed { .. }), "{name}"),
+            }
+        }
+    }
+
+    #[test]
     fn blocks_give_the_same_pixels_as_the_whole_image_for_unshared_samplers() {
         let f = |f: Vec2| Rgb::new((f.x * 0.37).sin().abs(), (f.y * 0.61).cos().abs(), 0.2);
         for name in ["jitter4", "random", "statistical", "rooks8"] {
@@ -856,7 +908,7 @@ mod tests {
                 let mut s = BlockSampler::new(&sampler(name), 6, Block { y0: y, y1: y + 1 }, 7);
                 while !s.is_done() {
                     let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
-                    s.submit(&r);
+                    s.submit(r);
                 }
                 parts.extend(s.pixels());
             }
@@ -882,7 +934,7 @@ mod tests {
                     out.push(((q.film.x.to_bits(), q.film.y.to_bits()), rng.next_u64()));
                 }
                 let r: Vec<Rgb> = s.round().iter().map(|x| edge(x.film)).collect();
-                s.submit(&r);
+                s.submit(r);
             }
         }
         out.sort_unstable();
