@@ -217,7 +217,12 @@ impl BlockSampler {
                 film: Vec2::new(x as f32, y as f32) + q,
                 rng: SampleRng::new(y as u64 * width as u64 + x as u64, k as u64, seed),
             };
-            if same_everywhere {
+            if same_everywhere && per_pixel == 1 {
+                // One sample a pixel (`single`, the benchmarks' pattern): no count of
+                // samples within the pixel to keep.
+                let q = positions[0];
+                self.samples.extend((0..width).map(|x| sample(x, 0, q)));
+            } else if same_everywhere {
                 let (mut x, mut k) = (0, 0);
                 let row = (0..width as usize * per_pixel).map(|_| {
                     let s = sample(x, k, positions[k]);
