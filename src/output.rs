@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use image::{ImageFormat, Rgb32FImage, RgbImage};
 
-use crate::math::color::srgb8;
+use crate::math::color::Srgb8;
 use crate::math::{Rgb, luminance};
 use crate::render::Framebuffer;
 use crate::scene::ToneMap;
@@ -58,11 +58,12 @@ pub fn tone_map(c: Rgb, tone_map: ToneMap) -> Rgb {
 
 /// The 8-bit sRGB image of `fb`.
 pub fn to_srgb8(fb: &Framebuffer, tm: ToneMap) -> RgbImage {
+    let codes = Srgb8::get();
     let bytes = fb
         .pixels
         .iter()
         .flat_map(|&c| tone_map(c, tm).to_array())
-        .map(srgb8)
+        .map(|x| codes.code(x))
         .collect();
     RgbImage::from_raw(fb.width, fb.height, bytes).expect("buffer matches the framebuffer size")
 }

@@ -19,13 +19,65 @@ pub fn srgb_encode(x: f32) -> f32 {
 }
 
 /// The 8-bit sRGB code of linear `x`: `round(255 · srgb_encode(x))`, saturated to 0..=255
-/// (NaN gives 0). Exactly that value, found without a `powf`: by binary search among the
-/// 255 linear values at which the code steps up, computed once from [`srgb_encode`]
-/// itself (which is monotonic).
+/// (NaN gives 0). Exactly that value, found without a `powf` ([`Srgb8`]).
 pub fn srgb8(x: f32) -> u8 {
-    static STEPS: OnceLock<[f32; 255]> = OnceLock::new();
-    let steps = STEPS.get_or_init(|| std::array::from_fn(|k| first_with_code(k as u8 + 1)));
-    steps.partition_point(|&step| step <= x) as u8
+    Srgb8::get().code(x)
+}
+
+/// [`srgb8`]'s tables, made once from [`srgb_encode`] itself (which is monotonic): the 255
+/// linear values at which the code steps up, and for each bucket of floats that share
+/// their sign, exponent and first seven mantissa bits, the code of its least float. A
+/// bucket spans at most one step (asserted as the table is made), so a code is one
+/// lookup and one comparison: no search, whose branches a CPU mispredicts.
+pub struct Srgb8 {
+    /// `steps[k]`: the least `x` whose code is at least `k + 1`.
+    steps: [f32; 255],
+    /// The code of each bucket's least float, from the bucket of `steps[0]`.
+    first: Box<[u8]>,
+}
+
+impl Srgb8 {
+    /// Mantissa bits that pick a bucket: at 7, a bucket is at most 0.66 codes wide (the
+    /// bucket from 0.5, 2^-8 wide, where the code rises by 168 per unit of `x`).
+    const MANTISSA: u32 = 7;
+    const SHIFT: u32 = 23 - Self::MANTISSA;
+
+    /// The tables, made at the first call.
+    pub fn get() -> &'static Srgb8 {
+        static TABLES: OnceLock<Srgb8> = OnceLock::new();
+        TABLES.get_or_init(|| {
+            let steps: [f32; 255] = std::array::from_fn(|k| first_with_code(k as u8 + 1));
+            let bucket = |x: f32| x.to_bits() >> Self::SHIFT;
+            let (lo, hi) = (bucket(steps[0]), bucket(steps[254]));
+            let code = |x: f32| steps.partition_point(|&step| step <= x) as u8;
+            let first = (lo..=hi)
+                .map(|b| {
+                    let (least, greatest) = (b << Self::SHIFT, ((b + 1) << Self::SHIFT) - 1);
+                    let c = code(f32::from_bits(least));
+                    assert!(
+                        code(f32::from_bits(greatest)) <= c + 1,
+                        "a bucket spans at most one step"
+                    );
+                    c
+                })
+                .collect();
+            Srgb8 { steps, first }
+        })
+    }
+
+    /// The code of `x`.
+    #[inline]
+    pub fn code(&self, x: f32) -> u8 {
+        if x < self.steps[0] || x.is_nan() {
+            return 0; // below the first step (negative too), or NaN
+        }
+        if x >= self.steps[254] {
+            return 255;
+        }
+        let bucket = (x.to_bits() >> Self::SHIFT) - (self.steps[0].to_bits() >> Self::SHIFT);
+        let c = self.first[bucket as usize];
+        c + u8::from(x >= self.steps[c as usize])
+    }
 }
 
 /// [`srgb8`] by the formula.
@@ -67,10 +119,14 @@ mod tests {
             .step_by(4999)
             .map(f32::from_bits)
             .collect();
-        // Either side of every step, and outside [0, 1].
+        // Either side of every step and of every bucket's bounds, and outside [0, 1].
         for k in 1..=255u8 {
             let step = first_with_code(k);
             xs.extend([step, f32::from_bits(step.to_bits() - 1)]);
+        }
+        for b in 0..=1.0f32.to_bits() >> Srgb8::SHIFT {
+            let least = b << Srgb8::SHIFT;
+            xs.extend([least, least + 1, least.saturating_sub(1)].map(f32::from_bits));
         }
         xs.extend([
             -1.0,
