@@ -46,7 +46,7 @@ impl Framebuffer {
 }
 
 /// A framebuffer being rendered: its pixels not written yet, handed out once, in
-/// disjoint chunks, each of which is written whole, once ([`UnwrittenChunk::write`]).
+/// disjoint chunks, each of which is written whole, once ([`UnwrittenChunk::write_each`]).
 pub struct Unwritten {
     width: u32,
     height: u32,
@@ -114,9 +114,9 @@ impl Unwritten {
         let written = self.written.into_inner();
         assert_eq!(written, len, "every pixel of the image written");
         // SAFETY: the pixels were handed out once (`hand_out`), so the chunks are
-        // disjoint, and each is written whole by `UnwrittenChunk::write`, which takes it
-        // by value, so at most once; the lengths written add up to every pixel of the
-        // image, so each was written.
+        // disjoint, and each is written by `UnwrittenChunk::write_each`, which takes it by
+        // value, so at most once, and counts the pixels it wrote, from the first of the
+        // chunk on; those counts add up to every pixel of the image, so each was written.
         let pixels = unsafe { self.pixels.assume_init() };
         Framebuffer {
             width: self.width,
@@ -140,12 +140,20 @@ impl UnwrittenChunk<'_> {
     }
 
     /// Writes the chunk's pixels from `pixels`, in order: one colour for each.
-    pub fn write_each(self, pixels: impl ExactSizeIterator<Item = Rgb>) {
-        assert_eq!(pixels.len(), self.pixels.len(), "a colour for each pixel");
-        for (p, c) in self.pixels.iter_mut().zip(pixels) {
+    ///
+    /// # Panics
+    /// If `pixels` gives fewer colours or more. The pixels counted as written are those
+    /// this wrote, not what the iterator says its length is.
+    pub fn write_each(self, pixels: impl IntoIterator<Item = Rgb>) {
+        let mut pixels = pixels.into_iter();
+        let mut written = 0;
+        for (p, c) in self.pixels.iter_mut().zip(&mut pixels) {
             p.write(c);
+            written += 1;
         }
-        self.written.fetch_add(self.pixels.len(), Ordering::Relaxed);
+        let exact = written == self.pixels.len() && pixels.next().is_none();
+        assert!(exact, "a colour for each pixel");
+        self.written.fetch_add(written, Ordering::Relaxed);
     }
 }
 
@@ -211,10 +219,37 @@ mod tests {
     }
 
     #[test]
+    fn a_chunk_takes_a_colour_for_each_pixel_no_fewer_and_no_more() {
+        for n in [7, 9] {
+            let caught = std::panic::catch_unwind(|| {
+                let mut image = Unwritten::new(4, 2);
+                image.all().write_each(std::iter::repeat_n(Rgb::ONE, n));
+            });
+            assert!(caught.is_err(), "{n} colours for 8 pixels");
+        }
+    }
+
+    /// An iterator that says it has more items than it gives.
+    struct Lying(usize);
+
+    impl Iterator for Lying {
+        type Item = Rgb;
+        fn next(&mut self) -> Option<Rgb> {
+            self.0 = self.0.checked_sub(1)?;
+            Some(Rgb::ONE)
+        }
+        fn size_hint(&self) -> (usize, Option<usize>) {
+            (8, Some(8))
+        }
+    }
+
+    impl ExactSizeIterator for Lying {}
+
+    #[test]
     #[should_panic(expected = "a colour for each pixel")]
-    fn a_chunk_takes_a_colour_for_each_pixel_no_fewer() {
+    fn a_chunk_counts_the_colours_it_was_given_not_their_stated_length() {
         let mut image = Unwritten::new(4, 2);
-        image.all().write_each(std::iter::repeat_n(Rgb::ONE, 7));
+        image.all().write_each(Lying(7));
     }
 
     #[test]

@@ -322,9 +322,9 @@ impl BlockSampler {
         }
     }
 
-    /// Takes the radiance of the current round, in its order, and prepares the next. The
-    /// first round's radiance is kept as it is given, not copied (a fixed pattern has
-    /// only that round).
+    /// Takes the radiance of the current round, in its order, and prepares the next. A
+    /// fixed pattern's radiance (it has one round) and the lattice's first round are kept
+    /// as they are given, not copied.
     pub fn submit(&mut self, radiance: Vec<Rgb>) {
         assert_eq!(
             radiance.len(),
@@ -883,23 +883,39 @@ mod tests {
         };
         // Negative zeros (black from −0), and values whose sums round.
         let f = |q: Vec2| Rgb::new(-0.0, q.x.fract() * 0.1, 1.0 / (1.0 + q.y));
-        for name in Sampler::NAMES {
-            let mut s = BlockSampler::new(&sampler(name), 5, Block { y0: 1, y1: 4 }, 3);
-            assert!(s.fixed_pixels().is_none(), "{name}: nothing shaded yet");
-            while !s.is_done() {
-                let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
-                s.submit(r);
-            }
-            let one_by_one = s.pixels();
-            match s.fixed_pixels() {
-                Some(at_once) => {
-                    assert!(matches!(s.state, State::Fixed { .. }), "{name}");
-                    let at_once: Vec<Rgb> = at_once.collect();
-                    assert_eq!(bits(&at_once), bits(&one_by_one), "{name}");
-                    assert!(at_once.iter().all(|c| c.x.to_bits() == 0), "{name}: +0");
-                }
-                None => assert!(!matches!(s.state, State::Fixed { .. }), "{name}"),
-            }
+        let three = Sampler::Random { samples: 3 }; // a count that is no power of two
+        for sampler in Sampler::NAMES.map(sampler).iter().chain([&three]) {
+            let mut s = BlockSampler::new(sampler, 5, Block { y0: 1, y1: 4 }, 3);
+            assert!(
+                s.fixed_pixels().is_none(),
+                "{sampler:?}: nothing shaded yet"
+            );
+            let State::Fixed { per_pixel: n } = s.state else {
+                s.submit(s.round().iter().map(|x| f(x.film)).collect());
+                assert!(s.fixed_pixels().is_none(), "{sampler:?}");
+                continue;
+            };
+            let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+            // Each pixel's mean: its samples summed in order from black, then divided.
+            let expected: Vec<Rgb> = r
+                .chunks(n)
+                .map(|samples| {
+                    let sum = samples.iter().fold(Rgb::ZERO, |sum, &c| sum + c);
+                    match n.is_power_of_two() {
+                        true => sum * (1.0 / n as f32),
+                        false => sum / n as f32,
+                    }
+                })
+                .collect();
+            s.submit(r);
+            assert!(s.is_done(), "{sampler:?}: one round");
+            let at_once: Vec<Rgb> = s.fixed_pixels().expect("shaded").collect();
+            assert_eq!(bits(&at_once), bits(&expected), "{sampler:?}");
+            assert_eq!(bits(&s.pixels()), bits(&expected), "{sampler:?}");
+            assert!(
+                at_once.iter().all(|c| c.x.to_bits() == 0),
+                "{sampler:?}: +0"
+            );
         }
     }
 
