@@ -18,21 +18,19 @@ pub fn srgb_encode(x: f32) -> f32 {
     }
 }
 
-/// The 8-bit sRGB code of linear `x`: `round(255 · srgb_encode(x))`, saturated to 0..=255
-/// (NaN gives 0). Exactly that value, found without a `powf` ([`Srgb8`]).
-pub fn srgb8(x: f32) -> u8 {
-    Srgb8::get().code(x)
-}
-
-/// [`srgb8`]'s tables, made once from [`srgb_encode`] itself (which is monotonic): the 255
-/// linear values at which the code steps up, and for each bucket of floats that share
-/// their sign, exponent and first seven mantissa bits, the code of its least float. A
-/// bucket spans at most one step (asserted as the table is made), so a code is one
-/// lookup and one comparison: no search, whose branches a CPU mispredicts.
+/// The 8-bit sRGB codes of linear values ([`Srgb8::code`]): `round(255 · srgb_encode(x))`,
+/// saturated to 0..=255 (NaN gives 0), exactly, without a `powf`. Its tables are made
+/// once from [`srgb_encode`] itself (which is monotonic): the 255 linear values at which
+/// the code steps up, and for each bucket of floats that share their sign, exponent and
+/// first seven mantissa bits, the code of its least float. A bucket spans at most one
+/// step (asserted as the table is made), so a code is one lookup and one comparison: no
+/// search, whose branches a CPU mispredicts.
 pub struct Srgb8 {
     /// `steps[k]`: the least `x` whose code is at least `k + 1`.
     steps: [f32; 255],
-    /// The code of each bucket's least float, from the bucket of `steps[0]`.
+    /// The bucket of `steps[0]`, the first in `first`.
+    lo: u32,
+    /// The code of each bucket's least float.
     first: Box<[u8]>,
 }
 
@@ -54,18 +52,16 @@ impl Srgb8 {
                 .map(|b| {
                     let (least, greatest) = (b << Self::SHIFT, ((b + 1) << Self::SHIFT) - 1);
                     let c = code(f32::from_bits(least));
-                    assert!(
-                        code(f32::from_bits(greatest)) <= c + 1,
-                        "a bucket spans at most one step"
-                    );
+                    let spanned = code(f32::from_bits(greatest)) - c;
+                    assert!(spanned <= 1, "a bucket spans at most one step");
                     c
                 })
                 .collect();
-            Srgb8 { steps, first }
+            Srgb8 { steps, lo, first }
         })
     }
 
-    /// The code of `x`.
+    /// The 8-bit sRGB code of linear `x`.
     #[inline]
     pub fn code(&self, x: f32) -> u8 {
         if x < self.steps[0] || x.is_nan() {
@@ -74,13 +70,12 @@ impl Srgb8 {
         if x >= self.steps[254] {
             return 255;
         }
-        let bucket = (x.to_bits() >> Self::SHIFT) - (self.steps[0].to_bits() >> Self::SHIFT);
-        let c = self.first[bucket as usize];
+        let c = self.first[((x.to_bits() >> Self::SHIFT) - self.lo) as usize];
         c + u8::from(x >= self.steps[c as usize])
     }
 }
 
-/// [`srgb8`] by the formula.
+/// [`Srgb8::code`] by the formula.
 fn srgb8_of(x: f32) -> u8 {
     (srgb_encode(x) * 255.0).round() as u8
 }
@@ -114,7 +109,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn srgb8_is_the_formula_exactly() {
+    fn srgb8_codes_are_the_formula_exactly() {
         let mut xs: Vec<f32> = (0..=1.0f32.to_bits())
             .step_by(4999)
             .map(f32::from_bits)
@@ -139,9 +134,10 @@ mod tests {
             f32::NAN,
         ]);
         for x in xs {
-            assert_eq!(srgb8(x), srgb8_of(x), "x = {x:e}");
+            assert_eq!(Srgb8::get().code(x), srgb8_of(x), "x = {x:e}");
         }
-        // And the code is monotonic, as the search assumes.
+        // And the code is monotonic, as the bisection of `first_with_code` and the
+        // buckets assume.
         let mut last = 0;
         for b in (0..=1.0f32.to_bits()).step_by(997) {
             let code = srgb8_of(f32::from_bits(b));
