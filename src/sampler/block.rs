@@ -9,8 +9,6 @@
 //!   the lattice with no refinement (D = 0);
 //! - `statistical`: rounds of 4 random samples for the pixels not yet converged.
 
-use std::collections::HashMap;
-
 use super::Sampler;
 use super::pattern::{fixed_positions, random_position, varies_by_pixel};
 use crate::math::{Rgb, SampleRng, Vec2, luminance};
@@ -47,27 +45,113 @@ fn is_pixel_centre(x: u32, y: u32, scale: u32) -> bool {
     x & mask == scale / 2 && y & mask == scale / 2
 }
 
-/// A hasher for lattice points packed into a `u64` (Fibonacci hashing: one multiply);
-/// SipHash's protection against chosen keys is not needed for our own coordinates.
-#[derive(Default)]
-struct LatticeHasher(u64);
+/// The refinement points of a block's lattice and the index of each one's sample, cell
+/// by cell: a cell is one pixel's square of the lattice with its top and left edges
+/// (the block's right and bottom edges are cells of their own), and each holds its points
+/// in a small open-addressed table. A pixel's lookups so stay in its own few cache lines;
+/// one table for the whole block put every lookup at a random place in many megabytes
+/// (perf: three quarters of an adaptive render went to those lookups and their inserts).
+struct Refined {
+    /// Lattice points per pixel side, a power of two up to 256 (`2 << depth`).
+    scale: u32,
+    /// The block's first row, in lattice units.
+    y0: u32,
+    /// Cells per row of them: the block's width in pixels, plus one.
+    cells_x: usize,
+    /// Rows of cells: the block's rows, plus one.
+    cells_y: usize,
+    /// Made at the first insert: none for a lattice that is never refined (quincunx).
+    cells: Vec<Cell>,
+}
 
-impl std::hash::Hasher for LatticeHasher {
-    fn finish(&self) -> u64 {
-        self.0
+/// One cell's points: entries `local << 32 | sample index` ([`Refined::locate`]), or
+/// [`Cell::EMPTY`], at most half of them full.
+#[derive(Clone, Default)]
+struct Cell {
+    entries: Vec<u64>,
+    len: usize,
+}
+
+impl Cell {
+    const EMPTY: u64 = u64::MAX;
+
+    /// Where a lookup of `local` starts, in a table of `mask + 1` entries.
+    fn slot(local: u32, mask: usize) -> usize {
+        ((u64::from(local).wrapping_mul(0x9E37_79B9_7F4A_7C15)) >> 40) as usize & mask
     }
-    fn write(&mut self, _: &[u8]) {
-        unreachable!("lattice keys are u64")
-    }
-    fn write_u64(&mut self, key: u64) {
-        self.0 = key.wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(26);
+
+    /// The entry of `local`, or the empty one where it would go.
+    fn find(&self, local: u32) -> usize {
+        let mask = self.entries.len() - 1;
+        let mut i = Self::slot(local, mask);
+        loop {
+            let e = self.entries[i];
+            if e == Self::EMPTY || (e >> 32) as u32 == local {
+                return i;
+            }
+            i = (i + 1) & mask;
+        }
     }
 }
 
-type LatticeMap = HashMap<u64, usize, std::hash::BuildHasherDefault<LatticeHasher>>;
+impl Refined {
+    fn new(width: u32, block: Block, scale: u32) -> Refined {
+        assert!(
+            scale.is_power_of_two() && scale <= 256,
+            "a cell's points fit 16 bits"
+        );
+        Refined {
+            scale,
+            y0: block.y0 * scale,
+            cells_x: width as usize + 1,
+            cells_y: (block.y1 - block.y0) as usize + 1,
+            cells: Vec::new(),
+        }
+    }
 
-fn lattice_key(x: u32, y: u32) -> u64 {
-    (y as u64) << 32 | x as u64
+    /// The cell of lattice point (x, y) and the point's place within it.
+    fn locate(&self, x: u32, y: u32) -> (usize, u32) {
+        let (shift, mask) = (self.scale.trailing_zeros(), self.scale - 1);
+        let y = y - self.y0;
+        let cell = (y >> shift) as usize * self.cells_x + (x >> shift) as usize;
+        (cell, (y & mask) << 8 | x & mask)
+    }
+
+    /// The sample index of refinement point (x, y), if it was shot.
+    fn get(&self, x: u32, y: u32) -> Option<usize> {
+        if self.cells.is_empty() {
+            return None;
+        }
+        let (cell, local) = self.locate(x, y);
+        let cell = &self.cells[cell];
+        if cell.len == 0 {
+            return None;
+        }
+        let e = cell.entries[cell.find(local)];
+        (e != Cell::EMPTY).then_some(e as u32 as usize)
+    }
+
+    /// Records that refinement point (x, y), not shot before, is sample `index`.
+    fn insert(&mut self, x: u32, y: u32, index: usize) {
+        if self.cells.is_empty() {
+            self.cells = vec![Cell::default(); self.cells_x * self.cells_y];
+        }
+        let (cell, local) = self.locate(x, y);
+        let index = u32::try_from(index).expect("fewer than 2^32 samples in a block");
+        let cell = &mut self.cells[cell];
+        if 2 * (cell.len + 1) > cell.entries.len() {
+            let old = std::mem::take(&mut cell.entries);
+            cell.entries = vec![Cell::EMPTY; (2 * old.len()).max(8)];
+            for e in old.into_iter().filter(|&e| e != Cell::EMPTY) {
+                let i = cell.find((e >> 32) as u32);
+                cell.entries[i] = e;
+            }
+        }
+        let i = cell.find(local);
+        debug_assert_eq!(cell.entries[i], Cell::EMPTY, "a point shot once");
+        cell.entries[i] = u64::from(local) << 32 | u64::from(index);
+        cell.len += 1;
+    }
 }
 
 /// A square of the lattice: its top-left point and side in lattice units, and its level.
@@ -120,7 +204,7 @@ enum State {
         depth: u32,
         /// Lattice points per pixel side.
         scale: u32,
-        refined: LatticeMap,
+        refined: Refined,
         pending: Vec<Square>,
     },
     Statistical {
@@ -277,7 +361,7 @@ impl BlockSampler {
             threshold,
             depth,
             scale,
-            refined: LatticeMap::default(),
+            refined: Refined::new(w, self.block, scale),
             pending,
         };
     }
@@ -398,7 +482,7 @@ impl BlockSampler {
             let (px, py) = ((x >> shift) as usize, y_rel(y) >> shift);
             return self.radiance[corners + py * w + px];
         }
-        self.radiance[refined[&lattice_key(x, y)]]
+        self.radiance[refined.get(x, y).expect("a lattice point shot")]
     }
 
     fn differs(a: Rgb, b: Rgb, threshold: f32) -> bool {
@@ -441,7 +525,7 @@ impl BlockSampler {
             let State::Lattice { ref refined, .. } = self.state else {
                 unreachable!()
             };
-            if on_level0 || refined.contains_key(&lattice_key(x, y)) {
+            if on_level0 || refined.get(x, y).is_some() {
                 continue;
             }
             let index = self.samples.len();
@@ -449,7 +533,7 @@ impl BlockSampler {
                 ref mut refined, ..
             } = self.state
             {
-                refined.insert(lattice_key(x, y), index);
+                refined.insert(x, y, index);
             }
             let film = Vec2::new(x as f32, y as f32) / scale as f32;
             self.push(
@@ -874,6 +958,36 @@ mod tests {
         let (pixels, done) = stop_after(&sampler("statistical"), size, 1, split);
         assert!(!done);
         assert_eq!(pixels, run(&one_batch, size.0, size.1, split).0);
+    }
+
+    #[test]
+    fn refined_points_are_found_again_and_no_others() {
+        let (width, block) = (5, Block { y0: 2, y1: 5 });
+        for scale in [2, 16, 256] {
+            let mut refined = Refined::new(width, block, scale);
+            let (x1, y0, y1) = (width * scale, block.y0 * scale, block.y1 * scale);
+            assert_eq!(refined.get(x1, y1), None);
+            assert!(refined.cells.is_empty(), "no cells before a point is shot");
+            // Every point of the lattice up to the block's right and bottom edges, a
+            // third of them shot (a cell's table grows many times at scale 256).
+            let points = (y0..=y1).flat_map(|y| (0..=x1).map(move |x| (x, y)));
+            let shot = |x: u32, y: u32| (x * 7 + y * 3).is_multiple_of(3);
+            let shots = points.clone().filter(|&(x, y)| shot(x, y));
+            for (index, (x, y)) in shots.enumerate() {
+                assert_eq!(refined.get(x, y), None, "({x}, {y}) before it is shot");
+                refined.insert(x, y, index);
+            }
+            let mut expected = 0;
+            for (x, y) in points {
+                match shot(x, y) {
+                    true => {
+                        assert_eq!(refined.get(x, y), Some(expected), "({x}, {y}), {scale}");
+                        expected += 1;
+                    }
+                    false => assert_eq!(refined.get(x, y), None, "({x}, {y}), {scale}"),
+                }
+            }
+        }
     }
 
     #[test]
