@@ -50,7 +50,7 @@ fn is_pixel_centre(x: u32, y: u32, scale: u32) -> bool {
 /// (the block's right and bottom edges are cells of their own), and each holds its points
 /// in a small open-addressed table. A pixel's lookups so stay in its own few cache lines;
 /// one table for the whole block put every lookup at a random place in many megabytes
-/// (perf: three quarters of an adaptive render went to those lookups and their inserts).
+/// (perf: two thirds of an adaptive render's process went to those lookups and inserts).
 struct Refined {
     /// Lattice points per pixel side, a power of two up to 256 (`2 << depth`).
     scale: u32,
@@ -645,7 +645,7 @@ impl BlockSampler {
     /// Every pixel of a fixed pattern's block once it is shaded, in order, as
     /// [`BlockSampler::pixel`] gives them one by one; `None` for the other samplers, and
     /// before the round is shaded.
-    pub fn fixed_pixels(&self) -> Option<impl ExactSizeIterator<Item = Rgb> + '_> {
+    pub fn fixed_pixels(&self) -> Option<impl Iterator<Item = Rgb> + '_> {
         match self.state {
             State::Fixed { per_pixel } if self.rounds_shaded > 0 => {
                 Some(self.radiance.chunks_exact(per_pixel).map(mean))
@@ -969,9 +969,10 @@ mod tests {
             assert_eq!(refined.get(x1, y1), None);
             assert!(refined.cells.is_empty(), "no cells before a point is shot");
             // Every point of the lattice up to the block's right and bottom edges, a
-            // third of them shot (a cell's table grows many times at scale 256).
+            // third of them shot, scattered over rows and columns (a cell's table grows
+            // many times at scale 256).
             let points = (y0..=y1).flat_map(|y| (0..=x1).map(move |x| (x, y)));
-            let shot = |x: u32, y: u32| (x * 7 + y * 3).is_multiple_of(3);
+            let shot = |x: u32, y: u32| (x * 7 + y * 5).is_multiple_of(3);
             let shots = points.clone().filter(|&(x, y)| shot(x, y));
             for (index, (x, y)) in shots.enumerate() {
                 assert_eq!(refined.get(x, y), None, "({x}, {y}) before it is shot");
