@@ -103,25 +103,33 @@ impl Filter {
         // channel of 0, and is replaced below).
         let mut length = [0.0f32; 16];
         L::select(inside, lengths, L::splat(0.0)).store(&mut length);
-        let mut out = [[0.0f32; 16]; 3];
-        let mut fallback = false;
-        for (o, &log2) in out.iter_mut().zip(&self.log2) {
-            for (o, &d) in o[..n].iter_mut().zip(&length[..n]) {
-                let ylogx = f64::from(d) * log2;
-                *o = powf::exp2(ylogx);
-                fallback |= !powf::in_range(ylogx);
+        // `y · log2 x` of every channel and lane in one array, channel after channel, so
+        // that one loop over it vectorises along the lanes. (A loop over the lanes within
+        // one over the channels was vectorised across the channels, three lanes of a
+        // vector in use and a scatter per lane to store the results.)
+        let mut ylogx = [0.0f64; 3 * 16];
+        for (c, &log2) in self.log2.iter().enumerate() {
+            for (y, &d) in ylogx[c * n..][..n].iter_mut().zip(&length) {
+                *y = f64::from(d) * log2;
             }
         }
+        let mut powers = [0.0f32; 3 * 16];
+        let mut fallback = false;
+        for (p, &y) in powers[..3 * n].iter_mut().zip(&ylogx) {
+            *p = powf::exp2(y);
+            fallback |= !powf::in_range(y);
+        }
         if fallback {
-            for (c, o) in out.iter_mut().enumerate() {
-                for (o, &d) in o[..n].iter_mut().zip(&length[..n]) {
-                    if !powf::in_range(f64::from(d) * self.log2[c]) {
-                        *o = self.color[c].powf(d);
+            for (c, &color) in self.color.to_array().iter().enumerate() {
+                for (i, &d) in length[..n].iter().enumerate() {
+                    if !powf::in_range(ylogx[c * n + i]) {
+                        powers[c * n + i] = color.powf(d);
                     }
                 }
             }
         }
-        let powers = V3::new(L::load(&out[0]), L::load(&out[1]), L::load(&out[2]));
+        let channel = |c: usize| L::load(&powers[c * n..]);
+        let powers = V3::new(channel(0), channel(1), channel(2));
         V3::select(inside, powers, V3::broadcast(Rgb::ONE))
     }
 }
@@ -129,7 +137,7 @@ impl Filter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wide::{f32x4, f32x16};
+    use wide::{f32x4, f32x8, f32x16};
 
     fn close(a: f32, b: f32, tol: f32) -> bool {
         (a - b).abs() <= tol
@@ -264,14 +272,27 @@ mod tests {
                     );
                 }
             }
-            // Narrower lanes are the first lanes of those.
+            // Narrower lanes are the first lanes of those, in every channel (each width
+            // lays its channels out at its own stride).
             let four_lengths = f32x4::new(lengths[..4].try_into().unwrap());
             let four_inside = <f32x4 as Lanes>::eq(
                 f32x4::new(inside[..4].try_into().unwrap()),
                 f32x4::splat(1.0),
             );
             let four = f.over_lanes::<f32x4>(four_inside, four_lengths);
-            assert_eq!(four.x.to_array(), got[0][..4]);
+            let four = [four.x, four.y, four.z].map(|c| c.to_array().map(f32::to_bits));
+            let eight_lengths = f32x8::new(lengths[..8].try_into().unwrap());
+            let eight_inside = <f32x8 as Lanes>::eq(
+                f32x8::new(inside[..8].try_into().unwrap()),
+                f32x8::splat(1.0),
+            );
+            let eight = f.over_lanes::<f32x8>(eight_inside, eight_lengths);
+            let eight = [eight.x, eight.y, eight.z].map(|c| c.to_array().map(f32::to_bits));
+            for c in 0..3 {
+                let bits = got[c].map(f32::to_bits);
+                assert_eq!(four[c], bits[..4], "4 lanes, channel {c}");
+                assert_eq!(eight[c], bits[..8], "8 lanes, channel {c}");
+            }
         }
     }
 }
