@@ -652,9 +652,7 @@ fn refracted_media<L: Lanes>(
         && (front_bits == 0 || front_bits == refract_bits)
         && L::all(parent.media.same_bits(L::splat(f32::from_bits(from))) | !refracts);
     let entry = |queues: &mut Queues, from: u32, front: bool, (material, object)| {
-        let (index, inner) = queues
-            .media
-            .add_changed(from, |m| m.cross(front, object, material));
+        let (index, inner) = queues.media.cross(from, front, object, material);
         (index, inner.map_or(NO_MEDIUM, |m| m))
     };
     if alike {

@@ -12,7 +12,7 @@ use std::mem::size_of;
 
 use crate::math::lanes::{COMPRESS_PERMUTES, LaneMask, Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, SampleRng, Vec3};
-use crate::scene::Hit;
+use crate::scene::{Hit, ObjectId};
 use crate::shading::MaterialId;
 use crate::soa::{Closest, hit_of};
 use crate::whitted::{Media, PathRay};
@@ -251,64 +251,98 @@ fn slot_from_f32(x: f32) -> usize {
     x as usize
 }
 
-/// The media of a batch's rays, each set of them stored once: a ray queue holds an index
-/// into this table, which a reflected ray shares with its parent and a refracted ray,
-/// which enters or leaves an object, adds anew. Index [`MediaTable::OPEN`] is the open.
+/// The media of a batch's rays: a ray queue holds an index into this table, which a
+/// reflected ray shares with its parent and a refracted ray, which enters or leaves an
+/// object, finds anew ([`MediaTable::cross`]). Each set of media is stored once while the
+/// table is short ([`MediaTable::SEARCHED`] entries, far more than a scene's glass
+/// usually makes), so that rays in the same media have the same index and a packet of
+/// them crosses a surface at once. Index [`MediaTable::OPEN`] is the open.
 #[derive(Clone, Debug)]
-pub struct MediaTable(Vec<Media>);
+pub struct MediaTable {
+    media: Vec<Media>,
+    /// The crossings met in this batch, up to [`MediaTable::CROSSINGS`] of them: the
+    /// entry a ray came from, whether it entered the object's front, and the object →
+    /// the entry it goes to and that entry's innermost medium.
+    crossings: Vec<(Crossing, (u32, Option<MaterialId>))>,
+}
+
+/// A ray of media entry `.0` going through the surface of object `.2`, into its front if
+/// `.1`.
+type Crossing = (u32, bool, ObjectId);
 
 impl Default for MediaTable {
     fn default() -> MediaTable {
-        MediaTable(vec![Media::default()])
+        MediaTable {
+            media: vec![Media::default()],
+            crossings: Vec::new(),
+        }
     }
 }
 
 impl MediaTable {
     /// No media: the open (air, vacuum), where every camera ray starts.
     pub const OPEN: u32 = 0;
+    /// Crossings remembered per batch.
+    const CROSSINGS: usize = 16;
+    /// A table up to this long is searched for media before they are added.
+    const SEARCHED: usize = 64;
 
     /// Only the open left, for the next batch.
     pub fn clear(&mut self) {
-        self.0.truncate(1);
+        self.media.truncate(1);
+        self.crossings.clear();
     }
 
-    /// Adds `media`; returns its index ([`MediaTable::OPEN`] for no media, which a ray
-    /// has again once it leaves its last object: that adds nothing).
+    /// The index of `media`, added if the table does not have them
+    /// ([`MediaTable::OPEN`] for no media, which a ray has again once it leaves its last
+    /// object).
     pub fn add(&mut self, media: Media) -> u32 {
         if media.current().is_none() {
             return Self::OPEN;
         }
-        let index = u32::try_from(self.0.len()).expect("fewer than 2^32 media in a batch");
-        self.0.push(media);
+        if self.media.len() <= Self::SEARCHED
+            && let Some(i) = self.media.iter().position(|m| *m == media)
+        {
+            return i as u32;
+        }
+        let index = u32::try_from(self.media.len()).expect("fewer than 2^32 media in a batch");
+        self.media.push(media);
         index
     }
 
-    /// Adds the media of entry `index` as `change` leaves them (entering or leaving an
-    /// object); returns the new entry's index and its innermost medium. Changed in
-    /// place in the table: a copy changed on the stack, then loaded whole to be stored
-    /// here, stalled on its narrow stores (store forwarding).
+    /// The entry of the media of entry `index` after going through the surface of
+    /// `object` (of material `material`), into its front if `front`
+    /// ([`Media::cross`]), and their innermost medium.
     #[inline(always)]
-    pub fn add_changed(
+    pub fn cross(
         &mut self,
         index: u32,
-        change: impl FnOnce(&mut Media),
+        front: bool,
+        object: ObjectId,
+        material: MaterialId,
     ) -> (u32, Option<MaterialId>) {
-        let new = u32::try_from(self.0.len()).expect("fewer than 2^32 media in a batch");
-        self.0.push(self.get(index));
-        let media = self.0.last_mut().expect("just pushed");
-        change(media);
-        match media.current() {
-            None => {
-                self.0.pop();
-                (Self::OPEN, None)
-            }
-            inner => (new, inner),
+        let crossing = (index, front, object);
+        if let Some(&(_, to)) = self.crossings.iter().find(|(c, _)| *c == crossing) {
+            return to;
         }
+        let mut media = self.get(index);
+        media.cross(front, object, material);
+        let to = (self.add(media), media.current());
+        if self.crossings.len() < Self::CROSSINGS {
+            self.crossings.push((crossing, to));
+        }
+        to
     }
 
     #[inline(always)]
     pub fn get(&self, index: u32) -> Media {
-        self.0[index as usize]
+        self.media[index as usize]
+    }
+
+    /// Entries in the table, the open included.
+    #[cfg(test)]
+    pub fn len(&self) -> usize {
+        self.media.len()
     }
 }
 
@@ -932,6 +966,51 @@ mod tests {
             },
             rng,
         }
+    }
+
+    /// Rays in the same media share an entry, however they came into them; crossing
+    /// gives what `Media::cross` gives, whether remembered or not, and past the searched
+    /// length or the remembered crossings entries are added anew, still right.
+    #[test]
+    fn media_are_stored_once_and_crossings_remembered() {
+        let mut table = MediaTable::default();
+        let glass = table.cross(MediaTable::OPEN, true, 7, 3);
+        assert_eq!(glass, (1, Some(3)));
+        assert_eq!(table.get(1), Media::default().entered(7, 3));
+        assert_eq!(table.cross(MediaTable::OPEN, true, 7, 3), glass);
+        assert_eq!(table.add(Media::default().entered(7, 3)), 1);
+        // Into a bubble and out again: back to the glass's entry, not a new one.
+        let bubble = table.cross(1, true, 9, 4);
+        assert_eq!(bubble, (2, Some(4)));
+        assert_eq!(table.cross(2, false, 9, 4), glass);
+        assert_eq!(table.cross(1, false, 7, 3), (MediaTable::OPEN, None));
+        // Left in another order than entered, the same media as entered in it.
+        let in_bubble_only = table.cross(2, false, 7, 3);
+        assert_eq!(table.get(in_bubble_only.0), Media::default().entered(9, 4));
+        assert_eq!(in_bubble_only, table.cross(MediaTable::OPEN, true, 9, 4));
+        assert_eq!(table.len(), 4);
+        // Many objects: more crossings than remembered and more media than searched.
+        let mut entries = Vec::new();
+        for object in 0..200 {
+            let (index, inner) = table.cross(MediaTable::OPEN, true, 100 + object, object);
+            assert_eq!(inner, Some(object));
+            assert_eq!(
+                table.get(index),
+                Media::default().entered(100 + object, object)
+            );
+            entries.push(index);
+        }
+        for (object, &index) in (0..200).zip(&entries) {
+            let (again, _) = table.cross(MediaTable::OPEN, true, 100 + object, object);
+            assert_eq!(table.get(again), table.get(index));
+            assert_eq!(
+                table.cross(again, false, 100 + object, object),
+                (MediaTable::OPEN, None)
+            );
+        }
+        table.clear();
+        assert_eq!(table.len(), 1);
+        assert_eq!(table.cross(MediaTable::OPEN, true, 9, 4), (1, Some(4)));
     }
 
     #[test]

@@ -11,7 +11,7 @@ use crate::shading::MaterialId;
 /// 6 % slower at 8; its queues now index a table of each batch's media instead.)
 const MAX_NESTING: usize = 4;
 
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Media {
     objects: [(ObjectId, MaterialId); MAX_NESTING],
     /// 32 bits, not 8, though it takes no more room: a path copied right after its
@@ -19,6 +19,17 @@ pub struct Media {
     /// by a 32-bit load of the copy stalled the shading pass, store forwarding failing).
     len: u32,
 }
+
+/// Media are equal when the objects a ray is inside are, in order (what lies beyond
+/// them, left by an object left, is no part of them).
+impl PartialEq for Media {
+    fn eq(&self, other: &Media) -> bool {
+        self.len == other.len
+            && self.objects[..self.len as usize] == other.objects[..other.len as usize]
+    }
+}
+
+impl Eq for Media {}
 
 impl Media {
     /// The material of the innermost medium, `None` in the open (air, vacuum).
