@@ -3,8 +3,14 @@
 
 use std::sync::Arc;
 
-use crate::math::spherical::{angular_from_direction, latlong_from_direction};
-use crate::math::{Mat3, Rgb, Vec3, from_glam, to_glam};
+use wide::f32x16;
+
+use crate::math::lanes::{Lanes, V3};
+use crate::math::spherical::{
+    angular_from_direction, angular_from_directions, latlong_from_direction,
+    latlong_from_directions,
+};
+use crate::math::{Mat3, Rgb, Vec2, Vec3, from_glam, to_glam};
 use crate::texture::{Footprint, ImageMap, Wrap};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,25 +58,42 @@ impl Background {
     }
 
     /// [`Background::radiance`] of each direction of `dirs`, into `out` (the same bits).
-    /// A probe finds every direction's texels first, asking the caches for them, then
-    /// filters them: a lookup into a large probe (6 MiB at 1024 × 512) mostly misses the
-    /// caches, and this way the misses overlap instead of each waiting for the last.
+    /// A probe finds the map coordinates of 16 directions at once (lanes of
+    /// [`latlong_from_directions`] or [`angular_from_directions`]), then their texels,
+    /// asking the caches for them, then filters them: a lookup into a large probe (6 MiB
+    /// at 1024 × 512) mostly misses the caches, and this way the misses overlap instead
+    /// of each waiting for the last.
     pub fn radiance_of_each(&self, dirs: &[Vec3], out: &mut [Rgb]) {
         assert_eq!(dirs.len(), out.len(), "a radiance for each direction");
-        let (map, intensity) = match self {
-            Background::Constant(c) => return out.fill(*c),
-            Background::Probe { map, intensity, .. } => (map, *intensity),
+        let Background::Probe {
+            map,
+            mapping,
+            intensity,
+            ..
+        } = self
+        else {
+            return out.fill(self.constant().expect("a constant background"));
         };
         const BATCH: usize = 16;
         let mut footprints = [Footprint::default(); BATCH];
         for (dirs, out) in dirs.chunks(BATCH).zip(out.chunks_mut(BATCH)) {
-            for (f, &dir) in footprints.iter_mut().zip(dirs) {
-                let footprint = self.probe_footprint(dir);
-                map.prefetch(footprint);
-                *f = footprint;
+            let mut columns = [[0.0f32; BATCH]; 3];
+            for (i, &dir) in dirs.iter().enumerate() {
+                let d = self.in_probe(dir);
+                (columns[0][i], columns[1][i], columns[2][i]) = (d.x, d.y, d.z);
+            }
+            let [x, y, z] = columns.map(|c| f32x16::load(&c));
+            let (u, v) = match mapping {
+                Mapping::LatLong => latlong_from_directions(V3::new(x, y, z)),
+                Mapping::Angular => angular_from_directions(V3::new(x, y, z)),
+            };
+            let (u, v) = (u.to_array(), v.to_array());
+            for (i, f) in footprints.iter_mut().enumerate().take(dirs.len()) {
+                *f = map.footprint(Vec2::new(u[i], v[i]), mapping.wrap_u(), Wrap::Clamp);
+                map.prefetch(*f);
             }
             for (out, &f) in out.iter_mut().zip(&footprints) {
-                *out = intensity * map.filter(f);
+                *out = *intensity * map.filter(f);
             }
         }
     }
@@ -78,39 +101,47 @@ impl Background {
     /// [`Background::radiance`] of a probe: its filtered texels at `dir`, scaled.
     #[inline(never)]
     fn probe_radiance(&self, dir: Vec3) -> Rgb {
-        let Background::Probe { map, intensity, .. } = self else {
-            unreachable!("a probe");
-        };
-        *intensity * map.filter(self.probe_footprint(dir))
-    }
-
-    /// The texels a probe filters for direction `dir`.
-    #[inline(always)]
-    fn probe_footprint(&self, dir: Vec3) -> Footprint {
         let Background::Probe {
             map,
             mapping,
-            to_probe,
+            intensity,
             ..
         } = self
         else {
             unreachable!("a probe");
         };
-        let d = from_glam(*to_probe * to_glam(dir));
-        let (uv, wrap_u) = match mapping {
-            // u is the longitude, which goes round.
-            Mapping::LatLong => (latlong_from_direction(d), Wrap::Repeat),
-            // u is a coordinate on the map's disc.
-            Mapping::Angular => (angular_from_direction(d), Wrap::Clamp),
+        let d = self.in_probe(dir);
+        let uv = match mapping {
+            Mapping::LatLong => latlong_from_direction(d),
+            Mapping::Angular => angular_from_direction(d),
         };
-        map.footprint(uv, wrap_u, Wrap::Clamp)
+        *intensity * map.filter(map.footprint(uv, mapping.wrap_u(), Wrap::Clamp))
+    }
+
+    /// World direction `dir` in the probe's frame.
+    #[inline(always)]
+    fn in_probe(&self, dir: Vec3) -> Vec3 {
+        let Background::Probe { to_probe, .. } = self else {
+            unreachable!("a probe");
+        };
+        from_glam(*to_probe * to_glam(dir))
+    }
+}
+
+impl Mapping {
+    /// How the map's u wraps: round for lat-long, whose u is the longitude; clamped for
+    /// the angular map, whose u is a coordinate on its disc.
+    fn wrap_u(self) -> Wrap {
+        match self {
+            Mapping::LatLong => Wrap::Repeat,
+            Mapping::Angular => Wrap::Clamp,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Vec2;
 
     /// A probe whose texel (x, y) holds (x, y, 0): the lookup says where it landed.
     fn coordinates(width: u32, height: u32) -> Arc<ImageMap> {

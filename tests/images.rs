@@ -291,7 +291,8 @@ fn fingerprint(fb: &Framebuffer) -> u64 {
 /// default build's on the project's machine (libm's `powf`, `tanf` and `expf` round as
 /// this machine's glibc does): after a change that is meant to change images, print the
 /// new ones with `RAYPACK_BLESS=1 cargo test --test images every_vector -- --nocapture`.
-/// Scene 1 crosses glam's matrices (the probe's rotation) and has nested media; scene 5
+/// Scene 1 crosses glam's matrices (the probe's rotation), looks its probe up by our own
+/// arc tangent (`math::spherical::atan2`) and has nested media; scene 5
 /// transforms, boxes, cylinders, a mesh, bump maps and area lights; scene 3 again with
 /// depth of field and glossy mirrors.
 #[test]
@@ -316,7 +317,7 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scenes/scene1.toml",
             small("scenes/scene1.toml", 64, 48),
-            0x350c_990c_df4e_19d0_u64,
+            0xbcfc_4db8_ca9d_d697_u64,
         ),
         (
             "scenes/scene3.toml",

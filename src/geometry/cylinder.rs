@@ -5,6 +5,7 @@ use std::f32::consts::PI;
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{Lanes, Rays};
+use crate::math::spherical::atan2;
 use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -86,7 +87,7 @@ impl Shape for Cylinder {
         let o = p - self.center;
         let uv = if self.on_side(o) {
             Vec2::new(
-                0.5 + (-o.x).atan2(-o.z) / (2.0 * PI),
+                0.5 + atan2(-o.x, -o.z) / (2.0 * PI),
                 0.5 - 0.5 * o.y / self.half_height,
             )
         } else {

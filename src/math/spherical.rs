@@ -6,17 +6,74 @@
 //! lat-long u grows from −z towards +x (u = 0.75) and wraps at +z (u = 0 and 1), v runs
 //! from +y (v = 0) to −y (v = 1). The angular map's centre is −z, its radius grows
 //! linearly with the angle from −z, and its rim is +z.
+//!
+//! Directions to coordinates take angles, by [`atan2`]: one function on lanes
+//! ([`Lanes`]), so that both tracers get the same bits and the packet tracer finds the
+//! coordinates of a packet's directions (its misses into a probe, say) at once, where
+//! libm's `atan2f` and `acosf` took one call per direction.
 
-use std::f32::consts::PI;
+use std::f32::consts::{FRAC_PI_2, PI};
 
+use super::lanes::{Lanes, V3};
 use super::{Vec2, Vec3};
+
+/// The angle of the point `(x, y)` from the positive x axis, in `[−π, π]`, as `atan2`
+/// defines it (signed zeros, infinities and NaN included), lane-wise: the ratio of the
+/// smaller to the larger of `|x|` and `|y|`, whose arc tangent a degree-15 odd polynomial
+/// gives (the minimax coefficients of SLEEF's `atan2kf`, within 3.5 ulp), then the
+/// octant's. Only IEEE operations, no fused multiply-adds, so every width gives the same
+/// bits (a test bounds the error against f64 at 3 ulp).
+#[inline(always)]
+pub fn atan2<L: Lanes>(y: L, x: L) -> L {
+    let zero = L::splat(0.0);
+    let (ax, ay) = (x.abs(), y.abs());
+    // atan(ay/ax), or π/2 − atan(ax/ay) above the diagonal: the ratio is in [0, 1].
+    let steep = ay.gt(ax);
+    let (near, far) = (L::select(steep, ax, ay), L::select(steep, ay, ax));
+    let infinite = L::splat(f32::INFINITY);
+    // 0/0 (the origin) is 0, ∞/∞ (both infinite) the diagonal's 1; a NaN stays NaN.
+    let s = near / far;
+    let s = L::select(near.eq(zero) & far.eq(zero), zero, s);
+    let s = L::select(near.eq(infinite) & far.eq(infinite), L::splat(1.0), s);
+    // p(t) by Estrin's scheme, in pairs of terms, which keeps a lane's chain of
+    // dependent operations short: a single ray (the reference tracer) waits on it.
+    let t = s * s;
+    let (t2, c) = (t * t, |i: usize| L::splat(ATAN_POLY[i]));
+    let pair = |i: usize| c(i) * t + c(i + 1);
+    let u = (pair(0) * t2 + pair(2)) * (t2 * t2) + (pair(4) * t2 + pair(6));
+    let a = s + s * (t * u);
+    let a = L::select(steep, L::splat(FRAC_PI_2) - a, a);
+    // The left half-plane, −0 included, reflects; then the sign of y.
+    let a = L::select(x.signum().lt(zero), L::splat(PI) - a, a);
+    L::select(y.signum().lt(zero), -a, a)
+}
+
+/// `atan(s) ≈ s + s·t·p(t)`, `t = s²`, on `[0, 1]`: `p`'s coefficients, highest first.
+const ATAN_POLY: [f32; 8] = [
+    0.002_823_639,
+    -0.015_956_903,
+    0.042_504_99,
+    -0.074_890_09,
+    0.106_347_93,
+    -0.142_027_36,
+    0.199_926_96,
+    -0.333_331_02,
+];
 
 /// Lat-long (u, v) of the unit direction `d`.
 pub fn latlong_from_direction(d: Vec3) -> Vec2 {
-    Vec2::new(
-        0.5 + d.x.atan2(-d.z) / (2.0 * PI),
-        d.y.clamp(-1.0, 1.0).acos() / PI,
-    )
+    let (u, v) = latlong_from_directions::<f32>(V3::from(d));
+    Vec2::new(u, v)
+}
+
+/// [`latlong_from_direction`] of each lane: `u = ½ + atan2(x, −z)/2π`, `v` the angle
+/// from +y over π (`acos y` for a unit direction, taken as the arc tangent of the
+/// distance from the y axis over y, which holds at the poles and for any length).
+#[inline(always)]
+pub fn latlong_from_directions<L: Lanes>(d: V3<L>) -> (L, L) {
+    let u = L::splat(0.5) + atan2(d.x, -d.z) / L::splat(2.0 * PI);
+    let from_axis = (d.x * d.x + d.z * d.z).sqrt();
+    (u, atan2(from_axis, d.y) / L::splat(PI))
 }
 
 /// The unit direction at lat-long (u, v).
@@ -30,16 +87,25 @@ pub fn direction_from_latlong(uv: Vec2) -> Vec3 {
 /// Angular-map (u, v) of the unit direction `d`: with `r = acos(−d_z) / (π √(d_x² + d_y²))`,
 /// `(u, v) = (½ + ½ d_x r, ½ − ½ d_y r)`. Straight back (+z, the rim) maps to (½, 1).
 pub fn angular_from_direction(d: Vec3) -> Vec2 {
+    let (u, v) = angular_from_directions::<f32>(V3::from(d));
+    Vec2::new(u, v)
+}
+
+/// [`angular_from_direction`] of each lane, the angle from −z (`acos(−d_z)` for a unit
+/// direction) taken as the arc tangent of the distance from the z axis over `−d_z`. On
+/// the axis (no distance from it) the centre, or the rim's (½, 1) behind.
+#[inline(always)]
+pub fn angular_from_directions<L: Lanes>(d: V3<L>) -> (L, L) {
+    let (zero, half) = (L::splat(0.0), L::splat(0.5));
     let planar = (d.x * d.x + d.y * d.y).sqrt();
-    if planar == 0.0 {
-        return if d.z <= 0.0 {
-            Vec2::splat(0.5)
-        } else {
-            Vec2::new(0.5, 1.0)
-        };
-    }
-    let r = (-d.z).clamp(-1.0, 1.0).acos() / (PI * planar);
-    Vec2::new(0.5 + 0.5 * d.x * r, 0.5 - 0.5 * d.y * r)
+    let r = atan2(planar, -d.z) / (L::splat(PI) * planar);
+    let (u, v) = (half + half * d.x * r, half - half * d.y * r);
+    let on_axis = planar.eq(zero);
+    let behind = on_axis & !d.z.le(zero);
+    (
+        L::select(on_axis, half, u),
+        L::select(behind, L::splat(1.0), L::select(on_axis, half, v)),
+    )
 }
 
 /// The unit direction at angular-map (u, v); points outside the disc are clamped to
@@ -92,6 +158,84 @@ mod tests {
         assert!((seam.x.fract() - 0.0).abs() < 1e-6 || (seam.x - 1.0).abs() < 1e-6);
         assert_eq!(seam.y, 0.5);
         assert_eq!(angular_from_direction(Vec3::Z), Vec2::new(0.5, 1.0));
+    }
+
+    /// Within 3 ulp of the exact angle (from f64; 2.26 at the worst when written) for
+    /// points all round the origin, at
+    /// every scale and near the axes and diagonals; `atan2`'s special values exactly; and
+    /// the same bits in every lane of a packet as alone.
+    #[test]
+    fn atan2_is_within_3_ulp_with_its_special_values() {
+        use wide::f32x16;
+        let ulp = |x: f32| f32::from_bits(x.abs().to_bits() + 1) - x.abs();
+        let mut points = Vec::new();
+        for i in 0..20_000 {
+            let angle = (i as f64 / 20_000.0 - 0.5) * 2.0 * std::f64::consts::PI;
+            let scale = [1.0, 1e-30, 3e20, 0.731][i % 4];
+            points.push(((angle.sin() * scale) as f32, (angle.cos() * scale) as f32));
+        }
+        for k in 1..200 {
+            let tiny = k as f32 * 1e-6;
+            for (y, x) in [
+                (tiny, 1.0),
+                (1.0, tiny),
+                (1.0, 1.0 + tiny),
+                (1.0 + tiny, 1.0),
+            ] {
+                points.extend([(y, x), (-y, x), (y, -x), (-y, -x)]);
+            }
+        }
+        let mut worst = 0.0f64;
+        for &(y, x) in &points {
+            let got = atan2(y, x);
+            let exact = f64::from(y).atan2(f64::from(x));
+            let err = (f64::from(got) - exact).abs() / f64::from(ulp(exact as f32));
+            assert!(
+                err <= 3.0,
+                "atan2({y}, {x}) = {got}, exactly {exact}: {err} ulp"
+            );
+            worst = worst.max(err);
+        }
+        assert!(worst > 0.0, "measured something");
+        let inf = f32::INFINITY;
+        let special = [
+            ((0.0, 0.0), 0.0),
+            ((-0.0, 0.0), -0.0),
+            ((0.0, -0.0), PI),
+            ((-0.0, -0.0), -PI),
+            ((2.0, 0.0), FRAC_PI_2),
+            ((-2.0, -0.0), -FRAC_PI_2),
+            ((0.0, -3.0), PI),
+            ((-0.0, -3.0), -PI),
+            ((1.0, inf), 0.0),
+            ((1.0, -inf), PI),
+            ((-inf, 5.0), -FRAC_PI_2),
+        ];
+        for ((y, x), want) in special {
+            assert_eq!(atan2(y, x).to_bits(), want.to_bits(), "atan2({y}, {x})");
+        }
+        // Both infinite: the diagonals, as the finite ones (the polynomial's value at 1).
+        for (y, x) in [(inf, inf), (-inf, inf), (inf, -inf), (-inf, -inf)] {
+            assert_eq!(
+                atan2(y, x).to_bits(),
+                atan2(y.signum(), x.signum()).to_bits()
+            );
+        }
+        for (y, x) in [
+            (f32::NAN, 1.0),
+            (1.0, f32::NAN),
+            (inf, f32::NAN),
+            (f32::NAN, 0.0),
+        ] {
+            assert!(atan2(y, x).is_nan(), "atan2({y}, {x})");
+        }
+        for chunk in points.chunks_exact(16).step_by(7) {
+            let (y, x): (Vec<f32>, Vec<f32>) = chunk.iter().copied().unzip();
+            let lanes = atan2(f32x16::load(&y), f32x16::load(&x)).to_array();
+            for ((&y, &x), got) in y.iter().zip(&x).zip(lanes) {
+                assert_eq!(got.to_bits(), atan2(y, x).to_bits());
+            }
+        }
     }
 
     #[test]
