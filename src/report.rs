@@ -688,9 +688,10 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
              largest where intersection and occlusion dominate (many objects, many shadow \
              rays) and smallest where shading does, because part of it is still done one \
              ray at a time: lane-wise only for packets that hit untransformed planes and \
-             untextured spheres, and a probe background's texture coordinates (an \
-             arctangent and an arccosine from the C library) are found ray by ray, though \
-             a packet's texel lookups then overlap (scenes 1 and 2).\n",
+             untextured spheres; a probe background's map coordinates are found 16 \
+             directions at a time (an arc tangent on lanes), but its texel lookups, in a \
+             6 MiB map, mostly miss the caches, though a packet's lookups overlap (scenes \
+             1 and 2).\n",
             ms(Some(e))
         )?,
         None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,

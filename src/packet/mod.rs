@@ -16,7 +16,8 @@
 //!    Lane-wise, object by object, where every object the packet hits is an
 //!    untransformed plane, or sphere of an untextured material, without a bump map or
 //!    image texture (`--stats` counts those hits; the packet's misses take the
-//!    background, lane-wise where it is constant, as do packets that hit nothing): the
+//!    background, lane-wise where it is constant; a packet that hits nothing takes it
+//!    lane-wise, a probe's looked up for the whole packet at once): the
 //!    surfaces, the point lights' feelers and, unless a material is
 //!    glossy, the bounces ([`whitted::split`]). Else ray by ray, as always at W = 1;
 //! 4. **occlude** — any hit of every feeler, W at a time, the area lights' queue first,
@@ -304,8 +305,9 @@ struct Queues<'a> {
 /// object by object, then its frames ([`whitted::frame`]), ambient light and point
 /// lights' feelers at once, then its bounces ([`bounce_lanes`]; ray by ray by
 /// [`whitted::bounce`] if a material is glossy) and each hit's area lights; its misses
-/// take the background. A packet that hits nothing takes a constant background
-/// lane-wise too (the sky of scene 3, say). Any other packet, and
+/// take the background. A packet that hits nothing takes its background lane-wise too
+/// (the sky of scene 3, say, or a probe's radiance, looked up for the packet at once:
+/// [`misses`]). Any other packet, and
 /// every ray at W = 1, is shaded ray by ray by [`whitted::shade`] itself.
 /// Both give each ray the same bits, and the queues and samples receive what they would
 /// from the rays one by one, in the same order. Returns how many hits it shaded
@@ -339,12 +341,18 @@ fn shade<L: Lanes>(
         // width with W = 1, bit for bit, compares lane-wise shading with `whitted::shade`
         // (lane-wise, one lane would take 3 % less time: measured on scene 3).
         let by_lanes = L::WIDTH > 1;
-        if by_lanes
-            && !hit.any()
-            && let Some(c) = background
-        {
-            // Every ray misses, into a constant background: lane-wise.
-            let arriving = queue.weights::<L>(start) * V3::broadcast(c);
+        if by_lanes && !hit.any() {
+            // Every ray misses: the background lane-wise, a probe's looked up for the
+            // whole packet at once.
+            let sky = match background {
+                Some(c) => V3::broadcast(c),
+                None => {
+                    let missed = misses(scene, queue, start, used_lanes.bits());
+                    let channel = |c: usize| L::load(&missed.map(|m| m[c]));
+                    V3::new(channel(0), channel(1), channel(2))
+                }
+            };
+            let arriving = queue.weights::<L>(start) * sky;
             let added = (used_lanes, used_lanes, arriving);
             add_arriving(queue, start, added, |_| Rgb::ZERO, radiance, &mut spill);
             continue;
@@ -727,7 +735,7 @@ fn hit_points<L: Lanes>(
 ) -> Option<HitPoints<L>> {
     let mut rest = hit.bits();
     if rest == 0 {
-        return None; // misses only: the caller's ray-by-ray loop adds them, at no cost
+        return None; // misses only, which the caller shades without asking
     }
     // Beer's law, medium by medium (mostly one): the lanes inside each at once.
     let in_media = queue.in_media::<L>(start) & hit;
