@@ -81,10 +81,20 @@ impl Filter {
         self.color
     }
 
+    /// Whether the medium passes all light in every channel (a filter of 1, 1, 1): then
+    /// Beer's law leaves 1 whatever the distance, as `powf(1, y)` is 1 for every `y`.
+    #[inline(always)]
+    pub fn is_clear(&self) -> bool {
+        self.color == Rgb::ONE
+    }
+
     /// Beer's law: the share of light left after `distance` metres in the medium,
     /// `filter^distance` per channel, with `powf`'s bits ([`powf::powf`]).
     #[inline]
     pub fn over(&self, distance: f32) -> Rgb {
+        if self.is_clear() {
+            return Rgb::ONE;
+        }
         let channel = |c: usize| {
             powf::pow_with_log2(self.log2[c], distance)
                 .unwrap_or_else(|| self.color[c].powf(distance))
@@ -98,6 +108,9 @@ impl Filter {
     /// where that falls back.
     #[inline(always)]
     pub fn over_lanes<L: Lanes>(&self, inside: L::Mask, lengths: L) -> V3<L> {
+        if self.is_clear() {
+            return V3::broadcast(Rgb::ONE);
+        }
         let n = L::WIDTH;
         // Lanes outside count a length of 0, whose power is 1 (or falls back, for a
         // channel of 0, and is replaced below).
@@ -218,6 +231,13 @@ mod tests {
                 }
             }
         }
+        // A clear medium: 1 at every distance, as powf gives.
+        let clear = Filter::new(Rgb::ONE);
+        assert!(clear.is_clear() && !Filter::new(Rgb::new(1.0, 1.0, 0.9999)).is_clear());
+        for d in distances.into_iter().chain([-1.0, -0.3, f32::NEG_INFINITY, 1e30]) {
+            let want = 1.0f32.powf(d).to_bits();
+            assert_eq!(clear.over(d).to_array().map(f32::to_bits), [want; 3], "{d}");
+        }
     }
 
     #[test]
@@ -234,6 +254,7 @@ mod tests {
         let filters = [
             Filter::new(Rgb::new(0.95, 0.25, 0.25)),
             Filter::new(Rgb::new(0.0, 1.0, 0.5)),
+            Filter::new(Rgb::ONE),
         ];
         let lengths = [
             0.0,
