@@ -6,10 +6,7 @@ use std::sync::Arc;
 use wide::f32x16;
 
 use crate::math::lanes::{Lanes, V3};
-use crate::math::spherical::{
-    angular_from_direction, angular_from_directions, latlong_from_direction,
-    latlong_from_directions,
-};
+use crate::math::spherical::{angular_from_directions, latlong_from_directions};
 use crate::math::{Mat3, Rgb, Vec2, Vec3, from_glam, to_glam};
 use crate::texture::{Footprint, ImageMap, Wrap};
 
@@ -83,10 +80,7 @@ impl Background {
                 (columns[0][i], columns[1][i], columns[2][i]) = (d.x, d.y, d.z);
             }
             let [x, y, z] = columns.map(|c| f32x16::load(&c));
-            let (u, v) = match mapping {
-                Mapping::LatLong => latlong_from_directions(V3::new(x, y, z)),
-                Mapping::Angular => angular_from_directions(V3::new(x, y, z)),
-            };
+            let (u, v) = mapping.coordinates(V3::new(x, y, z));
             let (u, v) = (u.to_array(), v.to_array());
             for (i, f) in footprints.iter_mut().enumerate().take(dirs.len()) {
                 *f = map.footprint(Vec2::new(u[i], v[i]), mapping.wrap_u(), Wrap::Clamp);
@@ -110,12 +104,9 @@ impl Background {
         else {
             unreachable!("a probe");
         };
-        let d = self.in_probe(dir);
-        let uv = match mapping {
-            Mapping::LatLong => latlong_from_direction(d),
-            Mapping::Angular => angular_from_direction(d),
-        };
-        *intensity * map.filter(map.footprint(uv, mapping.wrap_u(), Wrap::Clamp))
+        let (u, v) = mapping.coordinates::<f32>(self.in_probe(dir).into());
+        let footprint = map.footprint(Vec2::new(u, v), mapping.wrap_u(), Wrap::Clamp);
+        *intensity * map.filter(footprint)
     }
 
     /// World direction `dir` in the probe's frame.
@@ -129,6 +120,16 @@ impl Background {
 }
 
 impl Mapping {
+    /// The map coordinates (u, v) of each lane's direction (in the probe's frame): one
+    /// function for a probe's lookups alone and 16 at a time, so both take the same.
+    #[inline(always)]
+    fn coordinates<L: Lanes>(self, d: V3<L>) -> (L, L) {
+        match self {
+            Mapping::LatLong => latlong_from_directions(d),
+            Mapping::Angular => angular_from_directions(d),
+        }
+    }
+
     /// How the map's u wraps: round for lat-long, whose u is the longitude; clamped for
     /// the angular map, whose u is a coordinate on its disc.
     fn wrap_u(self) -> Wrap {
@@ -200,6 +201,16 @@ mod tests {
             })
             .collect();
         dirs.extend([Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]);
+        // Signed zeros, and NaN directions of either sign (a degenerate ray's).
+        let nan = f32::NAN;
+        dirs.extend([
+            Vec3::new(-0.0, 1.0, -0.0),
+            Vec3::new(0.0, -0.0, -1.0),
+            Vec3::new(nan, 0.0, -1.0),
+            Vec3::new(-nan, 0.5, 0.5),
+            Vec3::splat(nan),
+            Vec3::splat(-nan),
+        ]);
         for mapping in [Mapping::LatLong, Mapping::Angular] {
             let bg = Background::probe(Arc::clone(&map), mapping, 33.0, 1.5);
             for n in [0, 1, 16, dirs.len()] {

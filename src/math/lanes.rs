@@ -68,7 +68,8 @@ pub trait Lanes:
     fn max(self, rhs: Self) -> Self;
     fn sqrt(self) -> Self;
     fn abs(self) -> Self;
-    /// ±1 with the sign bit of each lane (so −0 gives −1); NaN lanes give ±1 or NaN.
+    /// ±1 with the sign bit of each lane (so −0 gives −1, and a NaN ±1 by its sign bit:
+    /// the same in every width, where `f32::signum` would give the NaN).
     fn signum(self) -> Self;
     fn floor(self) -> Self;
 
@@ -188,7 +189,7 @@ impl Lanes for f32 {
     }
     #[inline(always)]
     fn signum(self) -> f32 {
-        f32::signum(self)
+        1.0f32.copysign(self)
     }
     #[inline(always)]
     fn floor(self) -> f32 {
@@ -702,6 +703,13 @@ mod tests {
         let s = Lanes::signum(v).to_array();
         for (x, s) in xs.iter().zip(s) {
             assert_eq!(x.signum(), s);
+        }
+        // A NaN's sign bit, in lanes and in one.
+        let nans = [f32::NAN, -f32::NAN, 1.0, -0.0];
+        let s = Lanes::signum(f32x4::new(nans)).to_array();
+        assert_eq!(s, [1.0, -1.0, 1.0, -1.0]);
+        for (x, s) in nans.into_iter().zip(s) {
+            assert_eq!(Lanes::signum(x).to_bits(), s.to_bits());
         }
         let nan = f32x4::new([f32::NAN, 1.0, 3.0, f32::NAN]);
         let m = Lanes::min(nan, f32x4::splat(2.0)).to_array();

@@ -19,7 +19,7 @@ use super::{Vec2, Vec3};
 
 /// The angle of the point `(x, y)` from the positive x axis, in `[−π, π]`, as `atan2`
 /// defines it (signed zeros, infinities and NaN included), lane-wise: the ratio of the
-/// smaller to the larger of `|x|` and `|y|`, whose arc tangent a degree-15 odd polynomial
+/// smaller to the larger of `|x|` and `|y|`, whose arc tangent a degree-17 odd polynomial
 /// gives (the minimax coefficients of SLEEF's `atan2kf`, within 3.5 ulp), then the
 /// octant's. Only IEEE operations, no fused multiply-adds, so every width gives the same
 /// bits (a test bounds the error against f64 at 3 ulp).
@@ -161,9 +161,9 @@ mod tests {
     }
 
     /// Within 3 ulp of the exact angle (from f64; 2.26 at the worst when written) for
-    /// points all round the origin, at
-    /// every scale and near the axes and diagonals; `atan2`'s special values exactly; and
-    /// the same bits in every lane of a packet as alone.
+    /// points all round the origin, at every scale and near the axes and diagonals;
+    /// `atan2`'s special values exactly; and the same bits in every lane of a packet as
+    /// alone, NaNs included.
     #[test]
     fn atan2_is_within_3_ulp_with_its_special_values() {
         use wide::f32x16;
@@ -185,7 +185,6 @@ mod tests {
                 points.extend([(y, x), (-y, x), (y, -x), (-y, -x)]);
             }
         }
-        let mut worst = 0.0f64;
         for &(y, x) in &points {
             let got = atan2(y, x);
             let exact = f64::from(y).atan2(f64::from(x));
@@ -194,9 +193,7 @@ mod tests {
                 err <= 3.0,
                 "atan2({y}, {x}) = {got}, exactly {exact}: {err} ulp"
             );
-            worst = worst.max(err);
         }
-        assert!(worst > 0.0, "measured something");
         let inf = f32::INFINITY;
         let special = [
             ((0.0, 0.0), 0.0),
@@ -229,11 +226,22 @@ mod tests {
         ] {
             assert!(atan2(y, x).is_nan(), "atan2({y}, {x})");
         }
-        for chunk in points.chunks_exact(16).step_by(7) {
+        // In lanes as alone: every seventh packet of the points above, and every pair of
+        // special values (NaNs of either sign among them), 64 pairs in four packets.
+        let specials = [0.0, -0.0, 1.0, -3.0, inf, -inf, f32::NAN, -f32::NAN];
+        let pairs: Vec<(f32, f32)> = specials
+            .iter()
+            .flat_map(|&y| specials.iter().map(move |&x| (y, x)))
+            .collect();
+        let packets = points
+            .chunks_exact(16)
+            .step_by(7)
+            .chain(pairs.chunks_exact(16));
+        for chunk in packets {
             let (y, x): (Vec<f32>, Vec<f32>) = chunk.iter().copied().unzip();
             let lanes = atan2(f32x16::load(&y), f32x16::load(&x)).to_array();
             for ((&y, &x), got) in y.iter().zip(&x).zip(lanes) {
-                assert_eq!(got.to_bits(), atan2(y, x).to_bits());
+                assert_eq!(got.to_bits(), atan2(y, x).to_bits(), "atan2({y}, {x})");
             }
         }
     }

@@ -670,13 +670,14 @@ fn refracted_media<L: Lanes>(
             L::splat(f32::from_bits(inner)),
         );
     }
-    // (the parent's entry, the side it came from, the object) → (entry, innermost medium).
-    type Crossed = ((u32, bool, ObjectId), (u32, u32));
+    // (the parent's entry, the side it came from, the material and object) → (entry,
+    // innermost medium), for lanes that cross alike one after another.
+    type Crossed = ((u32, bool, (MaterialId, ObjectId)), (u32, u32));
     let mut crossed: Option<Crossed> = None;
     let (mut media, mut medium) = ([0.0f32; 16], [0.0f32; 16]);
     for i in set_lanes(refract_bits) {
         let front = f.front.bits() >> i & 1 == 1;
-        let crossing = (queue.media(start + i), front, objects[i].1);
+        let crossing = (queue.media(start + i), front, objects[i]);
         let (index, inner) = match crossed {
             Some((c, e)) if c == crossing => e,
             _ => {

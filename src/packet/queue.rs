@@ -261,14 +261,14 @@ fn slot_from_f32(x: f32) -> usize {
 pub struct MediaTable {
     media: Vec<Media>,
     /// The crossings met in this batch, up to [`MediaTable::CROSSINGS`] of them: the
-    /// entry a ray came from, whether it entered the object's front, and the object →
-    /// the entry it goes to and that entry's innermost medium.
+    /// entry a ray came from, whether it entered the object's front, the object and its
+    /// material → the entry it goes to and that entry's innermost medium.
     crossings: Vec<(Crossing, (u32, Option<MaterialId>))>,
 }
 
-/// A ray of media entry `.0` going through the surface of object `.2`, into its front if
-/// `.1`.
-type Crossing = (u32, bool, ObjectId);
+/// A ray of media entry `.0` going through the surface of object `.2` (of material `.3`),
+/// into its front if `.1`.
+type Crossing = (u32, bool, ObjectId, MaterialId);
 
 impl Default for MediaTable {
     fn default() -> MediaTable {
@@ -284,7 +284,7 @@ impl MediaTable {
     pub const OPEN: u32 = 0;
     /// Crossings remembered per batch.
     const CROSSINGS: usize = 16;
-    /// A table up to this long is searched for media before they are added.
+    /// A table shorter than this is searched for media before they are added.
     const SEARCHED: usize = 64;
 
     /// Only the open left, for the next batch.
@@ -300,7 +300,7 @@ impl MediaTable {
         if media.current().is_none() {
             return Self::OPEN;
         }
-        if self.media.len() <= Self::SEARCHED
+        if self.media.len() < Self::SEARCHED
             && let Some(i) = self.media.iter().position(|m| *m == media)
         {
             return i as u32;
@@ -321,7 +321,7 @@ impl MediaTable {
         object: ObjectId,
         material: MaterialId,
     ) -> (u32, Option<MaterialId>) {
-        let crossing = (index, front, object);
+        let crossing = (index, front, object, material);
         if let Some(&(_, to)) = self.crossings.iter().find(|(c, _)| *c == crossing) {
             return to;
         }
@@ -979,16 +979,21 @@ mod tests {
         assert_eq!(table.get(1), Media::default().entered(7, 3));
         assert_eq!(table.cross(MediaTable::OPEN, true, 7, 3), glass);
         assert_eq!(table.add(Media::default().entered(7, 3)), 1);
+        // The material is part of the crossing (one object of two materials, in a scene
+        // built by hand): another medium, another entry.
+        let other = table.cross(MediaTable::OPEN, true, 7, 5);
+        assert_eq!(other.1, Some(5));
+        assert_eq!(table.get(other.0), Media::default().entered(7, 5));
         // Into a bubble and out again: back to the glass's entry, not a new one.
         let bubble = table.cross(1, true, 9, 4);
-        assert_eq!(bubble, (2, Some(4)));
-        assert_eq!(table.cross(2, false, 9, 4), glass);
+        assert_eq!(bubble, (3, Some(4)));
+        assert_eq!(table.cross(3, false, 9, 4), glass);
         assert_eq!(table.cross(1, false, 7, 3), (MediaTable::OPEN, None));
         // Left in another order than entered, the same media as entered in it.
-        let in_bubble_only = table.cross(2, false, 7, 3);
+        let in_bubble_only = table.cross(3, false, 7, 3);
         assert_eq!(table.get(in_bubble_only.0), Media::default().entered(9, 4));
         assert_eq!(in_bubble_only, table.cross(MediaTable::OPEN, true, 9, 4));
-        assert_eq!(table.len(), 4);
+        assert_eq!(table.len(), 5);
         // Many objects: more crossings than remembered and more media than searched.
         let mut entries = Vec::new();
         for object in 0..200 {

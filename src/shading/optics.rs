@@ -234,7 +234,10 @@ mod tests {
         // A clear medium: 1 at every distance, as powf gives.
         let clear = Filter::new(Rgb::ONE);
         assert!(clear.is_clear() && !Filter::new(Rgb::new(1.0, 1.0, 0.9999)).is_clear());
-        for d in distances.into_iter().chain([-1.0, -0.3, f32::NEG_INFINITY, 1e30]) {
+        for d in distances
+            .into_iter()
+            .chain([-1.0, -0.3, f32::NEG_INFINITY, 1e30])
+        {
             let want = 1.0f32.powf(d).to_bits();
             assert_eq!(clear.over(d).to_array().map(f32::to_bits), [want; 3], "{d}");
         }
