@@ -62,13 +62,7 @@ impl Background {
     /// of each waiting for the last.
     pub fn radiance_of_each(&self, dirs: &[Vec3], out: &mut [Rgb]) {
         assert_eq!(dirs.len(), out.len(), "a radiance for each direction");
-        let Background::Probe {
-            map,
-            mapping,
-            intensity,
-            ..
-        } = self
-        else {
+        let Some((map, mapping, intensity)) = self.probe_parts() else {
             return out.fill(self.constant().expect("a constant background"));
         };
         const BATCH: usize = 16;
@@ -87,7 +81,7 @@ impl Background {
                 map.prefetch(*f);
             }
             for (out, &f) in out.iter_mut().zip(&footprints) {
-                *out = *intensity * map.filter(f);
+                *out = intensity * map.filter(f);
             }
         }
     }
@@ -95,18 +89,24 @@ impl Background {
     /// [`Background::radiance`] of a probe: its filtered texels at `dir`, scaled.
     #[inline(never)]
     fn probe_radiance(&self, dir: Vec3) -> Rgb {
-        let Background::Probe {
-            map,
-            mapping,
-            intensity,
-            ..
-        } = self
-        else {
-            unreachable!("a probe");
-        };
+        let (map, mapping, intensity) = self.probe_parts().expect("a probe");
         let (u, v) = mapping.coordinates::<f32>(self.in_probe(dir).into());
         let footprint = map.footprint(Vec2::new(u, v), mapping.wrap_u(), Wrap::Clamp);
-        *intensity * map.filter(footprint)
+        intensity * map.filter(footprint)
+    }
+
+    /// A probe's map, mapping and intensity; `None` for a constant background.
+    #[inline(always)]
+    fn probe_parts(&self) -> Option<(&ImageMap, Mapping, f32)> {
+        match self {
+            Background::Probe {
+                map,
+                mapping,
+                intensity,
+                ..
+            } => Some((map, *mapping, *intensity)),
+            Background::Constant(_) => None,
+        }
     }
 
     /// World direction `dir` in the probe's frame.

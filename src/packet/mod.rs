@@ -718,9 +718,10 @@ struct HitPoints<L: Lanes> {
 /// [`whitted::hit_point`] of every ray of a packet that hit something — the rays of
 /// `queue` from `start`, `rays`, whose nearest hits are `hits` from `start`: their
 /// distances `t` and ids `id`, and the lanes `hit` that hit — lane-wise, object by
-/// object: the lanes of each object the packet hits at once, where every such object's shape and
-/// material have a lane-wise surface and diffuse colour, without a bump map; else (or
-/// when nothing is hit) `None`. Each lane holds the bits [`whitted::hit_point`] gives
+/// object: the lanes of each object the packet hits at once, where every such object's
+/// shape and material have a lane-wise surface and diffuse colour, without a bump map;
+/// else `None`. At least one lane has hit (a packet of misses only is shaded without
+/// this). Each lane holds the bits [`whitted::hit_point`] gives
 /// its ray. Each hit's material and object go to its lane of `objects` where that
 /// material reflects or transmits, and in scenes with area lights, for every hit (only
 /// those lanes, of a packet that returns `Some`, mean anything).
@@ -735,9 +736,10 @@ fn hit_points<L: Lanes>(
     objects: &mut [(MaterialId, ObjectId); 16],
 ) -> Option<HitPoints<L>> {
     let mut rest = hit.bits();
-    if rest == 0 {
-        return None; // misses only, which the caller shades without asking
-    }
+    debug_assert!(
+        rest != 0,
+        "a packet of misses only is shaded before it asks"
+    );
     // Beer's law, medium by medium (mostly one): the lanes inside each at once.
     let in_media = queue.in_media::<L>(start) & hit;
     let absorbed = in_media.any().then(|| {

@@ -298,20 +298,17 @@ mod tests {
             }
             // Narrower lanes are the first lanes of those, in every channel (each width
             // lays its channels out at its own stride).
-            let four_lengths = f32x4::new(lengths[..4].try_into().unwrap());
-            let four_inside = <f32x4 as Lanes>::eq(
-                f32x4::new(inside[..4].try_into().unwrap()),
-                f32x4::splat(1.0),
-            );
-            let four = f.over_lanes::<f32x4>(four_inside, four_lengths);
-            let four = [four.x, four.y, four.z].map(|c| c.to_array().map(f32::to_bits));
-            let eight_lengths = f32x8::new(lengths[..8].try_into().unwrap());
-            let eight_inside = <f32x8 as Lanes>::eq(
-                f32x8::new(inside[..8].try_into().unwrap()),
-                f32x8::splat(1.0),
-            );
-            let eight = f.over_lanes::<f32x8>(eight_inside, eight_lengths);
-            let eight = [eight.x, eight.y, eight.z].map(|c| c.to_array().map(f32::to_bits));
+            fn first<L: Lanes>(f: &Filter, lengths: &[f32], inside: &[f32]) -> [Vec<u32>; 3] {
+                let mask = L::load(inside).eq(L::splat(1.0));
+                let got = f.over_lanes::<L>(mask, L::load(lengths));
+                [got.x, got.y, got.z].map(|c| {
+                    let mut lanes = [0.0f32; 16];
+                    c.store(&mut lanes);
+                    lanes[..L::WIDTH].iter().map(|x| x.to_bits()).collect()
+                })
+            }
+            let four = first::<f32x4>(f, &lengths, &inside);
+            let eight = first::<f32x8>(f, &lengths, &inside);
             for c in 0..3 {
                 let bits = got[c].map(f32::to_bits);
                 assert_eq!(four[c], bits[..4], "4 lanes, channel {c}");
