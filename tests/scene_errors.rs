@@ -295,3 +295,63 @@ fn radiance_that_could_overflow_to_infinity_is_refused() {
         "specular must be at most 1000000000 per channel",
     );
 }
+
+#[test]
+fn texture_coordinates_must_be_finite() {
+    let src = format!(
+        "{CAMERA}[[triangle]]\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n\
+         uv = [[0, 0], [nan, 0], [0, 1]]\n"
+    );
+    assert_error(&src, 5, 1, "triangle uv must be finite, got [NaN, 0]");
+    let src = format!(
+        "{CAMERA}[[mesh]]\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nfaces = [[0, 1, 2]]\n\
+         uv = [[0, 0], [1, 0], [0, inf]]\n"
+    );
+    assert_error(&src, 5, 1, "mesh uv must be finite, got [0, inf]");
+}
+
+#[test]
+fn nested_transforms_are_checked_together() {
+    // `levels` groups, one in the other, each scaling by `scale`, around a sphere.
+    let nested = |levels: usize, scale: &str| {
+        let mut src = CAMERA.to_string();
+        for depth in 1..=levels {
+            let table = vec!["group"; depth].join(".");
+            src += &format!("[[{table}]]\ntransform = [{{ scale = {scale} }}]\n");
+        }
+        src + &format!(
+            "[[{}.sphere]]\nradius = 1\n",
+            vec!["group"; levels].join(".")
+        )
+    };
+    // Each group's 1e-9 alone is fine; five together have an inverse beyond f32.
+    assert!(parse_scene(&nested(1, "1e-9"), Path::new("ok.toml")).is_ok());
+    let (message, location) = error_of(&nested(5, "1e-9"));
+    assert!(
+        message.contains("with the transforms of the groups around it, this transform is singular"),
+        "{message}"
+    );
+    // At the first group where the product fails: the second, whose 1e-18 has a
+    // volume (1e-54) below f32's range.
+    assert_eq!(location, Some((8, 13)), "{message}");
+    // Five of 1e-2 are fine.
+    assert!(parse_scene(&nested(5, "1e-2"), Path::new("ok.toml")).is_ok());
+}
+
+#[test]
+fn a_scene_file_that_is_not_utf8_is_refused_at_the_byte() {
+    let dir = std::env::temp_dir().join(format!("raypack-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("latin1.toml");
+    let mut bytes = CAMERA.as_bytes().to_vec();
+    bytes.extend_from_slice(b"# caf\xe9\n");
+    std::fs::write(&path, &bytes).unwrap();
+    let e = load_scene(&path).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(e.location(), Some((5, 6)), "{e}");
+    let message = e.to_string();
+    assert!(
+        message.contains("latin1.toml:5:6: the scene file is not UTF-8 text: byte 0xe9"),
+        "{message}"
+    );
+}

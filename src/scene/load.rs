@@ -47,8 +47,22 @@ pub fn load_scene_within(path: &Path, limits: &Limits) -> Result<Scene> {
     };
     let bytes = std::fs::metadata(path).map_err(read_error)?.len();
     check_file_size(bytes, path, limits)?;
-    let source = std::fs::read_to_string(path).map_err(read_error)?;
+    let raw = std::fs::read(path).map_err(read_error)?;
+    let source = String::from_utf8(raw).map_err(|e| not_utf8(path, e))?;
     parse_scene_within(&source, path, limits)
+}
+
+/// The error for a scene file that is not UTF-8 text, at its first byte that is not.
+fn not_utf8(path: &Path, e: std::string::FromUtf8Error) -> SceneError {
+    let at = e.utf8_error().valid_up_to();
+    let bytes = e.as_bytes();
+    // The text before the byte is UTF-8: it gives the line, the column and the snippet.
+    let before = std::str::from_utf8(&bytes[..at]).expect("UTF-8 up to valid_up_to");
+    let message = format!(
+        "the scene file is not UTF-8 text: byte 0x{:02x} (byte {at} of the file) is not valid here",
+        bytes[at]
+    );
+    SceneError::at(path, before, at..at, message)
 }
 
 /// Validates the scene text `source` within the default [`Limits`]; `path` names it in
@@ -195,6 +209,17 @@ impl Loader<'_> {
             Ok(v)
         } else {
             Err(self.err(span, format!("{what} must be finite, got {v}")))
+        }
+    }
+
+    /// A texture coordinate pair, which must be finite (a NaN one would make every
+    /// texel lookup of its triangle NaN).
+    fn finite_uv(&self, uv: [f32; 2], span: Range<usize>, what: &str) -> Result<Vec2> {
+        let uv = Vec2::from(uv);
+        if uv.is_finite() {
+            Ok(uv)
+        } else {
+            Err(self.err(span, format!("{what} must be finite, got {uv}")))
         }
     }
 
@@ -718,6 +743,15 @@ impl Loader<'_> {
             Some(p) => own.then(&p),
             None => own,
         };
+        // Each group's transform can pass alone and their product not: five nested
+        // scales of 1e-9 each have an inverse too large for f32 together.
+        if Transform::from_matrix(world.to_world).is_none() || !world.to_object.is_finite() {
+            return Err(self.err(
+                steps.span(),
+                "with the transforms of the groups around it, this transform is singular \
+                 or out of f32's range",
+            ));
+        }
         Ok((!world.is_identity()).then_some(world))
     }
 
@@ -818,7 +852,11 @@ impl Loader<'_> {
                 return Err(self.err(span, "degenerate triangle: its vertices are collinear"));
             }
             if let Some(uv) = t.uv {
-                shape.uv = uv.map(Vec2::from);
+                let mut checked = [Vec2::ZERO; 3];
+                for (c, &pair) in checked.iter_mut().zip(&uv) {
+                    *c = self.finite_uv(pair, span.clone(), "triangle uv")?;
+                }
+                shape.uv = checked;
             }
             let (xf, mat) = self.placement(&t.transform, &t.material, inherited)?;
             let o = self.place(shape, xf, mat);
@@ -869,6 +907,11 @@ impl Loader<'_> {
                 ),
             ));
         }
+        let uv =
+            m.uv.iter()
+                .flatten()
+                .map(|&pair| self.finite_uv(pair, span.clone(), "mesh uv"))
+                .collect::<Result<Vec<_>>>()?;
         let (xf, mat) = self.placement(&m.transform, &m.material, inherited)?;
         for (k, face) in m.faces.iter().enumerate() {
             let corner = |i: u32| {
@@ -889,8 +932,8 @@ impl Loader<'_> {
                     format!("mesh face {k} is degenerate: its vertices are collinear"),
                 ));
             }
-            if let Some(uv) = &m.uv {
-                shape.uv = face.map(|i| Vec2::from(uv[i as usize]));
+            if m.uv.is_some() {
+                shape.uv = face.map(|i| uv[i as usize]);
             }
             let o = self.place(shape, xf, mat);
             self.objects.triangles.push(o);
