@@ -16,7 +16,7 @@ use raypack::budget::{self, Estimate, Limits};
 use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
 use raypack::packet::Width;
 use raypack::probe::Sky;
-use raypack::render::{Rendered, Threads, Tracer, render, render_cancellable};
+use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
 use raypack::stats::{Isa, Seconds, Stats};
@@ -82,7 +82,7 @@ struct AaArgs {
     /// Each cropped pixel becomes ZOOM × ZOOM.
     #[arg(long, default_value_t = 4)]
     zoom: u32,
-    /// The folder to write aa-<sampler>.png and aa-<scene>.png (all of them, five to a
+    /// The folder to write aa-<sampler>.png and aa-<scene>-grid.png (all of them, five to a
     /// row in the order of SCENES.md's table) into.
     #[arg(short, long, default_value = ".")]
     output: PathBuf,
@@ -208,19 +208,32 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// Exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells report it).
 const EXIT_INTERRUPTED: u8 = 130;
 
-/// A render stopped by Ctrl-C: nothing is written, or with `--partial` the finished part
-/// to the file named.
+/// A render stopped by Ctrl-C, and what it left written.
 #[derive(Debug)]
-struct Interrupted(Option<PathBuf>);
+enum Interrupted {
+    /// Nothing.
+    Nothing,
+    /// With `--partial`, the finished part, to the file named.
+    Partial(PathBuf),
+    /// `aa`'s crops of the samplers rendered before, and not the grid.
+    Crops(usize),
+}
 
 impl std::fmt::Display for Interrupted {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        match &self.0 {
-            None => f.write_str("interrupted: the render was stopped and nothing was written"),
-            Some(p) => write!(
+        match self {
+            Interrupted::Nothing => {
+                f.write_str("interrupted: the render was stopped and nothing was written")
+            }
+            Interrupted::Partial(p) => write!(
                 f,
                 "interrupted: the render was stopped; the finished part is in {}",
                 p.display()
+            ),
+            Interrupted::Crops(n) => write!(
+                f,
+                "interrupted: the renders were stopped; the crops of the first {n} samplers \
+                 are written, the grid is not"
             ),
         }
     }
@@ -251,8 +264,12 @@ fn main() -> ExitCode {
             };
         }
     };
-    // A second Ctrl-C while the workers wind down is the same request.
-    if let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed)) {
+    // The commands that render stop at Ctrl-C between tiles; the others are short and
+    // end at once (their files are written atomically either way). A second Ctrl-C
+    // while the workers wind down is the same request.
+    if matches!(cli.command, Command::Render(_) | Command::Aa(_))
+        && let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed))
+    {
         eprintln!("warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly");
     }
     let result = match cli.command {
@@ -432,11 +449,11 @@ fn run_render(args: RenderArgs) -> Result<()> {
     } = rendered;
     if !complete {
         if !args.partial {
-            return Err(Interrupted(None).into());
+            return Err(Interrupted::Nothing.into());
         }
         let partial = partial_path(&output);
         write_image(&partial, &fb, scene.settings.tone_map)?;
-        return Err(Interrupted(Some(partial)).into());
+        return Err(Interrupted::Partial(partial).into());
     }
     let render_seconds = t1.elapsed().as_secs_f64();
 
@@ -568,12 +585,25 @@ fn run_aa(args: AaArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let threads = Threads::new(args.threads);
+    let workers = match args.threads {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
     let mut crops = Vec::new();
     for name in Sampler::NAMES {
         scene.settings.sampler =
             Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
-        let (fb, _) = render(&scene, Tracer::packet(), Threads::new(args.threads), &|| {})
+        // Each sampler's render within the limit, as `render` checks its one.
+        limits
+            .check(&Estimate::render(&scene, workers, threads.tile_rows))
+            .map_err(|m| anyhow!("{} under `{name}`: {m}", args.scene.display()))?;
+        let rendered = render_cancellable(&scene, Tracer::packet(), threads, &|| {}, &INTERRUPTED)
             .context("cannot start the render threads")?;
+        if !rendered.complete {
+            return Err(Interrupted::Crops(crops.len()).into());
+        }
+        let fb = rendered.image;
         let crop = figures::crop_zoom(
             &to_srgb8(&fb, scene.settings.tone_map),
             x,
@@ -589,8 +619,9 @@ fn run_aa(args: AaArgs) -> Result<()> {
         .scene
         .file_stem()
         .map_or_else(|| "scene".into(), |s| s.to_string_lossy());
+    // Not `aa-<stem>.png`: for a scene named after a sampler that is one of the crops.
     write_png(
-        &args.output.join(format!("aa-{stem}.png")),
+        &args.output.join(format!("aa-{stem}-grid.png")),
         &figures::tile(&crops, 5, 6),
     )
 }

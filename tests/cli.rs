@@ -366,11 +366,95 @@ fn samplers_and_aa_write_their_figures() {
         let crop = image::open(dir.join(format!("aa/aa-{name}.png"))).unwrap();
         assert_eq!((crop.width(), crop.height()), (16, 12));
     }
-    let grid = image::open(dir.join("aa/aa-tiny.png")).unwrap();
+    let grid = image::open(dir.join("aa/aa-tiny-grid.png")).unwrap();
     assert_eq!((grid.width(), grid.height()), (5 * 16 + 4 * 6, 2 * 12 + 6));
     let out = raypack(&dir, &["aa", "tiny.toml", "--crop", "20,4,8,6"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("does not lie inside the 24×16 image"));
+    // A scene named after a sampler keeps that sampler's crop beside the grid.
+    std::fs::copy(dir.join("tiny.toml"), dir.join("single.toml")).unwrap();
+    let args = [
+        "aa",
+        "single.toml",
+        "--crop",
+        "4,4,8,6",
+        "--zoom",
+        "2",
+        "-o",
+        "named",
+    ];
+    let out = raypack(&dir, &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let crop = image::open(dir.join("named/aa-single.png")).unwrap();
+    assert_eq!((crop.width(), crop.height()), (16, 12));
+    let grid = image::open(dir.join("named/aa-single-grid.png")).unwrap();
+    assert_eq!(grid.width(), 5 * 16 + 4 * 6);
+}
+
+/// The bytes of a size as an estimate prints it: `3.2 MiB`.
+fn bytes_of(printed: &str) -> f64 {
+    let (number, unit) = printed.split_once(' ').unwrap();
+    let power = ["B", "KiB", "MiB", "GiB"]
+        .iter()
+        .position(|u| *u == unit)
+        .unwrap();
+    number.parse::<f64>().unwrap() * 1024f64.powi(power as i32)
+}
+
+/// The estimate a refusal names: `… needs an estimated 3.2 MiB of memory …`.
+fn estimate_in(message: &str) -> f64 {
+    let after = message.split("needs an estimated ").nth(1).expect(message);
+    let printed: String = after.split(' ').take(2).collect::<Vec<_>>().join(" ");
+    bytes_of(&printed)
+}
+
+#[test]
+fn aa_checks_each_samplers_render_against_the_memory_limit() {
+    let dir = scratch("aa-memory");
+    std::fs::write(
+        dir.join("wide.toml"),
+        "[render]\nwidth = 400\nheight = 300\n[camera]\nposition = [0, 1, 5]\n\
+         look_at = [0, 1, 0]\n[[sphere]]\ncenter = [0, 1, 0]\nradius = 1\n",
+    )
+    .unwrap();
+    // What `render` estimates under `single` (the scene's, checked at its loading) and,
+    // with a limit above that, under `adaptive`.
+    let refusal = |sampler: &str, limit: &str| {
+        let args = [
+            "render",
+            "wide.toml",
+            "--sampler",
+            sampler,
+            "--memory-limit",
+            limit,
+        ];
+        estimate_in(&stderr(&raypack(&dir, &args)))
+    };
+    let single = refusal("single", "1M");
+    let adaptive = refusal("adaptive", &format!("{}", (single * 1.1) as u64));
+    assert!(adaptive > 2.0 * single, "{single} {adaptive}");
+    // A limit between the two: `aa` loads the scene, renders the first samplers and
+    // refuses adaptive before rendering it, with no grid written.
+    let limit = format!("{}", ((single + adaptive) / 2.0) as u64);
+    let args = [
+        "aa",
+        "wide.toml",
+        "--memory-limit",
+        &limit,
+        "--crop",
+        "0,0,4,4",
+        "-o",
+        "aa",
+    ];
+    let out = raypack(&dir, &args);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("wide.toml under `adaptive`: the render needs an estimated"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(dir.join("aa/aa-single.png").exists());
+    assert!(!dir.join("aa/aa-wide-grid.png").exists());
 }
 
 #[test]
@@ -464,8 +548,34 @@ fn ctrl_c_during_a_sampler_that_shares_samples_keeps_its_last_whole_round() {
     // the partial image is the estimate of the rounds before it (black before the first).
     let dir = scratch("sigint-adaptive");
     // About 4 s in a test build on this machine: stopped in its first rounds.
-    stopped_with_partial(&dir, "adaptive", &[], 700);
+    let img = stopped_with_partial(&dir, "adaptive", &[], 700);
     assert!(!dir.join("out.png").exists());
+    // A whole round's estimate covers the whole image, so either every row is lit
+    // (scene 5 has no black pixel) or, stopped in the first round, none is: never the
+    // finished top and black bottom of a tiled render.
+    let lit_rows = (0..img.height())
+        .filter(|&y| (0..img.width()).any(|x| img.get_pixel(x, y).0 != [0, 0, 0]))
+        .count() as u32;
+    assert!(
+        lit_rows == 0 || lit_rows == img.height(),
+        "{lit_rows} of {} rows lit",
+        img.height()
+    );
+}
+
+#[test]
+fn ctrl_c_stops_aa_between_renders_and_writes_no_grid() {
+    let dir = scratch("sigint-aa");
+    let s5 = scene("scene5.toml");
+    // Ten renders of scene 5 take minutes in a test build.
+    let out = interrupted(&dir, &["aa", &s5, "-o", "aa"], 1500);
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("interrupted: the renders were stopped; the crops of the first"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("aa/aa-scene5-grid.png").exists());
 }
 
 #[test]
