@@ -7,7 +7,8 @@
 //! The estimate is an upper bound of the large buffers, each from its element's size:
 //! the framebuffer and its encoded copy, the sampler's samples (a tile round per worker,
 //! or the whole-image block of the samplers that share samples), the packet tracer's
-//! queues for one batch and one bounce, and the primitives (scene model and SoA copy).
+//! queues for one batch and one bounce, the primitives (scene model and SoA copy), and
+//! the texture and probe images; an image file is checked before it is decoded.
 
 use std::fmt;
 use std::mem::size_of;
@@ -22,6 +23,10 @@ use crate::whitted::Media;
 /// Bytes of memory a scene file's parse takes per byte of text, at most: measured on
 /// this machine as 40 (a 6 MB mesh of 178 802 triangles peaked at 240 MB), rounded up.
 pub const PARSE_BYTES_PER_BYTE: u64 = 48;
+
+/// Bytes an image file's decoding takes per pixel, at most: the decoder's pixels (four
+/// f32 channels for EXR), their f32 RGB copy (`into_rgb32f`) and the map's RGB texels.
+pub const DECODE_BYTES_PER_TEXEL: u64 = (4 + 3 + 3) * 4;
 
 /// How much memory a render may use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,6 +91,20 @@ impl Estimate {
         }
     }
 
+    /// Decoding an image file of `width × height` pixels into an image map, with
+    /// `loaded` bytes of maps held already: the decoder's pixels (at most four float
+    /// channels), their float RGB copy, and the map's texels.
+    pub fn image_map(width: u32, height: u32, loaded: u64) -> Estimate {
+        let pixels = width as u64 * height as u64;
+        Estimate {
+            what: "the image file",
+            parts: vec![
+                ("decoding", pixels.saturating_mul(DECODE_BYTES_PER_TEXEL)),
+                ("images loaded before it", loaded),
+            ],
+        }
+    }
+
     /// Rendering `scene` with `workers` worker threads over tiles of `tile_rows` rows.
     pub fn render(scene: &Scene, workers: usize, tile_rows: u32) -> Estimate {
         let s = &scene.settings;
@@ -144,6 +163,8 @@ impl Estimate {
                 + o.boxes.len() * size_of::<Object<Cuboid>>()
                 + o.cylinders.len() * size_of::<Object<Cylinder>>()
                 + o.triangles.len() * size_of::<Object<Triangle>>()) as u64;
+        // The image maps stay loaded through the render.
+        let images = scene.image_maps().iter().map(|m| m.bytes()).sum::<u64>();
         Estimate {
             what: "the render",
             parts: vec![
@@ -151,6 +172,7 @@ impl Estimate {
                 ("samples", samples),
                 ("ray queues", queues),
                 ("primitives", primitives),
+                ("texture and probe images", images),
             ],
         }
     }

@@ -355,3 +355,64 @@ fn a_scene_file_that_is_not_utf8_is_refused_at_the_byte() {
         "{message}"
     );
 }
+
+#[test]
+fn image_files_are_decoded_once_and_within_the_memory_limit() {
+    use raypack::budget::{Estimate, Limits};
+    use raypack::scene::load_scene_within;
+    use raypack::texture::Texture;
+    let dir = std::env::temp_dir().join(format!("raypack-images-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    image::RgbImage::from_pixel(256, 128, image::Rgb([200, 100, 50]))
+        .save(dir.join("wood.png"))
+        .unwrap();
+    // Three textures of one file, as a colour; a height map of it, as data; the probe.
+    let mut src = CAMERA.to_string();
+    for name in ["a", "b", "c"] {
+        src += &format!("[texture.{name}]\nimage = {{ file = \"wood.png\" }}\n");
+    }
+    src += "[material.m]\ntexture = \"a\"\nbump = { image = { file = \"wood.png\" } }\n";
+    src += "[background]\nprobe = { file = \"wood.png\", mapping = \"latlong\" }\n";
+    let path = dir.join("shared.toml");
+    std::fs::write(&path, &src).unwrap();
+    let scene = load_scene_within(&path, &Limits::default()).unwrap();
+    let maps: Vec<_> = scene
+        .textures
+        .iter()
+        .map(|t| match t {
+            Texture::Image(image) => image.map.clone(),
+            _ => unreachable!("three image textures"),
+        })
+        .collect();
+    assert!(
+        maps.windows(2)
+            .all(|w| std::sync::Arc::ptr_eq(&w[0], &w[1]))
+    );
+    // The colour map and the data map (the probe shares the colour one).
+    let texels = 256 * 128 * 12;
+    assert_eq!(
+        scene.image_maps().iter().map(|m| m.bytes()).sum::<u64>(),
+        2 * texels
+    );
+    let estimate = Estimate::render(&scene, 1, 4);
+    assert!(
+        estimate
+            .parts
+            .contains(&("texture and probe images", 2 * texels))
+    );
+    // A limit the decoding would exceed refuses the file before it is decoded, where the
+    // scene first names it (the background is read first).
+    let limits = Limits { memory: 1 << 20 };
+    let e = load_scene_within(&path, &limits).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let message = e.to_string();
+    assert_eq!(e.location(), Some((15, 18)), "{message}");
+    assert!(
+        message.contains(
+            "cannot load image `wood.png` (" 
+        ) && message.contains(
+            "256 × 128 pixels: the image file needs an estimated 1.2 MiB of memory (decoding 1.2 MiB)"
+        ),
+        "{message}"
+    );
+}

@@ -106,6 +106,7 @@ pub fn parse_scene_within(source: &str, path: &Path, limits: &Limits) -> Result<
         default_material: None,
         textures: Vec::new(),
         objects: Objects::default(),
+        maps: HashMap::new(),
     }
     .scene(desc)
 }
@@ -119,6 +120,9 @@ struct Loader<'a> {
     default_material: Option<MaterialId>,
     textures: Vec<Texture>,
     objects: Objects,
+    /// The image maps loaded so far, by file and encoding: textures, height maps and
+    /// probes that name one file share its map.
+    maps: HashMap<(PathBuf, Encoding), Arc<ImageMap>>,
 }
 
 /// A group's contribution to its children: the transform into world space and the
@@ -293,9 +297,16 @@ impl Loader<'_> {
     }
 
     /// Loads the image file named at `file` (relative to the scene file).
-    fn image_map(&self, file: &Spanned<String>, encoding: Encoding) -> Result<Arc<ImageMap>> {
+    /// Each file is decoded once per encoding, and only if its decoding, with the maps
+    /// loaded before it, stays within the memory limit.
+    fn image_map(&mut self, file: &Spanned<String>, encoding: Encoding) -> Result<Arc<ImageMap>> {
         let path = self.resolve(file.get_ref());
-        ImageMap::load(&path, encoding).map(Arc::new).map_err(|e| {
+        let key = (path, encoding);
+        if let Some(map) = self.maps.get(&key) {
+            return Ok(Arc::clone(map));
+        }
+        let path = &key.0;
+        let cannot = |e: String| {
             self.err(
                 file.span(),
                 format!(
@@ -304,10 +315,22 @@ impl Loader<'_> {
                     path.display()
                 ),
             )
-        })
+        };
+        let (width, height) = image::ImageReader::open(path)
+            .and_then(|r| r.with_guessed_format())
+            .map_err(|e| cannot(e.to_string()))?
+            .into_dimensions()
+            .map_err(|e| cannot(e.to_string()))?;
+        let loaded = self.maps.values().map(|m| m.bytes()).sum();
+        self.limits
+            .check(&Estimate::image_map(width, height, loaded))
+            .map_err(|e| cannot(format!("{width} × {height} pixels: {e}")))?;
+        let map = Arc::new(ImageMap::load(path, encoding).map_err(cannot)?);
+        self.maps.insert(key, Arc::clone(&map));
+        Ok(map)
     }
 
-    fn image_texture(&self, d: &ImageDesc, encoding: Encoding) -> Result<ImageTexture> {
+    fn image_texture(&mut self, d: &ImageDesc, encoding: Encoding) -> Result<ImageTexture> {
         let scale = match &d.scale {
             None => Vec2::ONE,
             Some(s) => {
@@ -336,7 +359,7 @@ impl Loader<'_> {
         })
     }
 
-    fn background(&self, b: &BackgroundDesc) -> Result<Background> {
+    fn background(&mut self, b: &BackgroundDesc) -> Result<Background> {
         match (&b.color, &b.probe) {
             (Some(_), Some(p)) => Err(self.err(
                 p.span(),
@@ -574,7 +597,7 @@ impl Loader<'_> {
     }
 
     fn material(
-        &self,
+        &mut self,
         name: &str,
         m: &Spanned<MaterialDesc>,
         textures: &HashMap<String, u32>,
@@ -596,6 +619,10 @@ impl Loader<'_> {
         };
         let transmit = self.unit_interval_or(&m.transmit, 0.0, "transmit")?;
         let shininess = self.non_negative_or(&m.shininess, 20.0, "shininess")?;
+        let bump = match &m.bump {
+            Some(b) => Some(self.bump(b)?),
+            None => None,
+        };
         let material = Material {
             name: name.to_string(),
             diffuse: self.color(&m.diffuse, Rgb::ZERO, "diffuse", Some(1.0))?,
@@ -614,7 +641,7 @@ impl Loader<'_> {
                 RenderSettings::MAX_SAMPLES,
                 "glossy_samples",
             )?,
-            bump: m.bump.as_ref().map(|b| self.bump(b)).transpose()?,
+            bump,
         };
         // SPEC.md §2: the weights of the parts together stay within 100 %.
         let diffuse_max = match material.texture {
@@ -634,7 +661,7 @@ impl Loader<'_> {
         Ok(material)
     }
 
-    fn bump(&self, b: &Spanned<BumpDesc>) -> Result<Bump> {
+    fn bump(&mut self, b: &Spanned<BumpDesc>) -> Result<Bump> {
         let span = b.span();
         let b = b.get_ref();
         let strength = self.non_negative_or(&b.strength, 1.0, "bump strength")?;

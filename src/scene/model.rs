@@ -1,6 +1,8 @@
 //! The validated scene both tracers render: objects grouped by primitive kind (one list
 //! per kind, no per-object dynamic dispatch), each with its world transform and material.
 
+use std::sync::Arc;
+
 use crate::background::Background;
 use crate::camera::Camera;
 use crate::geometry::{
@@ -10,8 +12,9 @@ use crate::light::{AreaLight, PointLight};
 use crate::math::lanes::{Lanes, Rays, V3};
 use crate::math::{Ray, Rgb, Transform, Vec2, Vec3};
 use crate::sampler::Sampler;
+use crate::shading::bump::{Bump, BumpPattern};
 use crate::shading::{Material, MaterialId};
-use crate::texture::Texture;
+use crate::texture::{ImageMap, Texture};
 
 /// A unique index of an object over all kinds (for the stack of media a ray is inside).
 pub type ObjectId = u32;
@@ -295,6 +298,33 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Every image map the scene holds, each once (textures, height maps and the probe
+    /// may share one file's map).
+    pub fn image_maps(&self) -> Vec<&Arc<ImageMap>> {
+        let textures = self.textures.iter().filter_map(|t| match t {
+            Texture::Image(image) => Some(&image.map),
+            Texture::Solid(_) | Texture::Checker { .. } => None,
+        });
+        let heights = self.materials.iter().filter_map(|m| match &m.bump {
+            Some(Bump {
+                pattern: BumpPattern::HeightMap(image),
+                ..
+            }) => Some(&image.map),
+            _ => None,
+        });
+        let probe = match &self.background {
+            Background::Probe { map, .. } => Some(map),
+            Background::Constant(_) => None,
+        };
+        let mut maps: Vec<&Arc<ImageMap>> = Vec::new();
+        for map in textures.chain(heights).chain(probe) {
+            if !maps.iter().any(|m| Arc::ptr_eq(m, map)) {
+                maps.push(map);
+            }
+        }
+        maps
+    }
+
     /// The diffuse colour of `material` at texture coordinates `uv`.
     pub fn diffuse(&self, material: &Material, uv: Vec2) -> Rgb {
         match material.texture {

@@ -18,7 +18,7 @@ pub enum Wrap {
 }
 
 /// How stored values become texel values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Encoding {
     /// Colour: integer (8- and 16-bit) files are sRGB-encoded and are decoded to linear;
     /// float files (HDR, EXR) are linear already.
@@ -82,6 +82,11 @@ impl ImageMap {
             return Err("the image is empty".to_string());
         }
         Ok(ImageMap::new(rgb.width(), rgb.height(), texels))
+    }
+
+    /// Bytes its texels take.
+    pub fn bytes(&self) -> u64 {
+        (self.texels.len() * std::mem::size_of::<Rgb>()) as u64
     }
 
     /// The per-channel maximum over all texels.
