@@ -10,12 +10,14 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
 use serde::Deserialize;
 
+use crate::output::write_atomically;
 use crate::sampler::Sampler;
 use crate::stats::Isa;
 
@@ -285,9 +287,15 @@ fn times(r: Option<f64>) -> String {
 }
 
 /// Writes `README.md` and the charts into `out` from `results`.
+///
+/// Everything is drawn before anything is written, so a chart that fails to draw leaves
+/// the folder as it was; each file is then replaced whole ([`write_atomically`]), the
+/// charts before the README that shows them.
 pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<Written> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut written = Written::default();
+    // The charts drawn, to write once the README is made too.
+    let mut charts: Vec<(PathBuf, String)> = Vec::new();
     let mut md = String::new();
     let isa = |v: &[&str]| v.join(" ");
     writeln!(md, "# raypack benchmark report\n")?;
@@ -360,13 +368,16 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         }
         writeln!(md, "\nSpeed-up is the reference time ÷ the packet time.\n")?;
         let svg = out.join("figure-b-scenes.svg");
-        bar_chart(
-            &svg,
-            "Figure B: scenes, 640×480, 1 spp, 1 thread",
-            "ms",
-            &scenes,
-            &series,
-        )?;
+        charts.push((
+            svg.clone(),
+            bar_chart(
+                &svg,
+                "Figure B: scenes, 640×480, 1 spp, 1 thread",
+                "ms",
+                &scenes,
+                &series,
+            )?,
+        ));
         writeln!(md, "![figure B](figure-b-scenes.svg)\n")?;
         written.files.push(svg);
     }
@@ -465,7 +476,10 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             ("Figure A: scene 3 × samplers × builds, reference tracer", s)
         };
         let svg = out.join("figure-a-samplers.svg");
-        bar_chart(&svg, title, "ms", &samplers, &series)?;
+        charts.push((
+            svg.clone(),
+            bar_chart(&svg, title, "ms", &samplers, &series)?,
+        ));
         writeln!(md, "![figure A](figure-a-samplers.svg)\n")?;
         written.files.push(svg);
     }
@@ -540,13 +554,16 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         }
         writeln!(md)?;
         let svg = out.join("unroll-vs-loop.svg");
-        bar_chart(
-            &svg,
-            "Loop vs unrolled vs SIMD: scene 3, 1 thread",
-            "Mrays/s",
-            &labels,
-            &[("throughput".into(), values)],
-        )?;
+        charts.push((
+            svg.clone(),
+            bar_chart(
+                &svg,
+                "Loop vs unrolled vs SIMD: scene 3, 1 thread",
+                "Mrays/s",
+                &labels,
+                &[("throughput".into(), values)],
+            )?,
+        ));
         writeln!(md, "![loop vs unrolled vs SIMD](unroll-vs-loop.svg)\n")?;
         written.files.push(svg);
     }
@@ -580,13 +597,16 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         }
         writeln!(md, "\nSpeed-up is against one unpinned thread.\n")?;
         let svg = out.join("threads.svg");
-        bar_chart(
-            &svg,
-            "Thread scaling: scene 3, packet tracer",
-            "speed-up",
-            &counts,
-            &series,
-        )?;
+        charts.push((
+            svg.clone(),
+            bar_chart(
+                &svg,
+                "Thread scaling: scene 3, packet tracer",
+                "speed-up",
+                &counts,
+                &series,
+            )?,
+        ));
         writeln!(md, "![thread scaling](threads.svg)\n")?;
         written.files.push(svg);
     }
@@ -697,8 +717,11 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,
     }
 
+    for (path, svg) in &charts {
+        write_text(path, svg)?;
+    }
     let readme = out.join("README.md");
-    write_text_atomically(&readme, &md)?;
+    write_text(&readme, &md)?;
     written.files.insert(0, readme);
     Ok(written)
 }
@@ -728,29 +751,28 @@ fn variant_label(function: &str, parameter: &str) -> String {
     }
 }
 
-fn write_text_atomically(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("md.tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+/// Writes `text` to `path` atomically ([`write_atomically`]).
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_atomically(path, |w| Ok(w.write_all(text.as_bytes())?))
 }
 
-/// A grouped bar chart: one group of bars per category, one bar per series (missing
-/// values leave a gap).
+/// A grouped bar chart as SVG text: one group of bars per category, one bar per series
+/// (missing values leave a gap). `path` is where it will go, for messages.
 pub fn bar_chart(
     path: &Path,
     title: &str,
     y_label: &str,
     categories: &[String],
     series: &[(String, Vec<Option<f64>>)],
-) -> Result<()> {
+) -> Result<String> {
     let max = series
         .iter()
         .flat_map(|s| s.1.iter().flatten())
         .fold(0.0f64, |a, &b| a.max(b));
     let top = if max > 0.0 { max * 1.15 } else { 1.0 };
-    let tmp = path.with_extension("svg.tmp");
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(&tmp, (900, 480)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (900, 480)).into_drawing_area();
         let draw =
             |e: DrawingAreaErrorKind<_>| anyhow!("{}: cannot draw the chart: {e}", path.display());
         root.fill(&WHITE).map_err(draw)?;
@@ -804,5 +826,5 @@ pub fn bar_chart(
         }
         root.present().map_err(draw)?;
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    Ok(svg)
 }

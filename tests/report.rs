@@ -150,6 +150,15 @@ fn tables_and_charts_carry_the_numbers_over() {
         !out.join("threads.svg").exists(),
         "no chart without results"
     );
+    // The folder holds what was written and nothing else (no temporary files).
+    let mut listed: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    listed.sort();
+    let mut files = written.files.clone();
+    files.sort();
+    assert_eq!(listed, files);
 }
 
 #[test]
