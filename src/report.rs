@@ -496,6 +496,8 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         )
         .collect();
     let mut loop_unroll = None;
+    // The fastest packet width's speed-up over the reference row of the table.
+    let mut packet_gain: Option<(String, f64)> = None;
     if !missing(
         "unroll_vs_loop",
         "cargo bench --bench thesis -- unroll_vs_loop",
@@ -534,6 +536,11 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             values.push(e.and_then(|e| e.mega_per_s()));
         }
         loop_unroll = ratio(get("reference", "looped"), get("reference", "unrolled"));
+        packet_gain = variants
+            .iter()
+            .filter(|(f, _)| f == "packet")
+            .filter_map(|(f, p)| Some((p.clone(), ratio(base, get(f, p))?)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
         writeln!(
             md,
             "\nEach reference row is the whole tracer — camera, intersection, shading, \
@@ -669,23 +676,19 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             "Ours: the reference tracer over hand-unrolled vector arithmetic is {} the \
              same tracer over vector arithmetic written as loops (looped ÷ unrolled time = \
              {r:.2}; the whole tracer switches, camera, intersection, shading and textures). \
-             {}{}{} Since 2006 compilers \
-             have learnt to unroll a three-iteration loop over a fixed-size array completely; \
-             the large gains now come from the data layout — structure-of-arrays packets — \
-             not from how the vector code is written.\n",
+             {}{}{}{}\n",
             percent_faster(r),
-            if (r - 1.0).abs() < 0.1 {
-                "The difference is under 10 %, less than half the thesis's 20 %, and of the \
-                 order of what separates two runs on this machine."
-            } else {
-                "The difference is of the order of the thesis's."
-            },
+            unrolling_against_the_thesis(r),
             nounroll.map_or(String::new(), |n| format!(
                 " With LLVM's loop unrolling switched off, scene 3 `single` takes {n:.2}× as \
                  long as at plain opt-level 3."
             )),
             o2.map_or(String::new(), |o| format!(
                 " Opt-level 3 takes {o:.2}× as long as opt-level 2."
+            )),
+            packet_gain.as_ref().map_or(String::new(), |(w, g)| format!(
+                " The packet tracer (W = {w}) is {g:.2}× the reference tracer of that \
+                 table: a change of data layout, not of how the vector code is written."
             )),
         )?,
         None => writeln!(md, "Ours: no `unroll_vs_loop` results yet.\n")?,
@@ -700,19 +703,32 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         .iter()
         .filter_map(|s| Some((s, results.get("per_scene", "reference", s, "new")?)))
         .max_by(|a, b| a.1.median_ns.total_cmp(&b.1.median_ns));
+    // Each scene's packet speed-up, for the largest and the smallest.
+    let gains: Vec<(&String, f64)> = scenes
+        .iter()
+        .filter_map(|s| {
+            let get = |tracer| results.get("per_scene", tracer, s, "new");
+            Some((s, ratio(get("reference"), get("packet"))?))
+        })
+        .collect();
+    let most = gains.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+    let least = gains.iter().min_by(|a, b| a.1.total_cmp(&b.1));
     match slowest {
         Some((s, e)) => writeln!(
             md,
             "Ours: the slowest scene under the reference tracer is {s} ({} ms); rays per \
-             second, not scene time, compare the scenes, and the packet tracer's gain is \
-             largest where intersection and occlusion dominate (many objects, many shadow \
-             rays) and smallest where shading does, because part of it is still done one \
-             ray at a time: lane-wise only for packets that hit untransformed planes and \
-             untextured spheres; a probe background's map coordinates are found 16 \
-             directions at a time (an arc tangent on lanes), but its texel lookups, in a \
-             6 MiB map, mostly miss the caches, though a packet's lookups overlap (scenes \
-             1 and 2).\n",
-            ms(Some(e))
+             second, not scene time, compare the scenes.{}\n",
+            ms(Some(e)),
+            match (most, least) {
+                (Some((a, x)), Some((b, y))) if a != b => format!(
+                    " The packet tracer gains most on {a} ({x:.2}×) and least on {b} \
+                     ({y:.2}×). It shades lane-wise only packets that hit untransformed \
+                     planes and untextured spheres, and the rest one ray at a time; a \
+                     probe's map coordinates are found 16 directions at a time, its texels \
+                     looked up one by one."
+                ),
+                _ => String::new(),
+            }
         )?,
         None => writeln!(md, "Ours: no `per_scene` results yet.\n")?,
     }
@@ -724,6 +740,18 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
     write_text(&readme, &md)?;
     written.files.insert(0, readme);
     Ok(written)
+}
+
+/// How a looped ÷ unrolled time ratio `r` compares with the thesis, where hand
+/// unrolling made the tracer about 20 % faster.
+fn unrolling_against_the_thesis(r: f64) -> &'static str {
+    if (r - 1.0).abs() < 0.1 {
+        "The difference is under 10 %, less than half the thesis's 20 %."
+    } else if r > 1.0 {
+        "Unrolling pays here, as in the thesis."
+    } else {
+        "Here unrolling costs time: the opposite of the thesis's finding."
+    }
 }
 
 fn percent_faster(time_ratio: f64) -> String {
@@ -827,4 +855,17 @@ pub fn bar_chart(
         root.present().map_err(draw)?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unrolling_is_set_against_the_thesis_by_sign_and_size() {
+        assert!(unrolling_against_the_thesis(1.05).contains("under 10 %"));
+        assert!(unrolling_against_the_thesis(0.95).contains("under 10 %"));
+        assert!(unrolling_against_the_thesis(1.25).contains("pays here"));
+        assert!(unrolling_against_the_thesis(0.78).contains("the opposite"));
+    }
 }

@@ -129,6 +129,15 @@ fn tables_and_charts_carry_the_numbers_over() {
         "{md}"
     );
     assert!(md.contains("hand-unrolled vector arithmetic is 25 % faster"));
+    // Compared with the thesis by sign and size, and the layout's gain from the table.
+    assert!(
+        md.contains("Unrolling pays here, as in the thesis."),
+        "{md}"
+    );
+    assert!(
+        md.contains("The packet tracer (W = 16) is 6.25× the reference tracer of that table"),
+        "{md}"
+    );
     // Missing groups are named with the command that fills them.
     assert!(
         md.contains("**No results for `threads`**: run `cargo bench --bench thesis -- threads`.")
