@@ -4,6 +4,9 @@
 # Needs cargo-fuzz (`cargo install cargo-fuzz`) and a nightly toolchain (`rustup toolchain
 # install nightly`). Crashing inputs land in fuzz/artifacts/TARGET/; each one found is
 # kept as a regression test in tests/fuzz_regressions.rs, its input in tests/fuzz/.
+# The targets name every input fuzz.toml, in fuzz/: a seed that names an image file
+# (scenes 1 and 2's probes/sky.hdr) is refused there for want of the file, so image
+# decoding is not fuzzed from those seeds (tests/fuzz_regressions.rs renders them).
 set -eu
 cd "$(dirname "$0")"
 target=${1:-scene_loader}
