@@ -108,8 +108,20 @@ fn stats_json_has_the_documented_keys() {
         assert!(v["rays"][key].is_u64(), "rays.{key}");
     }
     assert!(v["rays"]["reflection"].as_u64().unwrap() > 0);
-    assert!(v["seconds"]["total"].as_f64().unwrap() > 0.0);
-    assert!(v["mrays_per_s"].as_f64().unwrap() > 0.0);
+    let seconds = &v["seconds"];
+    let part = |k: &str| seconds[k].as_f64().unwrap_or_else(|| panic!("seconds.{k}"));
+    assert!(part("render") > 0.0 && part("load") >= 0.0 && part("write") > 0.0);
+    assert!(part("total") >= part("load") + part("render") + part("write"));
+    // All rays over the render's time.
+    let all: u64 = ["primary", "shadow", "reflection", "refraction"]
+        .iter()
+        .map(|k| v["rays"][k].as_u64().unwrap())
+        .sum();
+    let mrays = v["mrays_per_s"].as_f64().unwrap();
+    assert!((mrays - all as f64 / part("render") / 1e6).abs() <= 1e-9 * mrays);
+    assert_eq!(v["scene"], s4.as_str());
+    assert_eq!(v["sampler"], "single");
+    assert!(v["threads"].as_u64().unwrap() >= 1);
     // The packet tracer (the default) reports its passes and lane occupancy.
     assert_eq!(v["tracer"], "packet");
     assert!([1, 4, 8, 16].contains(&v["simd_width"].as_u64().unwrap()));
@@ -138,12 +150,22 @@ fn stats_json_has_the_documented_keys() {
     // Packets of the floor at least are shaded lane-wise (the width is never 1 here).
     let lanewise = passes["shade_lanewise"].as_u64().unwrap();
     assert!(lanewise > 0 && lanewise <= passes["shade"]["rays"].as_u64().unwrap());
+    // Scene 4's mirrors spawn lane-wise; no more rays than were spawned in all.
+    let spawned = passes["spawned_lanewise"].as_u64().unwrap();
+    let secondary = r["reflection"].as_u64().unwrap() + r["refraction"].as_u64().unwrap();
+    assert!(
+        spawned > 0 && spawned <= secondary,
+        "{spawned} of {secondary}"
+    );
     for occupancy in ["intersect_occupancy", "occlude_occupancy"] {
         for kind in ["primary", "secondary"] {
             let o = &passes[occupancy][kind];
             let ratio = o["ratio"].as_f64().unwrap();
             assert!(ratio > 0.0 && ratio <= 1.0, "{occupancy}.{kind}: {o}");
-            assert!(o["active_lanes"].as_u64() <= o["issued_lanes"].as_u64());
+            let (active, issued) = (o["active_lanes"].as_u64(), o["issued_lanes"].as_u64());
+            let (active, issued) = (active.unwrap(), issued.unwrap());
+            assert!(active <= issued, "{occupancy}.{kind}: {o}");
+            assert!((ratio - active as f64 / issued as f64).abs() < 1e-12);
         }
     }
 
