@@ -57,7 +57,7 @@ fn render_once(scene: &Scene, tracer: Tracer, threads: Threads) {
 
 /// Few samples, short windows, and flat sampling (every sample the same number of
 /// iterations, rather than criterion's 1, 2, …, 10 of linear sampling, which costs 55
-/// renders for ten samples): whole renders take 50 ms to 2 s each.
+/// renders for ten samples): each iteration is a whole render.
 fn configure(group: &mut BenchmarkGroup<WallTime>, seconds: u64) {
     group
         .sample_size(10)

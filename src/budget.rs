@@ -20,8 +20,8 @@ use crate::sampler::Sample;
 use crate::scene::{Object, Scene};
 use crate::whitted::Media;
 
-/// Bytes of memory a scene file's parse takes per byte of text, at most: measured on
-/// this machine as 40 (a 6 MB mesh of 178 802 triangles peaked at 240 MB), rounded up.
+/// Bytes of memory a scene file's parse takes per byte of text, at most: the peak of
+/// parsing a large mesh file, per byte of its text, with a margin.
 pub const PARSE_BYTES_PER_BYTE: u64 = 48;
 
 /// Bytes an image file's decoding takes per pixel, at most: the decoder's pixels (four

@@ -6,13 +6,11 @@
 //! pass of ours writes the image black first. That matters in a process that renders
 //! again and again (a benchmark): after the first images are freed, glibc keeps such
 //! blocks in its heap, and memory taken zeroed from there is cleared by `calloc` on the
-//! calling thread, 0.12 ms a 640×480 image on this machine, while the workers wait. In a
-//! fresh process the pages come from the system either way and are first touched by the
-//! tile that writes them. Huge pages (`madvise(MADV_HUGEPAGE)`) were tried and dropped:
-//! on this machine their first touch sometimes stalled a render for 15 ms while the
-//! kernel compacted memory, and over 40 alternated renders of scene 3 (W = 8, one
-//! thread) they were no faster: 14.6 against 14.4 ms at the fastest, 19.7 against 19.3
-//! in the median.
+//! calling thread while the workers wait. In a fresh process the pages come from the
+//! system either way and are first touched by the tile that writes them. Huge pages
+//! (`madvise(MADV_HUGEPAGE)`) were tried and dropped: their first touch could stall a
+//! render while the kernel compacted memory, and in alternated renders of scene 3 they
+//! were no faster.
 
 use std::alloc::{self, Layout};
 use std::mem::MaybeUninit;

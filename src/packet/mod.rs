@@ -339,7 +339,7 @@ fn shade<L: Lanes>(
         let background = scene.background.constant();
         // At W = 1 every ray goes ray by ray, so that the tests' comparison of every
         // width with W = 1, bit for bit, compares lane-wise shading with `whitted::shade`
-        // (lane-wise, one lane would take 3 % less time: measured on scene 3).
+        // (lane-wise, one lane would take a little less time).
         let by_lanes = L::WIDTH > 1;
         if by_lanes && !hit.any() {
             // Every ray misses: the background lane-wise, a probe's looked up for the

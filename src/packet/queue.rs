@@ -89,8 +89,8 @@ impl<const N: usize> Columns<N> {
         }
         // A packet whose lanes are all kept is stored as it is, unless compressing is a
         // permutation a column (AVX-512): then it is compressed too, as a branch on the
-        // mask (which comes late) cost more than the permutations (1–8 % of a shading
-        // pass's fastest time in three measurements on scene 3, W = 8).
+        // mask (which comes late) cost more than the permutations (measured on scene 3,
+        // W = 8).
         if !COMPRESS_PERMUTES && L::all(keep) {
             // By reference: by value, the rows were copied with a call of `memcpy`.
             self.push_lanes(&rows);
@@ -109,7 +109,7 @@ impl<const N: usize> Columns<N> {
     }
 
     /// Rows `len .. len + L::WIDTH` of column `c < N`, unchecked: the 2·`N` bounds
-    /// checks of a packet's stores cost a tenth of a shading pass's instructions.
+    /// checks of a packet's stores are a large share of a shading pass's instructions.
     ///
     /// # Safety
     /// There must be room for the rows: `len + L::WIDTH <= stride`.
