@@ -341,7 +341,7 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
-    Ok(())
+    s.check_sampler_fits().map_err(|m| anyhow!("{m}"))
 }
 
 /// A progress bar on stderr that appears only once a render has run for a second (and
@@ -594,6 +594,10 @@ fn run_aa(args: AaArgs) -> Result<()> {
     for name in Sampler::NAMES {
         scene.settings.sampler =
             Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
+        scene
+            .settings
+            .check_sampler_fits()
+            .map_err(|m| anyhow!("{m}"))?;
         // Each sampler's render within the limit, as `render` checks its one.
         limits
             .check(&Estimate::render(&scene, workers, threads.tile_rows))

@@ -251,7 +251,7 @@ pub fn render_cancellable(
                     let y0 = tile as u32 * tile_rows;
                     let block = Block {
                         y0,
-                        y1: (y0 + tile_rows).min(settings.height),
+                        y1: y0.saturating_add(tile_rows).min(settings.height),
                     };
                     let mut sampler = timed(&mut t.1.sample, 0, || {
                         BlockSampler::new(&settings.sampler, settings.width, block, settings.seed)

@@ -416,3 +416,26 @@ fn image_files_are_decoded_once_and_within_the_memory_limit() {
         "{message}"
     );
 }
+
+#[test]
+fn an_image_too_large_for_a_samplers_32_bit_coordinates_is_refused() {
+    // Adaptive's lattice at depth 3 is 8 points a pixel across: 7·10⁸ × 8 exceeds 2³².
+    let src = format!("[render]\nwidth = 700000000\nheight = 1\nsampler = \"adaptive\"\n{CAMERA}");
+    assert_error(
+        &src,
+        4,
+        11,
+        "a 700000000×1 image is too large for the `adaptive` sampler",
+    );
+    // Statistical numbers the pixels: 70000 × 70000 of them exceed 2³².
+    let src =
+        format!("[render]\nwidth = 70000\nheight = 70000\nsampler = \"statistical\"\n{CAMERA}");
+    assert_error(&src, 4, 11, "too large for the `statistical` sampler");
+    // Single keeps no such coordinates (this one is refused by its memory instead).
+    let src = format!("[render]\nwidth = 700000000\nheight = 1\n{CAMERA}");
+    let (message, _) = error_of(&src);
+    assert!(
+        message.contains("the render needs an estimated"),
+        "{message}"
+    );
+}

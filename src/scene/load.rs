@@ -492,7 +492,7 @@ impl Loader<'_> {
             ToneMapName::Clamp => ToneMap::Clamp { exposure },
             ToneMapName::Reinhard => ToneMap::Reinhard { exposure },
         };
-        Ok(RenderSettings {
+        let settings = RenderSettings {
             width,
             height,
             max_depth,
@@ -500,7 +500,15 @@ impl Loader<'_> {
             sampler,
             seed: r.seed.unwrap_or(0),
             tone_map,
-        })
+        };
+        settings.check_sampler_fits().map_err(|msg| {
+            let at = r.sampler.as_ref().map(Spanned::span);
+            self.err(
+                at.or(r.width.as_ref().map(Spanned::span)).unwrap_or(0..0),
+                msg,
+            )
+        })?;
+        Ok(settings)
     }
 
     fn camera(&self, c: &Spanned<CameraDesc>) -> Result<Camera> {
