@@ -230,10 +230,13 @@ impl std::fmt::Display for Interrupted {
                 "interrupted: the render was stopped; the finished part is in {}",
                 p.display()
             ),
+            Interrupted::Crops(0) => {
+                f.write_str("interrupted: the renders were stopped and nothing was written")
+            }
             Interrupted::Crops(n) => write!(
                 f,
-                "interrupted: the renders were stopped; the crops of the first {n} samplers \
-                 are written, the grid is not"
+                "interrupted: the renders were stopped; the crops of the first {n} of the \
+                 samplers are written, the grid is not"
             ),
         }
     }
@@ -398,12 +401,13 @@ fn run_render(args: RenderArgs) -> Result<()> {
     if args.tile_rows == 0 {
         return Err(anyhow!("--tile-rows must be at least 1"));
     }
-    let workers = match args.threads {
-        0 => rayon::current_num_threads(),
-        n => n,
+    let threads = Threads {
+        count: args.threads,
+        pin: args.pin,
+        tile_rows: args.tile_rows,
     };
     limits
-        .check(&Estimate::render(&scene, workers, args.tile_rows))
+        .check(&Estimate::render(&scene, threads.workers(), args.tile_rows))
         .map_err(|m| anyhow!("{}: {m}", scene_path.display()))?;
     let output = match &args.output {
         Some(o) => o.clone(),
@@ -427,11 +431,6 @@ fn run_render(args: RenderArgs) -> Result<()> {
 
     let t1 = Instant::now();
     let progress = Progress::new(scene.settings.height);
-    let threads = Threads {
-        count: args.threads,
-        pin: args.pin,
-        tile_rows: args.tile_rows,
-    };
     let rendered = render_cancellable(
         &scene,
         tracer,
@@ -462,11 +461,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
     let write = t2.elapsed().as_secs_f64();
 
     if let Some(format) = args.stats {
-        let threads = if args.threads == 0 {
-            rayon::current_num_threads()
-        } else {
-            args.threads
-        };
+        let threads = threads.workers();
         let stats = Stats {
             scene: scene_path.display().to_string(),
             tracer: tracer.name(),
@@ -583,25 +578,30 @@ fn run_aa(args: AaArgs) -> Result<()> {
             args.zoom
         ));
     }
+    let threads = Threads::new(args.threads);
+    // Every sampler's render checked, as `render` checks its one, before any is made.
+    let samplers = Sampler::NAMES
+        .iter()
+        .map(|&name| {
+            scene.settings.sampler =
+                Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
+            let under = |m| anyhow!("{} under `{name}`: {m}", args.scene.display());
+            scene.settings.check_sampler_fits().map_err(under)?;
+            limits
+                .check(&Estimate::render(
+                    &scene,
+                    threads.workers(),
+                    threads.tile_rows,
+                ))
+                .map_err(under)?;
+            Ok((name, scene.settings.sampler))
+        })
+        .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
-    let threads = Threads::new(args.threads);
-    let workers = match args.threads {
-        0 => rayon::current_num_threads(),
-        n => n,
-    };
     let mut crops = Vec::new();
-    for name in Sampler::NAMES {
-        scene.settings.sampler =
-            Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
-        scene
-            .settings
-            .check_sampler_fits()
-            .map_err(|m| anyhow!("{m}"))?;
-        // Each sampler's render within the limit, as `render` checks its one.
-        limits
-            .check(&Estimate::render(&scene, workers, threads.tile_rows))
-            .map_err(|m| anyhow!("{} under `{name}`: {m}", args.scene.display()))?;
+    for (name, sampler) in samplers {
+        scene.settings.sampler = sampler;
         let rendered = render_cancellable(&scene, Tracer::packet(), threads, &|| {}, &INTERRUPTED)
             .context("cannot start the render threads")?;
         if !rendered.complete {

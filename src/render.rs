@@ -86,6 +86,15 @@ impl Threads {
         }
     }
 
+    /// The worker threads a render runs on: `count`, or for 0 one per core (rayon's
+    /// default).
+    pub fn workers(&self) -> usize {
+        match self.count {
+            0 => rayon::current_num_threads(),
+            n => n,
+        }
+    }
+
     /// The worker pool of this thread count and pinning. Pools are built on first use
     /// and kept for the life of the process, as pbrt-v4 keeps its one thread pool: a
     /// render then starts no threads, and the workers' thread-local queues (the packet

@@ -496,7 +496,8 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         )
         .collect();
     let mut loop_unroll = None;
-    // The fastest packet width's speed-up over the reference row of the table.
+    // The fastest packet width's speed-up over the reference tracer of the same build
+    // (glam's vectors).
     let mut packet_gain: Option<(String, f64)> = None;
     if !missing(
         "unroll_vs_loop",
@@ -536,10 +537,11 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             values.push(e.and_then(|e| e.mega_per_s()));
         }
         loop_unroll = ratio(get("reference", "looped"), get("reference", "unrolled"));
+        let glam = get("reference", "glam");
         packet_gain = variants
             .iter()
             .filter(|(f, _)| f == "packet")
-            .filter_map(|(f, p)| Some((p.clone(), ratio(base, get(f, p))?)))
+            .filter_map(|(f, p)| Some((p.clone(), ratio(glam, get(f, p))?)))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         writeln!(
             md,
@@ -687,8 +689,9 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
                 " Opt-level 3 takes {o:.2}× as long as opt-level 2."
             )),
             packet_gain.as_ref().map_or(String::new(), |(w, g)| format!(
-                " The packet tracer (W = {w}) is {g:.2}× the reference tracer of that \
-                 table: a change of data layout, not of how the vector code is written."
+                " The packet tracer (W = {w}) is {g:.2}× the reference tracer of its own \
+                 build (glam): a change of data layout, not of how the vector code is \
+                 written."
             )),
         )?,
         None => writeln!(md, "Ours: no `unroll_vs_loop` results yet.\n")?,

@@ -54,8 +54,14 @@ fn interrupted(dir: &Path, args: &[&str], after_ms: u64) -> Output {
 
 /// Renders scene 5 under `sampler` (and `more` flags) with `--partial` into `out.png` in
 /// `dir`, stops it with Ctrl-C after `after_ms` milliseconds, and checks that it says so
-/// and wrote the whole partial image; returns that image.
-fn stopped_with_partial(dir: &Path, sampler: &str, more: &[&str], after_ms: u64) -> RgbImage {
+/// and wrote the whole partial image, of `size`; returns that image.
+fn stopped_with_partial(
+    dir: &Path,
+    sampler: &str,
+    more: &[&str],
+    after_ms: u64,
+    size: (u32, u32),
+) -> RgbImage {
     let s5 = scene("scene5.toml");
     let mut args = vec![
         "render",
@@ -75,7 +81,7 @@ fn stopped_with_partial(dir: &Path, sampler: &str, more: &[&str], after_ms: u64)
         stderr(&out)
     );
     let img = image::open(dir.join("out.partial.png")).unwrap().to_rgb8();
-    assert_eq!((img.width(), img.height()), (640, 480));
+    assert_eq!((img.width(), img.height()), size);
     img
 }
 
@@ -455,8 +461,8 @@ fn aa_checks_each_samplers_render_against_the_memory_limit() {
     let single = refusal("single", "1M");
     let adaptive = refusal("adaptive", &format!("{}", (single * 1.1) as u64));
     assert!(adaptive > 2.0 * single, "{single} {adaptive}");
-    // A limit between the two: `aa` loads the scene, renders the first samplers and
-    // refuses adaptive before rendering it, with no grid written.
+    // A limit between the two: `aa` loads the scene and refuses adaptive before it
+    // renders any sampler.
     let limit = format!("{}", ((single + adaptive) / 2.0) as u64);
     let args = [
         "aa",
@@ -475,8 +481,7 @@ fn aa_checks_each_samplers_render_against_the_memory_limit() {
         "{}",
         stderr(&out)
     );
-    assert!(dir.join("aa/aa-single.png").exists());
-    assert!(!dir.join("aa/aa-wide-grid.png").exists());
+    assert!(!dir.join("aa").exists(), "not even its folder made");
 }
 
 #[test]
@@ -549,7 +554,7 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
 fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
     let dir = scratch("sigint-partial");
     std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
-    let img = stopped_with_partial(&dir, "grid4", &["--threads", "1"], 2500);
+    let img = stopped_with_partial(&dir, "grid4", &["--threads", "1"], 2500, (640, 480));
     assert_eq!(
         std::fs::read(dir.join("out.png")).unwrap(),
         b"the previous render"
@@ -567,22 +572,30 @@ fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
 #[test]
 fn ctrl_c_during_a_sampler_that_shares_samples_keeps_its_last_whole_round() {
     // Adaptive samples the whole image in rounds (not tile by tile); stopped in a round,
-    // the partial image is the estimate of the rounds before it (black before the first).
+    // the partial image is the estimate of the rounds before it. At 64×48 its first
+    // round (pixel corners and centres) takes milliseconds and refining six levels deep
+    // seconds, in a test build: it is stopped after its first round.
     let dir = scratch("sigint-adaptive");
-    // About 4 s in a test build on this machine: stopped in its first rounds.
-    let img = stopped_with_partial(&dir, "adaptive", &[], 700);
+    let more = [
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--refine-depth",
+        "6",
+        "--threshold",
+        "0.001",
+    ];
+    let img = stopped_with_partial(&dir, "adaptive", &more, 500, (64, 48));
     assert!(!dir.join("out.png").exists());
-    // A whole round's estimate covers the whole image, so either every row is lit
-    // (scene 5 has no black pixel) or, stopped in the first round, none is: never the
-    // finished top and black bottom of a tiled render.
-    let lit_rows = (0..img.height())
-        .filter(|&y| (0..img.width()).any(|x| img.get_pixel(x, y).0 != [0, 0, 0]))
-        .count() as u32;
-    assert!(
-        lit_rows == 0 || lit_rows == img.height(),
-        "{lit_rows} of {} rows lit",
-        img.height()
-    );
+    // A whole round's estimate covers the whole image: every row is lit (scene 5 has no
+    // black pixel), never the finished top and black bottom of a tiled render.
+    for y in 0..img.height() {
+        assert!(
+            (0..img.width()).any(|x| img.get_pixel(x, y).0 != [0, 0, 0]),
+            "row {y} is black"
+        );
+    }
 }
 
 #[test]
@@ -592,10 +605,12 @@ fn ctrl_c_stops_aa_between_renders_and_writes_no_grid() {
     // Ten renders of scene 5 take minutes in a test build.
     let out = interrupted(&dir, &["aa", &s5, "-o", "aa"], 1500);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    // What it says depends on whether the first render had finished.
+    let said = stderr(&out);
     assert!(
-        stderr(&out).contains("interrupted: the renders were stopped; the crops of the first"),
-        "{}",
-        stderr(&out)
+        said.contains("interrupted: the renders were stopped; the crops of the first")
+            || said.contains("interrupted: the renders were stopped and nothing was written"),
+        "{said}"
     );
     assert!(!dir.join("aa/aa-scene5-grid.png").exists());
 }

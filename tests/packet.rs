@@ -250,7 +250,7 @@ fn random_sphere_scenes_match_the_reference() {
             .unwrap_or_else(|e| panic!("random sphere scene {seed}: {e}\n{text}"));
         check_all_widths(&scene, &format!("random sphere scene {seed}"));
         // The scene is for the lane-wise steps: a good share of its rays must take them
-        // (32–45 % for these seeds; the wall and the misses go one by one), or the
+        // (the wall and the misses go one by one), or the
         // comparison above tests ray-by-ray shading only.
         let never = AtomicBool::new(false);
         let done = render_cancellable(

@@ -100,6 +100,13 @@ fn tables_and_charts_carry_the_numbers_over() {
         1_600_000,
     );
     result(&root, "unroll_vs_loop/packet/16", "new", 16e6, 1_600_000);
+    result(
+        &root,
+        "unroll_vs_loop/reference/glam",
+        "new",
+        80e6,
+        1_600_000,
+    );
     let results = Results::read(&root).unwrap();
     let out = dir.join("out");
     let written = write_report(&results, &machine(), &out).unwrap();
@@ -135,7 +142,7 @@ fn tables_and_charts_carry_the_numbers_over() {
         "{md}"
     );
     assert!(
-        md.contains("The packet tracer (W = 16) is 6.25× the reference tracer of that table"),
+        md.contains("The packet tracer (W = 16) is 5.00× the reference tracer of its own build"),
         "{md}"
     );
     // Missing groups are named with the command that fills them.

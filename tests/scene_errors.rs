@@ -324,7 +324,8 @@ fn nested_transforms_are_checked_together() {
             vec!["group"; levels].join(".")
         )
     };
-    // Each group's 1e-9 alone is fine; five together have an inverse beyond f32.
+    // Each group's 1e-9 alone is fine; two together already have a volume (1e-54)
+    // below f32's range, and five an inverse beyond it.
     assert!(parse_scene(&nested(1, "1e-9"), Path::new("ok.toml")).is_ok());
     let (message, location) = error_of(&nested(5, "1e-9"));
     assert!(
@@ -419,7 +420,8 @@ fn image_files_are_decoded_once_and_within_the_memory_limit() {
 
 #[test]
 fn an_image_too_large_for_a_samplers_32_bit_coordinates_is_refused() {
-    // Adaptive's lattice at depth 3 is 8 points a pixel across: 7·10⁸ × 8 exceeds 2³².
+    // Adaptive keys its points on the finest lattice, 128 points a pixel across:
+    // 7·10⁸ × 128 exceeds 2³².
     let src = format!("[render]\nwidth = 700000000\nheight = 1\nsampler = \"adaptive\"\n{CAMERA}");
     assert_error(
         &src,

@@ -69,7 +69,7 @@ impl<const N: usize> Columns<N> {
             self.grow();
         }
         // By reference: moving the array into an iterator copied it through the stack,
-        // and the loads of the copy stalled on the stores just made (two thirds of the
+        // and the loads of the copy stalled on the stores just made (most of the
         // lane-wise shading's time, when it pushed 26 columns so).
         for (c, lanes) in rows.iter().enumerate() {
             // SAFETY: the room was made above.

@@ -50,9 +50,10 @@ fn is_pixel_centre(x: u32, y: u32, scale: u32) -> bool {
 /// (the block's right and bottom edges are cells of their own), and each holds its points
 /// in a small open-addressed table. A pixel's lookups so stay in its own few cache lines;
 /// one table for the whole block put every lookup at a random place in many megabytes
-/// (perf: two thirds of an adaptive render's process went to those lookups and inserts).
+/// (perf: most of an adaptive render's process went to those lookups and inserts).
 struct Refined {
-    /// Lattice points per pixel side, a power of two up to 256 (`2 << depth`).
+    /// Lattice points per pixel side, a power of two up to 256
+    /// ([`Sampler::lattice_scale`]).
     scale: u32,
     /// The block's first row, in lattice units.
     y0: u32,
@@ -332,7 +333,7 @@ impl BlockSampler {
     }
 
     fn start_lattice(&mut self, threshold: f32, depth: u32) {
-        let scale = 2u32 << depth;
+        let scale = Sampler::lattice_scale(depth);
         let (w, y0, y1) = (self.width, self.block.y0, self.block.y1);
         // Level 0: every pixel corner, then every pixel centre.
         for y in y0..=y1 {
@@ -518,8 +519,9 @@ impl BlockSampler {
         }
         // Random streams keyed by the point on the finest lattice any depth can have, so
         // a film point keeps its stream whatever the depth.
-        let fine = (2u32 << Sampler::MAX_ADAPTIVE_DEPTH) / scale;
-        let stride = self.width as u64 * (2u64 << Sampler::MAX_ADAPTIVE_DEPTH) + 1;
+        let finest = Sampler::lattice_scale(Sampler::MAX_ADAPTIVE_DEPTH);
+        let fine = finest / scale;
+        let stride = self.width as u64 * u64::from(finest) + 1;
         for (x, y) in wanted {
             let on_level0 = is_pixel_corner(x, y, scale) || is_pixel_centre(x, y, scale);
             let State::Lattice { ref refined, .. } = self.state else {

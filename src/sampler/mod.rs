@@ -225,6 +225,42 @@ impl Sampler {
         }
     }
 
+    /// Lattice points per pixel side of a lattice sampler refined `depth` levels deep
+    /// (quincunx is depth 0): a pixel's corners and centre, and the points of its squares'
+    /// quarters.
+    pub const fn lattice_scale(depth: u32) -> u32 {
+        2 << depth
+    }
+
+    /// Whether a `width × height` image fits the 32-bit numbers the sampler keeps its
+    /// samples in (`BlockSampler`): a lattice sampler's points (up to each side ×
+    /// [`Sampler::lattice_scale`]; adaptive keys their random streams on the finest
+    /// lattice any depth has), the pixels and samples of its whole-image block; the
+    /// statistical sampler's pixels of a tile (here: of the image, a tile's bound). Others
+    /// keep none. Only a memory limit raised far beyond the machine lets an image near.
+    pub fn check_fits(&self, width: u32, height: u32) -> Result<(), String> {
+        let (w, h) = (u64::from(width), u64::from(height));
+        let max = u64::from(u32::MAX);
+        let lattice = |scale: u32| {
+            w.max(h) * u64::from(scale) <= max
+                && (w + 1) * (h + 1) * u64::from(self.max_samples_per_pixel()) <= max
+        };
+        let fits = match *self {
+            Sampler::Quincunx => lattice(Self::lattice_scale(0)),
+            Sampler::Adaptive { .. } => lattice(Self::lattice_scale(Self::MAX_ADAPTIVE_DEPTH)),
+            Sampler::Statistical { .. } => w * h <= max,
+            _ => true,
+        };
+        match fits {
+            true => Ok(()),
+            false => Err(format!(
+                "a {width}×{height} image is too large for the `{}` sampler, which numbers \
+                 its samples' positions in 32 bits",
+                self.name()
+            )),
+        }
+    }
+
     /// Whether neighbouring pixels share samples, so that a block must span the image
     /// for every shared sample to be shot once.
     ///
@@ -250,6 +286,38 @@ impl Sampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn images_must_fit_the_samplers_32_bit_numbers_exactly_to_the_bound() {
+        let fits = |sampler: &Sampler, w, h| sampler.check_fits(w, h).is_ok();
+        let adaptive = Sampler::Adaptive {
+            threshold: 0.1,
+            depth: 1,
+        };
+        // Adaptive's stream keys: side × 128 at any depth.
+        assert!(fits(&adaptive, (1 << 25) - 1, 1));
+        assert!(!fits(&adaptive, 1 << 25, 1));
+        // Quincunx's samples in its block: (w + 1)(h + 1) corners and centres' worth.
+        assert!(fits(&Sampler::Quincunx, 46339, 46339));
+        assert!(!fits(&Sampler::Quincunx, 46340, 46340));
+        // Its points: side × 2.
+        assert!(!fits(&Sampler::Quincunx, 1 << 31, 1));
+        // Statistical numbers pixels.
+        let statistical = Sampler::Statistical {
+            threshold: 0.01,
+            max: 64,
+        };
+        assert!(fits(&statistical, 65535, 65537));
+        assert!(!fits(&statistical, 65536, 65536));
+        // Single keeps no such numbers.
+        assert!(fits(&Sampler::Single, u32::MAX, u32::MAX));
+        let message = Sampler::Quincunx.check_fits(1 << 31, 1).unwrap_err();
+        assert_eq!(
+            message,
+            "a 2147483648×1 image is too large for the `quincunx` sampler, which numbers its \
+             samples' positions in 32 bits"
+        );
+    }
 
     #[test]
     fn every_name_parses_and_round_trips() {

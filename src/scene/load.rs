@@ -207,24 +207,30 @@ impl Loader<'_> {
         Ok(c)
     }
 
+    /// `v`, which `is_finite` says all of is finite, else an error at `span`.
+    fn finite<V: std::fmt::Display>(
+        &self,
+        v: V,
+        is_finite: bool,
+        span: Range<usize>,
+        what: &str,
+    ) -> Result<V> {
+        match is_finite {
+            true => Ok(v),
+            false => Err(self.err(span, format!("{what} must be finite, got {v}"))),
+        }
+    }
+
     fn finite_vec(&self, v: [f32; 3], span: Range<usize>, what: &str) -> Result<Vec3> {
         let v = Vec3::from(v);
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.err(span, format!("{what} must be finite, got {v}")))
-        }
+        self.finite(v, v.is_finite(), span, what)
     }
 
     /// A texture coordinate pair, which must be finite (a NaN one would make every
     /// texel lookup of its triangle NaN).
     fn finite_uv(&self, uv: [f32; 2], span: Range<usize>, what: &str) -> Result<Vec2> {
         let uv = Vec2::from(uv);
-        if uv.is_finite() {
-            Ok(uv)
-        } else {
-            Err(self.err(span, format!("{what} must be finite, got {uv}")))
-        }
+        self.finite(uv, uv.is_finite(), span, what)
     }
 
     fn scene(mut self, desc: SceneDesc) -> Result<Scene> {
@@ -316,8 +322,8 @@ impl Loader<'_> {
                 ),
             )
         };
+        // The format by the extension, as `ImageMap::load` decodes it.
         let (width, height) = image::ImageReader::open(path)
-            .and_then(|r| r.with_guessed_format())
             .map_err(|e| cannot(e.to_string()))?
             .into_dimensions()
             .map_err(|e| cannot(e.to_string()))?;
@@ -627,10 +633,6 @@ impl Loader<'_> {
         };
         let transmit = self.unit_interval_or(&m.transmit, 0.0, "transmit")?;
         let shininess = self.non_negative_or(&m.shininess, 20.0, "shininess")?;
-        let bump = match &m.bump {
-            Some(b) => Some(self.bump(b)?),
-            None => None,
-        };
         let material = Material {
             name: name.to_string(),
             diffuse: self.color(&m.diffuse, Rgb::ZERO, "diffuse", Some(1.0))?,
@@ -649,7 +651,10 @@ impl Loader<'_> {
                 RenderSettings::MAX_SAMPLES,
                 "glossy_samples",
             )?,
-            bump,
+            bump: match &m.bump {
+                Some(b) => Some(self.bump(b)?),
+                None => None,
+            },
         };
         // SPEC.md §2: the weights of the parts together stay within 100 %.
         let diffuse_max = match material.texture {
@@ -778,8 +783,9 @@ impl Loader<'_> {
             Some(p) => own.then(&p),
             None => own,
         };
-        // Each group's transform can pass alone and their product not: five nested
-        // scales of 1e-9 each have an inverse too large for f32 together.
+        // Each group's transform can pass alone and their product not: two nested scales
+        // of 1e-9 shrink volumes by 1e-54, below f32's range (their inverse, further
+        // nested, beyond it).
         if Transform::from_matrix(world.to_world).is_none() || !world.to_object.is_finite() {
             return Err(self.err(
                 steps.span(),

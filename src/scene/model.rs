@@ -264,26 +264,9 @@ impl RenderSettings {
         Ok(())
     }
 
-    /// Whether the image fits the 32-bit coordinates the sampler keeps its samples in:
-    /// the lattice samplers' points (`quincunx`, `adaptive`) are each side × 2^(refinement
-    /// depth), plus one; `statistical` numbers the image's pixels. (The memory limit
-    /// bounds images long before, unless it is raised to terabytes.)
+    /// Whether the image fits the sampler's 32-bit numbers ([`Sampler::check_fits`]).
     pub fn check_sampler_fits(&self) -> Result<(), String> {
-        let (w, h) = (u64::from(self.width), u64::from(self.height));
-        let fits = match self.sampler {
-            Sampler::Quincunx => w.max(h) < u64::from(u32::MAX),
-            Sampler::Adaptive { depth, .. } => (w.max(h) + 1) << depth <= u64::from(u32::MAX),
-            Sampler::Statistical { .. } => w * h <= u64::from(u32::MAX),
-            _ => true,
-        };
-        match fits {
-            true => Ok(()),
-            false => Err(format!(
-                "a {w}×{h} image is too large for the `{}` sampler, whose sample \
-                 coordinates are 32-bit",
-                self.sampler.name()
-            )),
-        }
+        self.sampler.check_fits(self.width, self.height)
     }
 
     pub fn check_samples(spp: u32) -> Result<(), String> {
