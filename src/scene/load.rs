@@ -779,10 +779,10 @@ impl Loader<'_> {
                 ),
             )
         })?;
-        let world = match parent {
-            Some(p) => own.then(&p),
-            None => own,
+        let Some(parent) = parent else {
+            return Ok((!own.is_identity()).then_some(own));
         };
+        let world = own.then(&parent);
         // Each group's transform can pass alone and their product not: two nested scales
         // of 1e-9 shrink volumes by 1e-54, below f32's range (their inverse, further
         // nested, beyond it).
