@@ -118,26 +118,47 @@ mod tests {
                 Vec2::new((k % 4) as f32 * 0.25 + 0.125, (k / 4) as f32 * 0.25 + 0.125)
             );
         }
+        // SCENES.md: the cell centres where column + row is even, written out.
         let checker = positions("checker4", 0);
-        let expected: Vec<Vec2> = grid
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| (k % 4 + k / 4) % 2 == 0)
-            .map(|(_, q)| *q)
-            .collect();
+        let (a, b, c, d) = (0.125, 0.375, 0.625, 0.875);
+        let expected = [
+            (a, a),
+            (c, a),
+            (b, b),
+            (d, b),
+            (a, c),
+            (c, c),
+            (b, d),
+            (d, d),
+        ]
+        .map(|(x, y)| Vec2::new(x, y));
         assert_eq!(checker, expected);
-        assert_eq!(checker.len(), 8);
     }
 
     #[test]
-    fn rooks8_has_one_sample_per_row_and_column() {
+    fn rooks8_has_one_sample_per_row_and_column_in_the_scenes_permutation() {
+        let rooks = positions("rooks8", 0);
         let mut rows = [0; 8];
         let mut cols = [0; 8];
-        for q in positions("rooks8", 0) {
+        for q in &rooks {
             cols[(q.x * 8.0) as usize] += 1;
             rows[(q.y * 8.0) as usize] += 1;
         }
         assert_eq!((rows, cols), ([1; 8], [1; 8]));
+        // SCENES.md: ((i + 0.5)/8, (p_i + 0.5)/8) for p = [0, 4, 7, 5, 2, 6, 1, 3], written
+        // out in eighths.
+        let expected = [
+            (1, 1),
+            (3, 9),
+            (5, 15),
+            (7, 11),
+            (9, 5),
+            (11, 13),
+            (13, 3),
+            (15, 7),
+        ]
+        .map(|(x, y)| Vec2::new(x as f32 / 16.0, y as f32 / 16.0));
+        assert_eq!(rooks, expected);
     }
 
     #[test]
