@@ -91,9 +91,8 @@ impl Estimate {
         }
     }
 
-    /// Decoding an image file of `width × height` pixels into an image map, with
-    /// `loaded` bytes of maps held already: the decoder's pixels (at most four float
-    /// channels), their float RGB copy, and the map's texels.
+    /// Decoding an image file of `width × height` pixels into an image map
+    /// ([`DECODE_BYTES_PER_TEXEL`]), with `loaded` bytes of maps held already.
     pub fn image_map(width: u32, height: u32, loaded: u64) -> Estimate {
         let pixels = width as u64 * height as u64;
         Estimate {

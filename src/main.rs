@@ -344,7 +344,9 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
-    s.check_sampler_fits().map_err(|m| anyhow!("{m}"))
+    s.sampler
+        .check_fits(s.width, s.height)
+        .map_err(|m| anyhow!("{m}"))
 }
 
 /// A progress bar on stderr that appears only once a render has run for a second (and
@@ -586,7 +588,8 @@ fn run_aa(args: AaArgs) -> Result<()> {
             scene.settings.sampler =
                 Sampler::from_name(name, SamplerParams::default()).map_err(|m| anyhow!(m))?;
             let under = |m| anyhow!("{} under `{name}`: {m}", args.scene.display());
-            scene.settings.check_sampler_fits().map_err(under)?;
+            let s = &scene.settings;
+            s.sampler.check_fits(s.width, s.height).map_err(under)?;
             limits
                 .check(&Estimate::render(
                     &scene,

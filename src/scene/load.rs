@@ -493,12 +493,17 @@ impl Loader<'_> {
             });
             self.err(at.unwrap_or(0..0), msg)
         })?;
+        sampler.check_fits(width, height).map_err(|msg| {
+            let at = r.sampler.as_ref().map(Spanned::span);
+            let at = at.or(r.width.as_ref().map(Spanned::span));
+            self.err(at.unwrap_or(0..0), msg)
+        })?;
         let exposure = self.positive_or(&r.exposure, 1.0, "exposure")?;
         let tone_map = match r.tonemap.unwrap_or(ToneMapName::Clamp) {
             ToneMapName::Clamp => ToneMap::Clamp { exposure },
             ToneMapName::Reinhard => ToneMap::Reinhard { exposure },
         };
-        let settings = RenderSettings {
+        Ok(RenderSettings {
             width,
             height,
             max_depth,
@@ -506,15 +511,7 @@ impl Loader<'_> {
             sampler,
             seed: r.seed.unwrap_or(0),
             tone_map,
-        };
-        settings.check_sampler_fits().map_err(|msg| {
-            let at = r.sampler.as_ref().map(Spanned::span);
-            self.err(
-                at.or(r.width.as_ref().map(Spanned::span)).unwrap_or(0..0),
-                msg,
-            )
-        })?;
-        Ok(settings)
+        })
     }
 
     fn camera(&self, c: &Spanned<CameraDesc>) -> Result<Camera> {

@@ -264,11 +264,6 @@ impl RenderSettings {
         Ok(())
     }
 
-    /// Whether the image fits the sampler's 32-bit numbers ([`Sampler::check_fits`]).
-    pub fn check_sampler_fits(&self) -> Result<(), String> {
-        self.sampler.check_fits(self.width, self.height)
-    }
-
     pub fn check_samples(spp: u32) -> Result<(), String> {
         if spp == 0 {
             return Err("sample count must be at least 1 per pixel".to_string());
