@@ -19,7 +19,7 @@ use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
-use raypack::stats::{Isa, Seconds, Stats};
+use raypack::stats::{Isa, PassStats, Seconds, Stats};
 use raypack::{figures, report};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
@@ -182,6 +182,13 @@ struct RenderArgs {
     /// Print ray counts and timings: `text` (the default) or `json` (one object on stdout).
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
     stats: Option<StatsFormat>,
+    /// Render N times in this process, for timing: `--stats` reports the fastest render
+    /// (the later ones find the threads started, the queues allocated and the memory
+    /// touched, as a benchmark's renders do) and lists every render's time. The image,
+    /// the same each time, is written once.
+    #[arg(long, default_value_t = 1, value_name = "N",
+          value_parser = clap::value_parser!(u32).range(1..))]
+    repeat: u32,
     /// Refuse scenes and renders estimated to need more memory than this (bytes, or with
     /// K, M, G or T: powers of 1024).
     #[arg(long, value_name = "SIZE", default_value = "8G", value_parser = budget::parse_bytes)]
@@ -431,32 +438,48 @@ fn run_render(args: RenderArgs) -> Result<()> {
     };
     let load = t0.elapsed().as_secs_f64();
 
-    let t1 = Instant::now();
-    let progress = Progress::new(scene.settings.height);
-    let rendered = render_cancellable(
-        &scene,
-        tracer,
-        threads,
-        &|| progress.row_done(),
-        &INTERRUPTED,
-    )
-    .context("cannot start the render threads")?;
-    progress.bar.finish_and_clear();
-    let Rendered {
-        image: fb,
-        counts: rays,
-        passes,
-        complete,
-    } = rendered;
-    if !complete {
-        if !args.partial {
-            return Err(Interrupted::Nothing.into());
+    // The image and ray counts of the last render (every render's are the same), the
+    // passes of the fastest, and each render's time.
+    let mut last = None;
+    let mut renders = Vec::with_capacity(args.repeat as usize);
+    let mut fastest = PassStats::default();
+    for _ in 0..args.repeat {
+        // The previous render's image goes first: repeating needs no more memory.
+        drop(last.take());
+        let t1 = Instant::now();
+        let progress = Progress::new(scene.settings.height);
+        let rendered = render_cancellable(
+            &scene,
+            tracer,
+            threads,
+            &|| progress.row_done(),
+            &INTERRUPTED,
+        )
+        .context("cannot start the render threads")?;
+        progress.bar.finish_and_clear();
+        let Rendered {
+            image: fb,
+            counts,
+            passes,
+            complete,
+        } = rendered;
+        if !complete {
+            if !args.partial {
+                return Err(Interrupted::Nothing.into());
+            }
+            let partial = partial_path(&output);
+            write_image(&partial, &fb, scene.settings.tone_map)?;
+            return Err(Interrupted::Partial(partial).into());
         }
-        let partial = partial_path(&output);
-        write_image(&partial, &fb, scene.settings.tone_map)?;
-        return Err(Interrupted::Partial(partial).into());
+        let seconds = t1.elapsed().as_secs_f64();
+        if renders.iter().all(|&r| seconds < r) {
+            fastest = passes;
+        }
+        renders.push(seconds);
+        last = Some((fb, counts));
     }
-    let render_seconds = t1.elapsed().as_secs_f64();
+    let (fb, rays) = last.expect("at least one render (--repeat is at least 1)");
+    let render_seconds = renders.iter().copied().fold(f64::INFINITY, f64::min);
 
     let t2 = Instant::now();
     write_image(&output, &fb, scene.settings.tone_map)?;
@@ -480,10 +503,11 @@ fn run_render(args: RenderArgs) -> Result<()> {
                 write,
             },
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
+            renders,
             simd_width: tracer.simd_width(),
             vector_math: raypack::math::VECTOR_MATH,
             isa: Isa::detect(),
-            passes: matches!(tracer, Tracer::Packet(_)).then_some(passes),
+            passes: matches!(tracer, Tracer::Packet(_)).then_some(fastest),
         };
         match format {
             StatsFormat::Json => writeln!(std::io::stdout(), "{}", serde_json::to_string(&stats)?),
@@ -668,6 +692,13 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
         "time: {:.3} s render, {:.3} s load, {:.3} s write, {:.3} s total; {:.2} Mrays/s",
         t.render, t.load, t.write, t.total, s.mrays_per_s
     )?;
+    if let [first, .., last] = s.renders[..] {
+        writeln!(
+            out,
+            "repeat: the fastest of {} renders (the first {first:.3} s, the last {last:.3} s)",
+            s.renders.len()
+        )?;
+    }
     writeln!(
         out,
         "simd: {} lanes; build uses {}; CPU offers {}; vector math: {}",

@@ -30,9 +30,10 @@ impl AddAssign for RayCounts {
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Seconds {
-    /// Loading, rendering and writing.
+    /// Loading, rendering (every render, under `--repeat`) and writing.
     pub total: f64,
     pub load: f64,
+    /// The render, or the fastest of the renders under `--repeat`.
     pub render: f64,
     pub write: f64,
 }
@@ -52,12 +53,16 @@ pub struct Stats {
     pub seconds: Seconds,
     /// All rays (camera, shadow, reflection, refraction) per second of rendering, in millions.
     pub mrays_per_s: f64,
+    /// Each render's seconds, in order: one, or `--repeat`'s count. The first of a
+    /// process pays for starting its threads and first touching its memory.
+    pub renders: Vec<f64>,
     /// Rays per packet (1 for the reference tracer).
     pub simd_width: usize,
     /// The vector arithmetic this build computes with ([`crate::math::VECTOR_MATH`]).
     pub vector_math: &'static str,
     pub isa: Isa,
-    /// The packet tracer's passes; absent for the reference tracer.
+    /// The packet tracer's passes (of the fastest render); absent for the reference
+    /// tracer.
     pub passes: Option<PassStats>,
 }
 

@@ -85,6 +85,54 @@ fn stopped_with_partial(
     img
 }
 
+/// `--repeat 3` renders three times and reports the fastest: `seconds.render` is the
+/// least of the three `renders`, the rays per second are over it, the rays are those of
+/// one render, and the image is the one a single render writes, byte for byte.
+#[test]
+fn repeat_reports_the_fastest_render_and_writes_the_image_once() {
+    let dir = scratch("repeat");
+    let s3 = scene("scene3.toml");
+    let size = ["--width", "40", "--height", "30"];
+    let run = |out: &str, more: &[&str]| {
+        let mut args = vec!["render", &s3, "-o", out, "--stats", "json"];
+        args.extend_from_slice(&size);
+        args.extend_from_slice(more);
+        let o = raypack(&dir, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let once = run("once.png", &[]);
+    let thrice = run("thrice.png", &["--repeat", "3"]);
+    let renders: Vec<f64> = thrice["renders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_f64().unwrap())
+        .collect();
+    assert_eq!(renders.len(), 3);
+    assert!(renders.iter().all(|&r| r > 0.0));
+    let fastest = renders.iter().copied().fold(f64::INFINITY, f64::min);
+    let render = thrice["seconds"]["render"].as_f64().unwrap();
+    assert_eq!(render, fastest);
+    assert!(thrice["seconds"]["total"].as_f64().unwrap() >= renders.iter().sum::<f64>());
+    assert_eq!(thrice["rays"], once["rays"]);
+    let all = thrice["passes"]["intersect"]["rays"].as_u64().unwrap();
+    assert_eq!(all, once["passes"]["intersect"]["rays"].as_u64().unwrap());
+    let mrays = thrice["mrays_per_s"].as_f64().unwrap();
+    let total: u64 = ["primary", "shadow", "reflection", "refraction"]
+        .iter()
+        .map(|k| thrice["rays"][k].as_u64().unwrap())
+        .sum();
+    assert!((mrays - total as f64 / render / 1e6).abs() <= 1e-9 * mrays);
+    let bytes = |f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert_eq!(bytes("once.png"), bytes("thrice.png"));
+
+    let out = raypack(&dir, &["render", &s3, "-o", "none.png", "--repeat", "0"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--repeat"), "{}", stderr(&out));
+    assert!(!dir.join("none.png").exists());
+}
+
 #[test]
 fn render_without_a_scene_writes_scene3_png() {
     let dir = scratch("default");
@@ -125,6 +173,8 @@ fn stats_json_has_the_documented_keys() {
         .sum();
     let mrays = v["mrays_per_s"].as_f64().unwrap();
     assert!((mrays - all as f64 / part("render") / 1e6).abs() <= 1e-9 * mrays);
+    // One render, so the list of renders' times is that one.
+    assert_eq!(v["renders"], serde_json::json!([part("render")]));
     assert_eq!(v["scene"], s4.as_str());
     assert_eq!(v["sampler"], "single");
     assert!(v["threads"].as_u64().unwrap() >= 1);
