@@ -19,7 +19,7 @@ use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
-use raypack::stats::{Isa, PassStats, Seconds, Stats};
+use raypack::stats::{Isa, Repeats, Seconds, Stats};
 use raypack::{figures, report};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
@@ -183,9 +183,9 @@ struct RenderArgs {
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "text")]
     stats: Option<StatsFormat>,
     /// Render N times in this process, for timing: `--stats` reports the fastest render
-    /// (the later ones find the threads started, the queues allocated and the memory
-    /// touched, as a benchmark's renders do) and lists every render's time. The image,
-    /// the same each time, is written once.
+    /// (the later ones find the threads started and the queues allocated, and may find
+    /// their memory touched, as a benchmark's renders do) and lists every render's time.
+    /// The image, the same each time, is written once.
     #[arg(long, default_value_t = 1, value_name = "N",
           value_parser = clap::value_parser!(u32).range(1..))]
     repeat: u32,
@@ -441,8 +441,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
     // The image and ray counts of the last render (every render's are the same), the
     // passes of the fastest, and each render's time.
     let mut last = None;
-    let mut renders = Vec::with_capacity(args.repeat as usize);
-    let mut fastest = PassStats::default();
+    let mut repeats = Repeats::default();
     for _ in 0..args.repeat {
         // The previous render's image goes first: repeating needs no more memory.
         drop(last.take());
@@ -471,15 +470,11 @@ fn run_render(args: RenderArgs) -> Result<()> {
             write_image(&partial, &fb, scene.settings.tone_map)?;
             return Err(Interrupted::Partial(partial).into());
         }
-        let seconds = t1.elapsed().as_secs_f64();
-        if renders.iter().all(|&r| seconds < r) {
-            fastest = passes;
-        }
-        renders.push(seconds);
+        repeats.add(t1.elapsed().as_secs_f64(), passes);
         last = Some((fb, counts));
     }
     let (fb, rays) = last.expect("at least one render (--repeat is at least 1)");
-    let render_seconds = renders.iter().copied().fold(f64::INFINITY, f64::min);
+    let (render_seconds, fastest) = repeats.fastest().expect("at least one render");
 
     let t2 = Instant::now();
     write_image(&output, &fb, scene.settings.tone_map)?;
@@ -503,7 +498,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
                 write,
             },
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
-            renders,
+            renders: repeats.renders,
             simd_width: tracer.simd_width(),
             vector_math: raypack::math::VECTOR_MATH,
             isa: Isa::detect(),

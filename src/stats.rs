@@ -66,6 +66,30 @@ pub struct Stats {
     pub passes: Option<PassStats>,
 }
 
+/// The renders of `raypack render --repeat`: each one's time, in order, and the passes of
+/// the fastest.
+#[derive(Clone, Debug, Default)]
+pub struct Repeats {
+    pub renders: Vec<f64>,
+    fastest: Option<(f64, PassStats)>,
+}
+
+impl Repeats {
+    /// One more render, of `seconds`, whose passes were `passes`.
+    pub fn add(&mut self, seconds: f64, passes: PassStats) {
+        if self.fastest.as_ref().is_none_or(|&(s, _)| seconds < s) {
+            self.fastest = Some((seconds, passes));
+        }
+        self.renders.push(seconds);
+    }
+
+    /// The seconds and passes of the fastest render (of equally fast ones, the first);
+    /// `None` before the first.
+    pub fn fastest(&self) -> Option<(f64, PassStats)> {
+        self.fastest
+    }
+}
+
 /// The x86 vector extensions the CPU offers (detected at run time) and those this build
 /// compiled for (`-C target-cpu`); `wide` picks its instructions at compile time, so the
 /// second list is what the packets run on.
@@ -205,5 +229,30 @@ impl AddAssign for PassStats {
         self.reconstruct += o.reconstruct;
         self.intersect_occupancy += o.intersect_occupancy;
         self.occlude_occupancy += o.occlude_occupancy;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Passes told apart by their shading pass's rays.
+    fn passes(rays: u64) -> PassStats {
+        PassStats {
+            shade: Pass { seconds: 0.0, rays },
+            ..PassStats::default()
+        }
+    }
+
+    #[test]
+    fn repeats_keep_every_time_and_the_fastest_renders_passes() {
+        let mut r = Repeats::default();
+        assert_eq!(r.fastest(), None);
+        for (seconds, rays) in [(3.0, 1), (1.0, 2), (2.0, 3), (1.0, 4), (5.0, 5)] {
+            r.add(seconds, passes(rays));
+        }
+        assert_eq!(r.renders, [3.0, 1.0, 2.0, 1.0, 5.0]);
+        // The fastest; of the two equally fast, the first.
+        assert_eq!(r.fastest(), Some((1.0, passes(2))));
     }
 }

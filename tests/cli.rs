@@ -600,6 +600,30 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
     );
 }
 
+/// Ctrl-C in a later render of `--repeat` stops it as it stops a single render: the
+/// output is left as it was (the first renders' images are not written either).
+#[test]
+fn ctrl_c_during_repeat_stops_and_writes_nothing() {
+    let dir = scratch("sigint-repeat");
+    std::fs::write(dir.join("out.png"), b"the previous render").unwrap();
+    let s3 = scene("scene3.toml");
+    // Tens of milliseconds a render at 640×480 in a test build: by the signal, several
+    // have run, and a thousand would take far longer.
+    let args = ["render", &s3, "-o", "out.png", "--repeat", "1000"];
+    let out = interrupted(&dir, &args, 1500);
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(stderr(&out).contains("interrupted: the render was stopped and nothing was written"));
+    assert_eq!(
+        std::fs::read(dir.join("out.png")).unwrap(),
+        b"the previous render"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "no temporary file left"
+    );
+}
+
 #[test]
 fn ctrl_c_with_partial_writes_the_finished_tiles_beside_the_output() {
     let dir = scratch("sigint-partial");
