@@ -574,6 +574,22 @@ fn sampler_flags_are_checked_where_they_apply() {
     }
 }
 
+/// That the run of `out`, stopped by Ctrl-C, said so, wrote nothing and left `out.png` in
+/// `dir` (holding "the previous render") as it was, with no temporary file beside it.
+fn stopped_and_left_alone(dir: &Path, out: &Output) {
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(out));
+    assert!(stderr(out).contains("interrupted: the render was stopped and nothing was written"));
+    assert_eq!(
+        std::fs::read(dir.join("out.png")).unwrap(),
+        b"the previous render"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir).unwrap().count(),
+        1,
+        "no temporary file left"
+    );
+}
+
 #[test]
 fn ctrl_c_stops_the_render_and_writes_nothing() {
     let dir = scratch("sigint");
@@ -587,17 +603,7 @@ fn ctrl_c_stops_the_render_and_writes_nothing() {
         started.elapsed().as_secs() < 20,
         "the workers stop at the next row"
     );
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
-    assert!(stderr(&out).contains("interrupted: the render was stopped and nothing was written"));
-    assert_eq!(
-        std::fs::read(dir.join("out.png")).unwrap(),
-        b"the previous render"
-    );
-    assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
-        1,
-        "no temporary file left"
-    );
+    stopped_and_left_alone(&dir, &out);
 }
 
 /// Ctrl-C in a later render of `--repeat` stops it as it stops a single render: the
@@ -611,17 +617,7 @@ fn ctrl_c_during_repeat_stops_and_writes_nothing() {
     // have run, and a thousand would take far longer.
     let args = ["render", &s3, "-o", "out.png", "--repeat", "1000"];
     let out = interrupted(&dir, &args, 1500);
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
-    assert!(stderr(&out).contains("interrupted: the render was stopped and nothing was written"));
-    assert_eq!(
-        std::fs::read(dir.join("out.png")).unwrap(),
-        b"the previous render"
-    );
-    assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
-        1,
-        "no temporary file left"
-    );
+    stopped_and_left_alone(&dir, &out);
 }
 
 #[test]
