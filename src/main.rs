@@ -662,14 +662,15 @@ fn default_output(scene: &Path) -> PathBuf {
 fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Result<()> {
     writeln!(
         out,
-        "{} -> {}: {}×{}, {} tracer, {} sampler, {} threads",
+        "{} -> {}: {}×{}, {} tracer, {} sampler, {} thread{}",
         s.scene,
         output.display(),
         s.width,
         s.height,
         s.tracer,
         s.sampler,
-        s.threads
+        s.threads,
+        if s.threads == 1 { "" } else { "s" }
     )?;
     let r = &s.rays;
     writeln!(
