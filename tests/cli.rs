@@ -250,6 +250,66 @@ fn stats_json_has_the_documented_keys() {
     assert_eq!(w["rays"], v["rays"]);
 }
 
+/// `--stats` without a format prints the same facts as text: the header (size, tracer,
+/// sampler, threads), the rays, the repeats, the packet width and the passes.
+#[test]
+fn stats_text_reports_the_render() {
+    let dir = scratch("stats-text");
+    let s3 = scene("scene3.toml");
+    let args = [
+        "render",
+        &s3,
+        "-o",
+        "out.png",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--threads",
+        "1",
+        "--simd",
+        "4",
+        "--repeat",
+        "2",
+        "--stats",
+    ];
+    let out = raypack(&dir, &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(
+        lines[0].ends_with("out.png: 40×30, packet tracer, single sampler, 1 thread"),
+        "{text}"
+    );
+    assert!(lines[1].starts_with("rays: 1200 primary, "), "{text}");
+    assert!(lines[2].starts_with("time: "), "{text}");
+    assert!(
+        lines[3].starts_with("repeat: the fastest of 2 renders"),
+        "{text}"
+    );
+    assert!(lines[4].starts_with("simd: 4 lanes; "), "{text}");
+    for pass in [
+        "sample",
+        "camera",
+        "intersect",
+        "shade",
+        "occlude",
+        "reconstruct",
+    ] {
+        assert!(
+            lines.iter().any(|l| l.trim_start().starts_with(pass)),
+            "{pass}: {text}"
+        );
+    }
+    assert!(
+        lines
+            .last()
+            .unwrap()
+            .starts_with("lane occupancy: intersect "),
+        "{text}"
+    );
+}
+
 #[test]
 fn sampler_flags_change_the_sample_count() {
     let dir = scratch("sampler");
