@@ -498,7 +498,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
                 write,
             },
             mrays_per_s: rays.total() as f64 / render_seconds / 1e6,
-            renders: repeats.renders,
+            renders: repeats.into_renders(),
             simd_width: tracer.simd_width(),
             vector_math: raypack::math::VECTOR_MATH,
             isa: Isa::detect(),

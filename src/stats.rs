@@ -70,7 +70,7 @@ pub struct Stats {
 /// the fastest.
 #[derive(Clone, Debug, Default)]
 pub struct Repeats {
-    pub renders: Vec<f64>,
+    renders: Vec<f64>,
     fastest: Option<(f64, PassStats)>,
 }
 
@@ -81,6 +81,11 @@ impl Repeats {
             self.fastest = Some((seconds, passes));
         }
         self.renders.push(seconds);
+    }
+
+    /// Each render's seconds, in order.
+    pub fn into_renders(self) -> Vec<f64> {
+        self.renders
     }
 
     /// The seconds and passes of the fastest render (of equally fast ones, the first);
@@ -251,8 +256,8 @@ mod tests {
         for (seconds, rays) in [(3.0, 1), (1.0, 2), (2.0, 3), (1.0, 4), (5.0, 5)] {
             r.add(seconds, passes(rays));
         }
-        assert_eq!(r.renders, [3.0, 1.0, 2.0, 1.0, 5.0]);
         // The fastest; of the two equally fast, the first.
         assert_eq!(r.fastest(), Some((1.0, passes(2))));
+        assert_eq!(r.into_renders(), [3.0, 1.0, 2.0, 1.0, 5.0]);
     }
 }

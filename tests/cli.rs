@@ -85,6 +85,18 @@ fn stopped_with_partial(
     img
 }
 
+/// Every ray of a `--stats json` object's `rays`: camera, shadow, reflection, refraction.
+fn all_rays(stats: &serde_json::Value) -> u64 {
+    ["primary", "shadow", "reflection", "refraction"]
+        .iter()
+        .map(|k| {
+            stats["rays"][k]
+                .as_u64()
+                .unwrap_or_else(|| panic!("rays.{k}"))
+        })
+        .sum()
+}
+
 /// `--repeat 3` renders three times and reports the fastest: `seconds.render` is the
 /// least of the three `renders`, the rays per second are over it, the rays are those of
 /// one render, and the image is the one a single render writes, byte for byte.
@@ -119,11 +131,7 @@ fn repeat_reports_the_fastest_render_and_writes_the_image_once() {
     let all = thrice["passes"]["intersect"]["rays"].as_u64().unwrap();
     assert_eq!(all, once["passes"]["intersect"]["rays"].as_u64().unwrap());
     let mrays = thrice["mrays_per_s"].as_f64().unwrap();
-    let total: u64 = ["primary", "shadow", "reflection", "refraction"]
-        .iter()
-        .map(|k| thrice["rays"][k].as_u64().unwrap())
-        .sum();
-    assert!((mrays - total as f64 / render / 1e6).abs() <= 1e-9 * mrays);
+    assert!((mrays - all_rays(&thrice) as f64 / render / 1e6).abs() <= 1e-9 * mrays);
     let bytes = |f: &str| std::fs::read(dir.join(f)).unwrap();
     assert_eq!(bytes("once.png"), bytes("thrice.png"));
 
@@ -167,12 +175,8 @@ fn stats_json_has_the_documented_keys() {
     assert!(part("render") > 0.0 && part("load") >= 0.0 && part("write") > 0.0);
     assert!(part("total") >= part("load") + part("render") + part("write"));
     // All rays over the render's time.
-    let all: u64 = ["primary", "shadow", "reflection", "refraction"]
-        .iter()
-        .map(|k| v["rays"][k].as_u64().unwrap())
-        .sum();
     let mrays = v["mrays_per_s"].as_f64().unwrap();
-    assert!((mrays - all as f64 / part("render") / 1e6).abs() <= 1e-9 * mrays);
+    assert!((mrays - all_rays(&v) as f64 / part("render") / 1e6).abs() <= 1e-9 * mrays);
     // One render, so the list of renders' times is that one.
     assert_eq!(v["renders"], serde_json::json!([part("render")]));
     assert_eq!(v["scene"], s4.as_str());
