@@ -28,9 +28,36 @@ fn mix64(mut z: u64) -> u64 {
 
 impl SampleRng {
     /// The stream of sample `sample` of pixel `pixel` (row-major index) under `seed`.
+    #[inline(always)]
     pub fn new(pixel: u64, sample: u64, seed: u64) -> Self {
-        let key = mix64(mix64(mix64(seed ^ GOLDEN) ^ pixel) ^ sample.wrapping_mul(GOLDEN));
-        SampleRng { key, dimension: 0 }
+        Self::of_pixel(Self::pixel_key(pixel, seed), sample)
+    }
+
+    /// What the keys of pixel `pixel`'s streams under `seed` share: each sample's mixes
+    /// it with the sample's index ([`SampleRng::of_pixel`]).
+    #[inline(always)]
+    pub fn pixel_key(pixel: u64, seed: u64) -> u64 {
+        mix64(mix64(seed ^ GOLDEN) ^ pixel)
+    }
+
+    /// The stream of sample `sample` of the pixel whose [`SampleRng::pixel_key`] is
+    /// `pixel_key`.
+    #[inline(always)]
+    pub fn of_pixel(pixel_key: u64, sample: u64) -> Self {
+        SampleRng {
+            key: mix64(pixel_key ^ sample.wrapping_mul(GOLDEN)),
+            dimension: 0,
+        }
+    }
+
+    /// [`SampleRng::new`] of sample `sample` of the pixels `first_pixel`,
+    /// `first_pixel + 1`, … into `out`, one per stream: in a loop of their own, which
+    /// vectorises (the 64-bit multiplies of several pixels in one instruction), where a
+    /// loop that also builds each sample around its stream does not.
+    pub fn row(first_pixel: u64, sample: u64, seed: u64, out: &mut [SampleRng]) {
+        for (pixel, rng) in (first_pixel..).zip(out.iter_mut()) {
+            *rng = SampleRng::new(pixel, sample, seed);
+        }
     }
 
     /// An independent stream derived from this one by `stream`, a label of what it is for
@@ -124,6 +151,20 @@ mod tests {
         let mut a = a.restarted();
         for _ in 0..10 {
             assert_eq!(a.next_u64(), b.next_u64());
+        }
+    }
+
+    #[test]
+    fn a_row_of_streams_is_the_streams_one_by_one() {
+        for (first, sample, seed) in [(0, 0, 0), (640 * 479, 3, 42), (u64::MAX - 40, 1 << 40, 7)] {
+            let mut row = [SampleRng::new(1, 1, 1); 37];
+            SampleRng::row(first, sample, seed, &mut row);
+            for (i, rng) in row.iter().enumerate() {
+                let pixel = first.wrapping_add(i as u64);
+                assert_eq!(*rng, SampleRng::new(pixel, sample, seed));
+                let shared = SampleRng::pixel_key(pixel, seed);
+                assert_eq!(*rng, SampleRng::of_pixel(shared, sample));
+            }
         }
     }
 

@@ -297,21 +297,38 @@ impl BlockSampler {
         let (width, seed) = (self.width, self.seed);
         self.samples
             .reserve(width as usize * self.rows() as usize * per_pixel);
+        // One row's streams, for the pattern of one sample a pixel.
+        let mut rngs = Vec::new();
         for y in self.block.y0..self.block.y1 {
+            let film = |x: u32, q: Vec2| Vec2::new(x as f32, y as f32) + q;
             let sample = |x: u32, k: usize, q: Vec2| Sample {
-                film: Vec2::new(x as f32, y as f32) + q,
+                film: film(x, q),
                 rng: SampleRng::new(y as u64 * width as u64 + x as u64, k as u64, seed),
             };
             if same_everywhere && per_pixel == 1 {
-                // One sample a pixel (`single`, the benchmarks' pattern): no count of
-                // samples within the pixel to keep.
+                // One sample a pixel (`single`, the benchmarks' pattern): the row's
+                // streams first, in a loop that vectorises, then its samples.
                 let q = positions[0];
-                self.samples.extend((0..width).map(|x| sample(x, 0, q)));
+                rngs.resize(width as usize, SampleRng::new(0, 0, 0));
+                SampleRng::row(y as u64 * width as u64, 0, seed, &mut rngs);
+                let row = (0..width).zip(&rngs).map(|(x, &rng)| Sample {
+                    film: film(x, q),
+                    rng,
+                });
+                self.samples.extend(row);
             } else if same_everywhere {
+                // The part of the streams' keys that a pixel's samples share, once a
+                // pixel.
                 let (mut x, mut k) = (0, 0);
+                let mut pixel_key = SampleRng::pixel_key(y as u64 * width as u64, seed);
                 let row = (0..width as usize * per_pixel).map(|_| {
-                    let s = sample(x, k, positions[k]);
+                    let s = Sample {
+                        film: film(x, positions[k]),
+                        rng: SampleRng::of_pixel(pixel_key, k as u64),
+                    };
                     (x, k) = if k + 1 == per_pixel {
+                        let next = y as u64 * width as u64 + u64::from(x + 1);
+                        pixel_key = SampleRng::pixel_key(next, seed);
                         (x + 1, 0)
                     } else {
                         (x, k + 1)
