@@ -6,12 +6,16 @@
 //! It reads `<criterion>/<group>/<function>/<parameter>/<baseline>/estimates.json` (the
 //! median, in ns) and `benchmark.json` beside it (the throughput, in rays). A group that
 //! has no results is named in the report with the command that makes them; nothing is
-//! invented.
+//! invented. Each table ends with when its results were measured (the time each
+//! `estimates.json` was written), so that one mixing runs — the build variants'
+//! baselines with a later `cargo bench`, say — shows it.
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
@@ -28,6 +32,9 @@ pub struct Estimate {
     pub median_ns: f64,
     /// Rays (or ray–primitive tests) per iteration, if the benchmark declared them.
     pub elements: Option<u64>,
+    /// When criterion measured it: the time its `estimates.json` was written, where the
+    /// file system keeps it.
+    pub measured: Option<SystemTime>,
 }
 
 impl Estimate {
@@ -101,6 +108,9 @@ impl Results {
                             continue;
                         }
                         let e: Estimates = read_json(&estimates)?;
+                        let measured = std::fs::metadata(&estimates)
+                            .and_then(|m| m.modified())
+                            .ok();
                         let bench = baseline.join("benchmark.json");
                         let elements = if bench.is_file() {
                             match read_json::<BenchmarkJson>(&bench)?.throughput {
@@ -123,6 +133,7 @@ impl Results {
                             Estimate {
                                 median_ns: e.median.point_estimate,
                                 elements,
+                                measured,
                             },
                         );
                     }
@@ -193,6 +204,88 @@ impl Results {
         p.dedup();
         p
     }
+}
+
+/// [`Results`] read through a log of when each estimate handed out was measured, so that
+/// each table can say when its numbers were taken (a table can mix runs: the build
+/// variants' baselines stay from their own run, whatever ran since).
+struct Recorded<'a> {
+    results: &'a Results,
+    times: RefCell<Vec<SystemTime>>,
+}
+
+impl Recorded<'_> {
+    fn get(
+        &self,
+        group: &str,
+        function: &str,
+        parameter: &str,
+        baseline: &str,
+    ) -> Option<Estimate> {
+        let e = self.results.get(group, function, parameter, baseline);
+        if let Some(t) = e.and_then(|e| e.measured) {
+            self.times.borrow_mut().push(t);
+        }
+        e
+    }
+
+    fn has_group(&self, group: &str) -> bool {
+        self.results.has_group(group)
+    }
+
+    fn baselines(&self, group: &str) -> Vec<String> {
+        self.results.baselines(group)
+    }
+
+    fn parameters(&self, group: &str, function: &str, order: &[&str]) -> Vec<String> {
+        self.results.parameters(group, function, order)
+    }
+
+    /// Forgets the estimates handed out so far: a table starts.
+    fn start(&self) {
+        self.times.borrow_mut().clear();
+    }
+
+    /// When the estimates handed out since [`Recorded::start`] were measured, as a line
+    /// for the end of a table ("Measured 2026-12-21 02:35–02:44 UTC."); empty where no
+    /// file said.
+    fn measured(&self) -> String {
+        let times = std::mem::take(&mut *self.times.borrow_mut());
+        let (Some(first), Some(last)) = (times.iter().min(), times.iter().max()) else {
+            return String::new();
+        };
+        let (first, last) = (utc_minute(*first), utc_minute(*last));
+        if first == last {
+            return format!("Measured {} {} UTC.\n\n", first.0, first.1);
+        }
+        match first.0 == last.0 {
+            true => format!("Measured {} {}–{} UTC.\n\n", first.0, first.1, last.1),
+            false => format!(
+                "Measured {} {} – {} {} UTC.\n\n",
+                first.0, first.1, last.0, last.1
+            ),
+        }
+    }
+}
+
+/// The UTC date (`YYYY-MM-DD`) and minute (`HH:MM`) of `t` (the Unix epoch for times
+/// before it): the proleptic Gregorian calendar of Howard Hinnant's `civil_from_days`.
+fn utc_minute(t: SystemTime) -> (String, String) {
+    let seconds = t.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let (days, minute) = ((seconds / 86_400) as i64, seconds % 86_400 / 60);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    (
+        format!("{year:04}-{month:02}-{day:02}"),
+        format!("{:02}:{:02}", minute / 60, minute % 60),
+    )
 }
 
 fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
@@ -292,6 +385,10 @@ fn times(r: Option<f64>) -> String {
 /// the folder as it was; each file is then replaced whole ([`write_atomically`]), the
 /// charts before the README that shows them.
 pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<Written> {
+    let results = &Recorded {
+        results,
+        times: RefCell::default(),
+    };
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut written = Written::default();
     // The charts drawn, to write once the README is made too.
@@ -343,6 +440,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "cargo bench --bench thesis -- per_scene",
         &mut md,
     )? {
+        results.start();
         writeln!(
             md,
             "| scene | reference ms | reference Mrays/s | packet ms | packet Mrays/s | packet speed-up |\n|---|---|---|---|---|---|"
@@ -367,6 +465,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             series[1].1.push(p.map(|e| e.median_ns / 1e6));
         }
         writeln!(md, "\nSpeed-up is the reference time ÷ the packet time.\n")?;
+        write!(md, "{}", results.measured())?;
         let svg = out.join("figure-b-scenes.svg");
         charts.push((
             svg.clone(),
@@ -393,6 +492,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "cargo bench --bench thesis -- per_sampler",
         &mut md,
     )? {
+        results.start();
         writeln!(
             md,
             "| sampler | reference ms | packet ms | packet Mrays/s | packet speed-up | time ÷ single (packet) |\n|---|---|---|---|---|---|"
@@ -412,6 +512,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             )?;
         }
         writeln!(md)?;
+        write!(md, "{}", results.measured())?;
         let builds: Vec<String> = results
             .baselines("per_sampler")
             .into_iter()
@@ -442,6 +543,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
                 md,
                 "### Under each build (`reports/build-variants.sh`), reference tracer, ms\n"
             )?;
+            results.start();
             write!(md, "| sampler |")?;
             for b in &builds {
                 write!(md, " {} |", describe(b))?;
@@ -459,6 +561,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
                 writeln!(md)?;
             }
             writeln!(md)?;
+            write!(md, "{}", results.measured())?;
             let s = builds
                 .iter()
                 .map(|b| {
@@ -504,6 +607,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "cargo bench --bench thesis -- unroll_vs_loop",
         &mut md,
     )? {
+        results.start();
         // The reference rows of the feature builds are read from the baselines that only
         // `reports/build-variants.sh` writes, so that no older `new` result of the same name
         // passes for them.
@@ -562,6 +666,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             )?;
         }
         writeln!(md)?;
+        write!(md, "{}", results.measured())?;
         let svg = out.join("unroll-vs-loop.svg");
         charts.push((
             svg.clone(),
@@ -580,6 +685,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
     // Threads.
     writeln!(md, "## threads — scene 3, `single`, packet tracer\n")?;
     if !missing("threads", "cargo bench --bench thesis -- threads", &mut md)? {
+        results.start();
         let counts = results.parameters("threads", "unpinned", &[]);
         writeln!(
             md,
@@ -605,6 +711,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             series[1].1.push(ratio(one, p));
         }
         writeln!(md, "\nSpeed-up is against one unpinned thread.\n")?;
+        write!(md, "{}", results.measured())?;
         let svg = out.join("threads.svg");
         charts.push((
             svg.clone(),
@@ -626,11 +733,13 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "## kernels — each intersector alone, 64 primitives in cache\n"
     )?;
     if !missing("kernels", "cargo bench --bench kernels", &mut md)? {
+        results.start();
         writeln!(
             md,
             "| kernel | W=1 | W=4 | W=8 | W=16 | W=16 ÷ W=1 |\n|---|---|---|---|---|---|"
         )?;
         let mut kinds: Vec<String> = results
+            .results
             .map
             .keys()
             .filter(|k| k.0 == "kernels")
@@ -654,6 +763,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             )?;
         }
         writeln!(md, "\nRay–primitive tests per second, one thread.\n")?;
+        write!(md, "{}", results.measured())?;
     }
 
     // The thesis beside us.

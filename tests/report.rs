@@ -204,6 +204,66 @@ fn without_the_feature_builds_the_loop_table_says_what_is_missing() {
     assert!(md.contains("`reports/build-variants.sh vector`"), "{md}");
 }
 
+/// Each table ends with when its results were measured (their files' times, UTC): a
+/// minute, a span within a day, or a span across days where a table mixes runs (the
+/// build variants' baselines stay from their own).
+#[test]
+fn each_table_says_when_it_was_measured() {
+    let dir = scratch("measured");
+    let root = dir.join("criterion");
+    let at = |id: &str, baseline: &str, unix: u64| {
+        let file = root.join(id).join(baseline).join("estimates.json");
+        let time = std::time::UNIX_EPOCH + std::time::Duration::from_secs(unix);
+        let f = std::fs::File::options().write(true).open(&file).unwrap();
+        f.set_modified(time).unwrap();
+    };
+    result(&root, "per_scene/reference/scene3", "new", 80e6, 1_600_000);
+    result(&root, "per_scene/packet/scene3", "new", 20e6, 1_600_000);
+    at("per_scene/reference/scene3", "new", 1_796_119_200); // 2026-12-01 10:00
+    at("per_scene/packet/scene3", "new", 1_796_119_620); // 10:07
+    result(&root, "threads/unpinned/1", "new", 10e6, 1_600_000);
+    at("threads/unpinned/1", "new", 1_796_119_740); // 10:09
+    let looped = ("unroll_vs_loop/reference/looped", "vector-looped");
+    result(&root, looped.0, looped.1, 100e6, 1_600_000);
+    at(looped.0, looped.1, 1_796_083_140); // 2026-11-30 23:59
+    result(
+        &root,
+        "unroll_vs_loop/reference/glam",
+        "new",
+        80e6,
+        1_600_000,
+    );
+    at("unroll_vs_loop/reference/glam", "new", 1_796_119_500); // 2026-12-01 10:05
+    result(&root, "kernels/sphere/16", "new", 1e3, 64_000);
+    at("kernels/sphere/16", "new", 951_827_400); // 2000-02-29 12:30
+
+    let results = Results::read(&root).unwrap();
+    let out = dir.join("out");
+    write_report(&results, &machine(), &out).unwrap();
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let section = |heading: &str| {
+        let from = md
+            .find(heading)
+            .unwrap_or_else(|| panic!("{heading}: {md}"));
+        let rest = &md[from + heading.len()..];
+        rest[..rest.find("\n## ").unwrap_or(rest.len())].to_string()
+    };
+    let measured = |heading: &str, line: &str| {
+        let text = section(heading);
+        assert!(text.contains(line), "{heading} lacks {line:?}: {text}");
+        assert_eq!(text.matches("Measured ").count(), 1, "{text}");
+    };
+    measured("## per_scene", "Measured 2026-12-01 10:00–10:07 UTC.");
+    measured("## threads", "Measured 2026-12-01 10:09 UTC.");
+    measured(
+        "## unroll_vs_loop",
+        "Measured 2026-11-30 23:59 – 2026-12-01 10:05 UTC.",
+    );
+    measured("## kernels", "Measured 2000-02-29 12:30 UTC.");
+    // A group without results has no line.
+    assert!(!section("## per_sampler").contains("Measured"), "{md}");
+}
+
 #[test]
 fn a_missing_criterion_folder_is_a_clear_error() {
     let dir = scratch("missing");
