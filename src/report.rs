@@ -184,6 +184,18 @@ impl Results {
         b
     }
 
+    /// The functions of `group`, sorted.
+    fn functions(&self, group: &str) -> Vec<String> {
+        let mut f: Vec<String> = self
+            .map
+            .keys()
+            .filter(|k| k.0 == group)
+            .map(|k| k.1.clone())
+            .collect();
+        f.dedup();
+        f
+    }
+
     /// The parameters of `function` in `group`, in the order `order` gives (unknown ones
     /// last, sorted).
     fn parameters(&self, group: &str, function: &str, order: &[&str]) -> Vec<String> {
@@ -208,7 +220,8 @@ impl Results {
 
 /// [`Results`] read through a log of when each estimate handed out was measured, so that
 /// each table can say when its numbers were taken (a table can mix runs: the build
-/// variants' baselines stay from their own run, whatever ran since).
+/// variants' baselines stay from their own run, whatever ran since). The times are the
+/// files': a copy that does not keep them shows when it was made.
 struct Recorded<'a> {
     results: &'a Results,
     times: RefCell<Vec<SystemTime>>,
@@ -241,6 +254,10 @@ impl Recorded<'_> {
         self.results.parameters(group, function, order)
     }
 
+    fn functions(&self, group: &str) -> Vec<String> {
+        self.results.functions(group)
+    }
+
     /// Forgets the estimates handed out so far: a table starts.
     fn start(&self) {
         self.times.borrow_mut().clear();
@@ -258,12 +275,11 @@ impl Recorded<'_> {
         if first == last {
             return format!("Measured {} {} UTC.\n\n", first.0, first.1);
         }
-        match first.0 == last.0 {
-            true => format!("Measured {} {}–{} UTC.\n\n", first.0, first.1, last.1),
-            false => format!(
-                "Measured {} {} – {} {} UTC.\n\n",
-                first.0, first.1, last.0, last.1
-            ),
+        if first.0 == last.0 {
+            format!("Measured {} {}–{} UTC.\n\n", first.0, first.1, last.1)
+        } else {
+            let (a, b) = (first, last);
+            format!("Measured {} {} – {} {} UTC.\n\n", a.0, a.1, b.0, b.1)
         }
     }
 }
@@ -738,14 +754,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             md,
             "| kernel | W=1 | W=4 | W=8 | W=16 | W=16 ÷ W=1 |\n|---|---|---|---|---|---|"
         )?;
-        let mut kinds: Vec<String> = results
-            .results
-            .map
-            .keys()
-            .filter(|k| k.0 == "kernels")
-            .map(|k| k.1.clone())
-            .collect();
-        kinds.dedup();
+        let kinds = results.functions("kernels");
         for kind in &kinds {
             let g = |w: &str| results.get("kernels", kind, w, "new");
             let cell = |w: &str| {

@@ -234,6 +234,19 @@ fn each_table_says_when_it_was_measured() {
         1_600_000,
     );
     at("unroll_vs_loop/reference/glam", "new", 1_796_119_500); // 2026-12-01 10:05
+    // per_sampler's two tables: the latest run's, and the build variants' of their own.
+    result(
+        &root,
+        "per_sampler/reference/single",
+        "new",
+        80e6,
+        1_600_000,
+    );
+    result(&root, "per_sampler/packet/single", "new", 20e6, 1_600_000);
+    result(&root, "per_sampler/reference/single", "o3", 90e6, 1_600_000);
+    at("per_sampler/reference/single", "new", 1_796_120_400); // 2026-12-01 10:20
+    at("per_sampler/packet/single", "new", 1_796_120_700); // 10:25
+    at("per_sampler/reference/single", "o3", 1_796_079_600); // 2026-11-30 23:00
     result(&root, "kernels/sphere/16", "new", 1e3, 64_000);
     at("kernels/sphere/16", "new", 951_827_400); // 2000-02-29 12:30
 
@@ -248,20 +261,37 @@ fn each_table_says_when_it_was_measured() {
         let rest = &md[from + heading.len()..];
         rest[..rest.find("\n## ").unwrap_or(rest.len())].to_string()
     };
-    let measured = |heading: &str, line: &str| {
+    // Each table's line, in order, and no other: the times of one table's results
+    // (its chart's included) do not reach the next's.
+    let measured = |heading: &str, lines: &[&str]| {
         let text = section(heading);
-        assert!(text.contains(line), "{heading} lacks {line:?}: {text}");
-        assert_eq!(text.matches("Measured ").count(), 1, "{text}");
+        let found: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("Measured "))
+            .collect();
+        assert_eq!(found, lines, "{heading}: {text}");
     };
-    measured("## per_scene", "Measured 2026-12-01 10:00–10:07 UTC.");
-    measured("## threads", "Measured 2026-12-01 10:09 UTC.");
+    measured("## per_scene", &["Measured 2026-12-01 10:00–10:07 UTC."]);
+    measured(
+        "## per_sampler",
+        &[
+            "Measured 2026-12-01 10:20–10:25 UTC.",
+            "Measured 2026-11-30 23:00 UTC.",
+        ],
+    );
     measured(
         "## unroll_vs_loop",
-        "Measured 2026-11-30 23:59 – 2026-12-01 10:05 UTC.",
+        &["Measured 2026-11-30 23:59 – 2026-12-01 10:05 UTC."],
     );
-    measured("## kernels", "Measured 2000-02-29 12:30 UTC.");
+    measured("## threads", &["Measured 2026-12-01 10:09 UTC."]);
+    measured("## kernels", &["Measured 2000-02-29 12:30 UTC."]);
     // A group without results has no line.
-    assert!(!section("## per_sampler").contains("Measured"), "{md}");
+    std::fs::remove_dir_all(root.join("threads")).unwrap();
+    write_report(&Results::read(&root).unwrap(), &machine(), &out).unwrap();
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let threads = &md[md.find("## threads").unwrap()..md.find("## kernels").unwrap()];
+    assert!(threads.contains("No results for `threads`"), "{threads}");
+    assert!(!threads.contains("Measured"), "{threads}");
 }
 
 #[test]

@@ -51,12 +51,12 @@ impl SampleRng {
     }
 
     /// [`SampleRng::new`] of sample `sample` of the pixels `first_pixel`,
-    /// `first_pixel + 1`, … into `out`, one per stream: in a loop of their own, which
-    /// vectorises (the 64-bit multiplies of several pixels in one instruction), where a
-    /// loop that also builds each sample around its stream does not.
+    /// `first_pixel + 1`, … (wrapping) into `out`, one per stream: in a loop of their
+    /// own, which vectorises (the 64-bit multiplies of several pixels in one
+    /// instruction), where a loop that also builds each sample around its stream does not.
     pub fn row(first_pixel: u64, sample: u64, seed: u64, out: &mut [SampleRng]) {
-        for (pixel, rng) in (first_pixel..).zip(out.iter_mut()) {
-            *rng = SampleRng::new(pixel, sample, seed);
+        for (i, rng) in out.iter_mut().enumerate() {
+            *rng = SampleRng::new(first_pixel.wrapping_add(i as u64), sample, seed);
         }
     }
 
@@ -156,14 +156,21 @@ mod tests {
 
     #[test]
     fn a_row_of_streams_is_the_streams_one_by_one() {
-        for (first, sample, seed) in [(0, 0, 0), (640 * 479, 3, 42), (u64::MAX - 40, 1 << 40, 7)] {
+        // The key as it was first written, one formula for every stream of a sample.
+        let key = |pixel: u64, sample: u64, seed: u64| {
+            mix64(mix64(mix64(seed ^ GOLDEN) ^ pixel) ^ sample.wrapping_mul(GOLDEN))
+        };
+        // The last row runs past the largest pixel index, and wraps.
+        for (first, sample, seed) in [(0, 0, 0), (640 * 479, 3, 42), (u64::MAX - 10, 1 << 40, 7)] {
             let mut row = [SampleRng::new(1, 1, 1); 37];
             SampleRng::row(first, sample, seed, &mut row);
             for (i, rng) in row.iter().enumerate() {
                 let pixel = first.wrapping_add(i as u64);
-                assert_eq!(*rng, SampleRng::new(pixel, sample, seed));
-                let shared = SampleRng::pixel_key(pixel, seed);
-                assert_eq!(*rng, SampleRng::of_pixel(shared, sample));
+                let want = SampleRng {
+                    key: key(pixel, sample, seed),
+                    dimension: 0,
+                };
+                assert_eq!((*rng, SampleRng::new(pixel, sample, seed)), (want, want));
             }
         }
     }

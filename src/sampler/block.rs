@@ -300,17 +300,14 @@ impl BlockSampler {
         // One row's streams, for the pattern of one sample a pixel.
         let mut rngs = Vec::new();
         for y in self.block.y0..self.block.y1 {
+            let row_start = u64::from(y) * u64::from(width);
             let film = |x: u32, q: Vec2| Vec2::new(x as f32, y as f32) + q;
-            let sample = |x: u32, k: usize, q: Vec2| Sample {
-                film: film(x, q),
-                rng: SampleRng::new(y as u64 * width as u64 + x as u64, k as u64, seed),
-            };
             if same_everywhere && per_pixel == 1 {
                 // One sample a pixel (`single`, the benchmarks' pattern): the row's
                 // streams first, in a loop that vectorises, then its samples.
                 let q = positions[0];
                 rngs.resize(width as usize, SampleRng::new(0, 0, 0));
-                SampleRng::row(y as u64 * width as u64, 0, seed, &mut rngs);
+                SampleRng::row(row_start, 0, seed, &mut rngs);
                 let row = (0..width).zip(&rngs).map(|(x, &rng)| Sample {
                     film: film(x, q),
                     rng,
@@ -320,15 +317,14 @@ impl BlockSampler {
                 // The part of the streams' keys that a pixel's samples share, once a
                 // pixel.
                 let (mut x, mut k) = (0, 0);
-                let mut pixel_key = SampleRng::pixel_key(y as u64 * width as u64, seed);
+                let mut pixel_key = SampleRng::pixel_key(row_start, seed);
                 let row = (0..width as usize * per_pixel).map(|_| {
                     let s = Sample {
                         film: film(x, positions[k]),
                         rng: SampleRng::of_pixel(pixel_key, k as u64),
                     };
                     (x, k) = if k + 1 == per_pixel {
-                        let next = y as u64 * width as u64 + u64::from(x + 1);
-                        pixel_key = SampleRng::pixel_key(next, seed);
+                        pixel_key = SampleRng::pixel_key(row_start + u64::from(x + 1), seed);
                         (x + 1, 0)
                     } else {
                         (x, k + 1)
@@ -338,9 +334,12 @@ impl BlockSampler {
                 self.samples.extend(row);
             } else {
                 for x in 0..width {
-                    let pixel = y as u64 * width as u64 + x as u64;
+                    let pixel = row_start + u64::from(x);
                     fixed_positions(sampler, pixel, seed, &mut positions);
-                    let pixel_samples = positions.iter().enumerate().map(|(k, &q)| sample(x, k, q));
+                    let pixel_samples = positions.iter().enumerate().map(|(k, &q)| Sample {
+                        film: film(x, q),
+                        rng: SampleRng::new(pixel, k as u64, seed),
+                    });
                     self.samples.extend(pixel_samples);
                 }
             }
