@@ -300,7 +300,7 @@ impl BlockSampler {
         // One row's streams, for the pattern of one sample a pixel.
         let mut rngs = Vec::new();
         for y in self.block.y0..self.block.y1 {
-            let row_start = u64::from(y) * u64::from(width);
+            let row_start = self.pixel_index(0, y);
             let film = |x: u32, q: Vec2| Vec2::new(x as f32, y as f32) + q;
             if same_everywhere && per_pixel == 1 {
                 // One sample a pixel (`single`, the benchmarks' pattern): the row's
