@@ -211,44 +211,30 @@ fn without_the_feature_builds_the_loop_table_says_what_is_missing() {
 fn each_table_says_when_it_was_measured() {
     let dir = scratch("measured");
     let root = dir.join("criterion");
-    let at = |id: &str, baseline: &str, unix: u64| {
+    // A result of 1.6 M rays (64 k tests for the kernel) whose file was written at `unix`.
+    let at = |id: &str, baseline: &str, median_ns: f64, unix: u64| {
+        let rays = if id.starts_with("kernels") {
+            64_000
+        } else {
+            1_600_000
+        };
+        result(&root, id, baseline, median_ns, rays);
         let file = root.join(id).join(baseline).join("estimates.json");
         let time = std::time::UNIX_EPOCH + std::time::Duration::from_secs(unix);
         let f = std::fs::File::options().write(true).open(&file).unwrap();
         f.set_modified(time).unwrap();
     };
-    result(&root, "per_scene/reference/scene3", "new", 80e6, 1_600_000);
-    result(&root, "per_scene/packet/scene3", "new", 20e6, 1_600_000);
-    at("per_scene/reference/scene3", "new", 1_796_119_200); // 2026-12-01 10:00
-    at("per_scene/packet/scene3", "new", 1_796_119_620); // 10:07
-    result(&root, "threads/unpinned/1", "new", 10e6, 1_600_000);
-    at("threads/unpinned/1", "new", 1_796_119_740); // 10:09
-    let looped = ("unroll_vs_loop/reference/looped", "vector-looped");
-    result(&root, looped.0, looped.1, 100e6, 1_600_000);
-    at(looped.0, looped.1, 1_796_083_140); // 2026-11-30 23:59
-    result(
-        &root,
-        "unroll_vs_loop/reference/glam",
-        "new",
-        80e6,
-        1_600_000,
-    );
-    at("unroll_vs_loop/reference/glam", "new", 1_796_119_500); // 2026-12-01 10:05
+    at("per_scene/reference/scene3", "new", 80e6, 1_796_119_200); // 2026-12-01 10:00
+    at("per_scene/packet/scene3", "new", 20e6, 1_796_119_620); // 10:07
     // per_sampler's two tables: the latest run's, and the build variants' of their own.
-    result(
-        &root,
-        "per_sampler/reference/single",
-        "new",
-        80e6,
-        1_600_000,
-    );
-    result(&root, "per_sampler/packet/single", "new", 20e6, 1_600_000);
-    result(&root, "per_sampler/reference/single", "o3", 90e6, 1_600_000);
-    at("per_sampler/reference/single", "new", 1_796_120_400); // 2026-12-01 10:20
-    at("per_sampler/packet/single", "new", 1_796_120_700); // 10:25
-    at("per_sampler/reference/single", "o3", 1_796_079_600); // 2026-11-30 23:00
-    result(&root, "kernels/sphere/16", "new", 1e3, 64_000);
-    at("kernels/sphere/16", "new", 951_827_400); // 2000-02-29 12:30
+    at("per_sampler/reference/single", "new", 80e6, 1_796_120_400); // 10:20
+    at("per_sampler/packet/single", "new", 20e6, 1_796_120_700); // 10:25
+    at("per_sampler/reference/single", "o3", 90e6, 1_796_079_600); // 2026-11-30 23:00
+    let looped = "unroll_vs_loop/reference/looped";
+    at(looped, "vector-looped", 100e6, 1_796_083_140); // 2026-11-30 23:59
+    at("unroll_vs_loop/reference/glam", "new", 80e6, 1_796_119_500); // 2026-12-01 10:05
+    at("threads/unpinned/1", "new", 10e6, 1_796_119_740); // 10:09
+    at("kernels/sphere/16", "new", 1e3, 951_827_400); // 2000-02-29 12:30
 
     let results = Results::read(&root).unwrap();
     let out = dir.join("out");
