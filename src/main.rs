@@ -19,7 +19,7 @@ use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
-use raypack::stats::{Isa, Repeats, Seconds, Stats};
+use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
@@ -732,13 +732,15 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
             p.spawned_lanewise
         )?;
         let (i, o) = (&p.intersect_occupancy, &p.occlude_occupancy);
+        // "—" for rays there were none of (a scene without secondary rays, say).
+        let ratio = |o: &Occupancy| o.ratio().map_or("—".to_string(), |r| format!("{r:.3}"));
         writeln!(
             out,
-            "lane occupancy: intersect {:.3} primary, {:.3} secondary; occlude {:.3} primary, {:.3} secondary",
-            i.primary.ratio(),
-            i.secondary.ratio(),
-            o.primary.ratio(),
-            o.secondary.ratio()
+            "lane occupancy: intersect {} primary, {} secondary; occlude {} primary, {} secondary",
+            ratio(&i.primary),
+            ratio(&i.secondary),
+            ratio(&o.primary),
+            ratio(&o.secondary)
         )?;
     }
     Ok(())

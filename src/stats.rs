@@ -149,13 +149,10 @@ pub struct Occupancy {
 }
 
 impl Occupancy {
-    /// The ratio, 1 when nothing was issued.
-    pub fn ratio(&self) -> f64 {
-        if self.issued == 0 {
-            1.0
-        } else {
-            self.active as f64 / self.issued as f64
-        }
+    /// The ratio; none when nothing was issued (a pass that never ran has no
+    /// occupancy, not a full one).
+    pub fn ratio(&self) -> Option<f64> {
+        (self.issued > 0).then(|| self.active as f64 / self.issued as f64)
     }
 }
 

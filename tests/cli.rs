@@ -254,6 +254,51 @@ fn stats_json_has_the_documented_keys() {
     assert_eq!(w["rays"], v["rays"]);
 }
 
+/// A scene without mirrors or glass issues no secondary lanes: its secondary occupancy
+/// is none (`null`, "—" in the text), not a full one, while its primary one is measured.
+#[test]
+fn stats_give_no_occupancy_where_no_lanes_were_issued() {
+    let dir = scratch("stats-no-secondary");
+    let s5 = scene("scene5.toml");
+    let size = ["--width", "32", "--height", "24"];
+    let out = raypack(
+        &dir,
+        &[
+            &["render", &s5, "-o", "five.png", "--stats", "json"],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["rays"]["reflection"], 0);
+    assert_eq!(v["rays"]["refraction"], 0);
+    for occupancy in ["intersect_occupancy", "occlude_occupancy"] {
+        let o = &v["passes"][occupancy];
+        assert_eq!(o["secondary"]["issued_lanes"], 0, "{occupancy}");
+        assert!(o["secondary"]["ratio"].is_null(), "{occupancy}: {o}");
+        let primary = o["primary"]["ratio"].as_f64().unwrap();
+        assert!(primary > 0.0 && primary <= 1.0, "{occupancy}: {o}");
+    }
+    let out = raypack(
+        &dir,
+        &[&["render", &s5, "-o", "five.png", "--stats"], &size[..]].concat(),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("lane occupancy: "))
+        .unwrap();
+    assert!(
+        line.contains("— secondary; occlude ") && line.ends_with("— secondary"),
+        "{line}"
+    );
+}
+
 /// `--stats` without a format prints the same facts as text: the header (size, tracer,
 /// sampler, threads), the rays, the repeats, the packet width and the passes.
 #[test]
