@@ -116,7 +116,8 @@ fn rays() -> [Vec<f32>; 6] {
 }
 
 /// Every ray against every primitive, W at a time; returns the sum of the nearest t of
-/// each packet's lanes (so nothing is optimised away).
+/// each packet's lanes. Each packet's whole hit, its ids too, goes through `black_box`,
+/// as the intersection pass stores it, so that no part of the kernel is optimised away.
 fn run<L: Lanes>(soa: &Soa, rays: &[Vec<f32>; 6]) -> f32 {
     let mut sum = L::splat(0.0);
     for start in (0..RAYS).step_by(L::WIDTH) {
@@ -125,7 +126,7 @@ fn run<L: Lanes>(soa: &Soa, rays: &[Vec<f32>; 6]) -> f32 {
             origin: V3::new(load(0), load(1), load(2)),
             dir: V3::new(load(3), load(4), load(5)),
         };
-        let hit = soa.closest(&packet, L::splat(1e9));
+        let hit = black_box(soa.closest(&packet, L::splat(1e9)));
         sum = sum + hit.t;
     }
     let mut out = [0.0; 16];

@@ -12,7 +12,7 @@
 //!   not.
 //!
 //! One thread unless the group is about threads. Throughput is rays: camera, shadow,
-//! reflection and refraction rays of one render (the same for both tracers). Sample
+//! reflection and refraction rays of one render, counted for each tracer. Sample
 //! counts and times are set so that `cargo bench` as a whole stays well under 15 minutes
 //! on a 2-core machine; `reports/README.md` (from `raypack report`) turns the results into
 //! tables and charts.
@@ -45,9 +45,11 @@ fn scene(name: &str) -> Scene {
     scene
 }
 
-/// The rays one render of `scene` shoots (the same for every tracer).
-fn rays(scene: &Scene) -> u64 {
-    let (_, counts) = render(scene, Tracer::packet(), Threads::new(0), &|| {}).unwrap();
+/// The rays one render of `scene` by `tracer` shoots. Counted for each tracer: the two
+/// agree to within 1/255, and under `adaptive` and `statistical`, whose refinement
+/// follows the colours, that can change how many samples a pixel takes.
+fn rays(scene: &Scene, tracer: Tracer) -> u64 {
+    let (_, counts) = render(scene, tracer, Threads::new(0), &|| {}).unwrap();
     counts.total()
 }
 
@@ -71,8 +73,8 @@ fn per_scene(c: &mut Criterion) {
     configure(&mut group, 3);
     for name in ["scene1", "scene2", "scene3", "scene4", "scene5"] {
         let scene = scene(name);
-        group.throughput(Throughput::Elements(rays(&scene)));
         for tracer in [Tracer::reference(), Tracer::packet()] {
+            group.throughput(Throughput::Elements(rays(&scene, tracer)));
             group.bench_with_input(BenchmarkId::new(tracer.name(), name), &scene, |b, s| {
                 b.iter(|| render_once(s, tracer, Threads::new(1)))
             });
@@ -87,8 +89,8 @@ fn per_sampler(c: &mut Criterion) {
     let mut scene = scene("scene3");
     for name in Sampler::NAMES {
         scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
-        group.throughput(Throughput::Elements(rays(&scene)));
         for tracer in [Tracer::reference(), Tracer::packet()] {
+            group.throughput(Throughput::Elements(rays(&scene, tracer)));
             group.bench_with_input(BenchmarkId::new(tracer.name(), name), &scene, |b, s| {
                 b.iter(|| render_once(s, tracer, Threads::new(1)))
             });
@@ -101,11 +103,13 @@ fn unroll_vs_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("unroll_vs_loop");
     configure(&mut group, 3);
     let scene = scene("scene3");
-    group.throughput(Throughput::Elements(rays(&scene)));
+    group.throughput(Throughput::Elements(rays(&scene, Tracer::Reference)));
     let id = BenchmarkId::new("reference", VECTOR_MATH);
     group.bench_with_input(id, &scene, |b, s| {
         b.iter(|| render_once(s, Tracer::Reference, Threads::new(1)))
     });
+    // Every width shoots the same rays (the same image bit for bit).
+    group.throughput(Throughput::Elements(rays(&scene, Tracer::packet())));
     for width in Width::ALL {
         let id = BenchmarkId::new("packet", width.lanes());
         group.bench_with_input(id, &scene, |b, s| {
@@ -119,7 +123,7 @@ fn threads(c: &mut Criterion) {
     let mut group = c.benchmark_group("threads");
     configure(&mut group, 3);
     let scene = scene("scene3");
-    group.throughput(Throughput::Elements(rays(&scene)));
+    group.throughput(Throughput::Elements(rays(&scene, Tracer::packet())));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut counts = vec![1, 2];
     if cores > 2 {
