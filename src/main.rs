@@ -13,7 +13,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use raypack::background::Mapping;
 use raypack::budget::{self, Estimate, Limits};
-use raypack::output::{FileFormat, to_srgb8, write_atomically, write_image};
+use raypack::output::{FileFormat, check_writable, to_srgb8, write_atomically, write_image};
 use raypack::packet::Width;
 use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
@@ -21,6 +21,14 @@ use raypack::sampler::{Sampler, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
 use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
+
+/// `eprintln!` that ignores a failed write: a closed stderr (`2>&- `, or a pipe whose
+/// reader has gone) must not turn an error into a panic and exit status 101.
+macro_rules! report_to_stderr {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.
 const DEFAULT_SCENE: &str = include_str!("../scenes/scene3.toml");
@@ -86,8 +94,8 @@ struct AaArgs {
     /// row in the order of SCENES.md's table) into.
     #[arg(short, long, default_value = ".")]
     output: PathBuf,
-    /// Worker threads; 0 uses one per core.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads; 0 uses one per core (at most 1024).
+    #[arg(long, default_value_t = 0, value_parser = threads_arg)]
     threads: usize,
     /// Refuse scenes and renders estimated to need more memory than this (bytes, or with
     /// K, M, G or T: powers of 1024).
@@ -149,8 +157,8 @@ struct RenderArgs {
     /// Deepest refinement level of `adaptive` (1 to 6, default 3).
     #[arg(long)]
     refine_depth: Option<u32>,
-    /// Worker threads; 0 uses one per core.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads; 0 uses one per core (at most 1024).
+    #[arg(long, default_value_t = 0, value_parser = threads_arg)]
     threads: usize,
     /// Pin each worker thread to a core.
     #[arg(long)]
@@ -280,7 +288,9 @@ fn main() -> ExitCode {
     if matches!(cli.command, Command::Render(_) | Command::Aa(_))
         && let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed))
     {
-        eprintln!("warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly");
+        report_to_stderr!(
+            "warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly"
+        );
     }
     let result = match cli.command {
         Command::Render(args) => run_render(args),
@@ -292,11 +302,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<Interrupted>() => {
-            eprintln!("{e}");
+            report_to_stderr!("{e}");
             ExitCode::from(EXIT_INTERRUPTED)
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            report_to_stderr!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
@@ -422,7 +432,9 @@ fn run_render(args: RenderArgs) -> Result<()> {
         Some(o) => o.clone(),
         None => default_output(&scene_path),
     };
-    FileFormat::from_path(&output)?; // refuse a bad name before rendering, not after
+    // A bad name or place is refused before rendering, not after.
+    FileFormat::from_path(&output)?;
+    check_writable(&output)?;
     let tracer = match (args.tracer, args.simd) {
         (TracerArg::Reference, None) => Tracer::Reference,
         (TracerArg::Reference, Some(_)) => {
@@ -454,7 +466,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
             &|| progress.row_done(),
             &INTERRUPTED,
         )
-        .context("cannot start the render threads")?;
+        .map_err(|e| anyhow!("cannot start the render threads: {e}"))?;
         progress.bar.finish_and_clear();
         let Rendered {
             image: fb,
@@ -525,10 +537,10 @@ fn run_report(args: ReportArgs) -> Result<()> {
     let results = report::Results::read(&root)?;
     let written = report::write_report(&results, &report::Machine::detect(), &args.output)?;
     for f in &written.files {
-        println!("wrote {}", f.display());
+        let _ = writeln!(std::io::stdout(), "wrote {}", f.display());
     }
     for m in &written.missing {
-        eprintln!("warning: no results for {m}");
+        report_to_stderr!("warning: no results for {m}");
     }
     Ok(())
 }
@@ -557,6 +569,7 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
     }
     .check(&Estimate::image(args.width, height))
     .map_err(|m| anyhow!("{m}"))?;
+    check_writable(&args.output)?;
     let fb = Sky::default().render(mapping, args.width, height);
     write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
 }
@@ -621,11 +634,12 @@ fn run_aa(args: AaArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
+    check_writable(&args.output.join(format!("aa-{}.png", Sampler::NAMES[0])))?;
     let mut crops = Vec::new();
     for (name, sampler) in samplers {
         scene.settings.sampler = sampler;
         let rendered = render_cancellable(&scene, Tracer::packet(), threads, &|| {}, &INTERRUPTED)
-            .context("cannot start the render threads")?;
+            .map_err(|e| anyhow!("cannot start the render threads: {e}"))?;
         if !rendered.complete {
             return Err(Interrupted::Crops(crops.len()).into());
         }
@@ -650,6 +664,20 @@ fn run_aa(args: AaArgs) -> Result<()> {
         &args.output.join(format!("aa-{stem}-grid.png")),
         &figures::tile(&crops, 5, 6),
     )
+}
+
+/// The most worker threads `--threads` takes: far more than a machine has cores, and
+/// far fewer than would exhaust the system's threads before a pixel is rendered.
+const MAX_THREADS: usize = 1024;
+
+fn threads_arg(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number of threads"))?;
+    if n > MAX_THREADS {
+        return Err(format!("{n} worker threads: at most {MAX_THREADS}"));
+    }
+    Ok(n)
 }
 
 fn default_output(scene: &Path) -> PathBuf {

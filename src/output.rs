@@ -99,6 +99,36 @@ fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
+/// Whether `path` can be written as [`write_atomically`] writes it: not a folder, in a
+/// folder that exists and takes a new file (its temporary file is created and removed).
+/// For a command to ask before the work whose result goes there, not after.
+pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        bail!("cannot write {}: it is a folder", path.display());
+    }
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        bail!(
+            "cannot write {}: there is no folder {}",
+            path.display(),
+            parent.display()
+        );
+    }
+    let tmp = temporary_path(path);
+    File::create(&tmp).with_context(|| {
+        format!(
+            "cannot write {}: cannot create a file in {}",
+            path.display(),
+            parent.display()
+        )
+    })?;
+    std::fs::remove_file(&tmp)
+        .with_context(|| format!("cannot remove the trial file {}", tmp.display()))
+}
+
 /// Writes through `write` into a temporary file, flushes it to disk and renames it to
 /// `path`; on any error the temporary file is removed and `path` is left untouched.
 pub fn write_atomically(
@@ -107,8 +137,13 @@ pub fn write_atomically(
 ) -> Result<()> {
     let tmp = temporary_path(path);
     let result = (|| {
-        let file =
-            File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let file = File::create(&tmp).with_context(|| {
+            format!(
+                "cannot write {}: cannot create its temporary file {}",
+                path.display(),
+                tmp.display()
+            )
+        })?;
         let mut w = BufWriter::new(file);
         write(&mut w).with_context(|| format!("cannot encode {}", path.display()))?;
         w.flush()?;

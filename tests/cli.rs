@@ -426,11 +426,83 @@ fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
     );
 }
 
+/// An output that cannot be written is refused before the render, naming the path the
+/// user gave (not the hidden temporary file), and nothing is left behind.
+#[test]
+fn an_unwritable_output_is_refused_before_rendering() {
+    let dir = scratch("output-place");
+    let s3 = scene("scene3.toml");
+    std::fs::create_dir(dir.join("folder.png")).unwrap();
+    let cases = [
+        (
+            "nowhere/x.png",
+            "cannot write nowhere/x.png: there is no folder nowhere",
+        ),
+        ("folder.png", "cannot write folder.png: it is a folder"),
+    ];
+    for (output, what) in cases {
+        let out = raypack(
+            &dir,
+            &["render", &s3, "--width", "8", "--height", "6", "-o", output],
+        );
+        assert_eq!(out.status.code(), Some(1), "{output}");
+        let err = stderr(&out);
+        assert!(err.contains(what), "{output}: {err}");
+        assert!(!err.contains(".tmp"), "{err}");
+    }
+    let out = raypack(&dir, &["probe", "--width", "8", "-o", "nowhere/sky.hdr"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("there is no folder nowhere"),
+        "{}",
+        stderr(&out)
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["folder.png"]);
+}
+
+/// A scene "file" without a size (a device, a pipe) is read only up to what the memory
+/// limit allows; an error on a stderr that is closed is still exit status 1, no panic.
+#[cfg(unix)]
+#[test]
+fn endless_scene_files_and_closed_stderr_fail_cleanly() {
+    let dir = scratch("endless");
+    let out = raypack(&dir, &["render", "/dev/zero", "--memory-limit", "1M"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains(
+            "/dev/zero: the scene file has more than the 21.3 KiB that the memory \
+                      limit of 1.0 MiB lets raypack parse"
+        ),
+        "{err}"
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(&dir)
+        .args(["render", "nowhere.toml"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    assert_eq!(child.wait().unwrap().code(), Some(1));
+}
+
 #[test]
 fn missing_scene_file_and_bad_flags_fail_cleanly() {
     let dir = scratch("flags");
     let s3 = scene("scene3.toml");
-    let cases: [(&[&str], &str); 13] = [
+    let cases: [(&[&str], &str); 15] = [
+        (
+            &["render", &s3, "--threads", "5000"],
+            "5000 worker threads: at most 1024",
+        ),
+        (
+            &["render", &s3, "--threads=many"],
+            "'many' is not a number of threads",
+        ),
         (
             &["render", &s3, "--simd", "5"],
             "--simd 5: a packet has 1, 4, 8 or 16 lanes",

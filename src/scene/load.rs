@@ -3,6 +3,7 @@
 //! names, and flatten groups by composing their transforms over their children.
 
 use std::collections::HashMap;
+use std::io::Read;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -47,7 +48,26 @@ pub fn load_scene_within(path: &Path, limits: &Limits) -> Result<Scene> {
     };
     let bytes = std::fs::metadata(path).map_err(read_error)?.len();
     check_file_size(bytes, path, limits)?;
-    let raw = std::fs::read(path).map_err(read_error)?;
+    // Read no more than the limit allows, plus a byte to tell that there was more: a
+    // device or a pipe (`/dev/zero`, a FIFO) has no size to check beforehand.
+    let most = limits.memory / crate::budget::PARSE_BYTES_PER_BYTE + 1;
+    let mut raw = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(most).read_to_end(&mut raw))
+        .map_err(read_error)?;
+    if raw.len() as u64 == most {
+        return Err(SceneError::TooLarge {
+            path: path.display().to_string(),
+            message: format!(
+                "the scene file has more than the {} that the memory limit of {} lets \
+                 raypack parse ({} bytes of memory a byte of text); raise the limit with \
+                 --memory-limit",
+                Bytes(most - 1),
+                Bytes(limits.memory),
+                crate::budget::PARSE_BYTES_PER_BYTE
+            ),
+        });
+    }
     let source = String::from_utf8(raw).map_err(|e| not_utf8(path, e))?;
     parse_scene_within(&source, path, limits)
 }
