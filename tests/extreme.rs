@@ -17,7 +17,9 @@ use raypack::render::{Threads, Tracer, render};
 use raypack::scene::parse_scene;
 
 const MAGNITUDES: [f32; 7] = [0.0, 1e-30, 1e-6, 1.0, 1e6, 1e30, -1e30];
-const RADII: [f32; 4] = [1e-30, 1e-3, 1.0, 1e30];
+/// The largest is near the loader's bound: a radius whose square overflows f32 is
+/// refused (`tests/scene_errors.rs`), one whose square is finite must render.
+const RADII: [f32; 4] = [1e-30, 1e-3, 1.0, 1e18];
 
 fn vector(a: f32, b: f32, c: f32) -> String {
     format!("[{a:e}, {b:e}, {c:e}]")

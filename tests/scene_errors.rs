@@ -75,6 +75,23 @@ fn radius_not_positive() {
     assert_error(&src, 6, 10, "sphere radius must be greater than 0, got 0");
     let src = format!("{CAMERA}[[cylinder]]\nradius = 0\n");
     assert_error(&src, 6, 10, "cylinder radius must be greater than 0");
+    // A radius whose square overflows would make a sphere that nothing hits.
+    let src = format!("{CAMERA}[[sphere]]\nradius = 1e30\n");
+    assert_error(&src, 6, 10, "sphere radius must be at most about 1.8e19");
+}
+
+/// A camera whose view direction overflows would see only the background.
+#[test]
+fn camera_too_far_from_its_target() {
+    let src = "[camera]\nposition = [3e38, 0, 0]\nlook_at = [-3e38, 0, 0]\n";
+    assert_error(src, 1, 1, "camera position and look_at are too far apart");
+}
+
+/// An image scale beyond f32's precision would turn texel lookups into NaN.
+#[test]
+fn image_scale_too_large() {
+    let src = format!("{CAMERA}[texture.t]\nimage = {{ file = \"a.png\", scale = [3e38, 1] }}\n");
+    assert_error(&src, 6, 35, "image scale must be non-zero and at most 1e6");
 }
 
 #[test]

@@ -33,6 +33,10 @@ use crate::texture::{Encoding, ImageMap, ImageTexture, Texture, Wrap};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
+/// The largest image `scale` a scene may give, in repeats per unit of uv: beyond it the
+/// texel coordinates of ordinary uv lose their fraction in f32 (and soon overflow).
+const MAX_IMAGE_SCALE: f32 = 1e6;
+
 /// Reads and validates the scene file at `path` within the default [`Limits`].
 pub fn load_scene(path: &Path) -> Result<Scene> {
     load_scene_within(path, &Limits::default())
@@ -361,10 +365,14 @@ impl Loader<'_> {
             None => Vec2::ONE,
             Some(s) => {
                 let v = Vec2::from(*s.get_ref());
-                if !(v.is_finite() && v.x != 0.0 && v.y != 0.0) {
+                let within = |c: f32| c != 0.0 && c.abs() <= MAX_IMAGE_SCALE;
+                if !(within(v.x) && within(v.y)) {
                     return Err(self.err(
                         s.span(),
-                        format!("image scale must be finite and non-zero, got {v}"),
+                        format!(
+                            "image scale must be non-zero and at most {MAX_IMAGE_SCALE:e} in \
+                             size (repeats per unit of uv), got {v}"
+                        ),
                     ));
                 }
                 v
@@ -541,6 +549,13 @@ impl Loader<'_> {
         let look_at = self.finite_vec(c.look_at, span.clone(), "camera look_at")?;
         let up = self.finite_vec(c.up.unwrap_or([0.0, 1.0, 0.0]), span.clone(), "camera up")?;
         let forward = look_at - position;
+        if !forward.length_squared().is_finite() {
+            return Err(self.err(
+                span,
+                "camera position and look_at are too far apart: the square of their \
+                 distance overflows (keep coordinates within about 1e18)",
+            ));
+        }
         if forward.length_squared() < 1e-12 {
             return Err(self.err(
                 span,
@@ -840,9 +855,17 @@ impl Loader<'_> {
         } = children;
         for s in spheres {
             let (span, s): (_, &SphereDesc) = (s.span(), s.get_ref());
+            let radius = self.positive(&s.radius, "sphere radius")?;
+            // The intersector works with the radius squared.
+            if !(radius * radius).is_finite() {
+                return Err(self.err(
+                    s.radius.span(),
+                    format!("sphere radius must be at most about 1.8e19 (its square overflows), got {radius}"),
+                ));
+            }
             let shape = Sphere {
                 center: self.finite_vec(s.center, span, "sphere center")?,
-                radius: self.positive(&s.radius, "sphere radius")?,
+                radius,
             };
             let (xf, mat) = self.placement(&s.transform, &s.material, inherited)?;
             let o = self.place(shape, xf, mat);

@@ -105,11 +105,14 @@ impl ImageMap {
         self.filter(self.footprint(uv, wrap_u, wrap_v))
     }
 
-    /// The texels [`ImageMap::bilinear`] reads at `uv`, and their weights.
+    /// The texels [`ImageMap::bilinear`] reads at `uv`, and their weights. A uv so far
+    /// out that its texel coordinate is not finite (an overflow, or a NaN) reads the
+    /// first texel: it has no fraction left to filter by, and must not make a NaN.
     #[inline]
     pub fn footprint(&self, uv: Vec2, wrap_u: Wrap, wrap_v: Wrap) -> Footprint {
-        let x = uv.x * self.width as f32 - 0.5;
-        let y = uv.y * self.height as f32 - 0.5;
+        let finite = |c: f32| if c.is_finite() { c } else { 0.0 };
+        let x = finite(uv.x * self.width as f32 - 0.5);
+        let y = finite(uv.y * self.height as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
         let index = |i: f32, n: u32, wrap: Wrap| -> u32 {
             let i = i as i64;
@@ -210,5 +213,20 @@ mod tests {
         let uv = Vec2::new(0.0, 0.5 / 3.0);
         assert_eq!(m.bilinear(uv, Wrap::Repeat, Wrap::Clamp), Rgb::splat(1.5));
         assert_eq!(m.bilinear(uv, Wrap::Clamp, Wrap::Clamp), Rgb::splat(0.0));
+    }
+
+    /// A uv whose texel coordinate overflows, or is NaN, reads a texel, not a NaN; a
+    /// huge finite one has no fraction left and reads a whole texel.
+    #[test]
+    fn uv_beyond_precision_reads_a_texel() {
+        let m = ramp();
+        for u in [f32::MAX, -f32::MAX, f32::INFINITY, f32::NAN, 1e30] {
+            for wrap in [Wrap::Repeat, Wrap::Clamp] {
+                let c = m.bilinear(Vec2::new(u, u), wrap, wrap);
+                assert!(c.is_finite(), "{u}: {c:?}");
+                let texel = (0..3).any(|y| (0..4).any(|x| m.texel(x, y) == c));
+                assert!(texel, "{u}: {c:?}");
+            }
+        }
     }
 }
