@@ -18,7 +18,7 @@ use raypack::packet::Width;
 use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
 use raypack::sampler::{Sampler, SamplerParams};
-use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_within, parse_scene_within};
+use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_to_adjust, parse_scene_to_adjust};
 use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
 
@@ -407,11 +407,13 @@ fn run_render(args: RenderArgs) -> Result<()> {
         memory: args.memory_limit,
     };
     let (mut scene, scene_path) = match &args.scene {
-        Some(p) => (load_scene_within(p, &limits)?, p.clone()),
+        // The render is checked below, once the flags have changed its settings.
+        Some(p) => (load_scene_to_adjust(p, &limits)?, p.clone()),
         None => {
             let p = PathBuf::from(DEFAULT_SCENE_PATH);
             (
-                parse_scene_within(DEFAULT_SCENE, &p, &limits).context("the built-in scene 3")?,
+                parse_scene_to_adjust(DEFAULT_SCENE, &p, &limits)
+                    .context("the built-in scene 3")?,
                 p,
             )
         }
@@ -590,7 +592,8 @@ fn run_aa(args: AaArgs) -> Result<()> {
     let limits = Limits {
         memory: args.memory_limit,
     };
-    let mut scene = load_scene_within(&args.scene, &limits)?;
+    // Each sampler's render is checked below.
+    let mut scene = load_scene_to_adjust(&args.scene, &limits)?;
     let &[x, y, w, h] = args.crop.as_slice() else {
         return Err(anyhow!("--crop takes four numbers, X,Y,WIDTH,HEIGHT"));
     };

@@ -426,6 +426,31 @@ fn a_bad_scene_is_a_located_error_and_leaves_the_old_image() {
     );
 }
 
+/// The memory limit applies to the render the flags make: a scene too large at its own
+/// settings renders at a size the flags bring within the limit, and is refused without.
+#[test]
+fn flags_can_bring_a_scene_within_the_memory_limit() {
+    let dir = scratch("overrides-limit");
+    let text = "[render]\nwidth = 100000\nheight = 100000\nsampler = \"random\"\nspp = 100000\n\
+                [camera]\nposition = [0, 1, 5]\nlook_at = [0, 0, 0]\n";
+    std::fs::write(dir.join("big.toml"), text).unwrap();
+    let small = ["--width", "16", "--height", "12", "--spp", "4"];
+    let out = raypack(
+        &dir,
+        &[&["render", "big.toml", "-o", "small.png"], &small[..]].concat(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(image::open(dir.join("small.png")).unwrap().width(), 16);
+    let out = raypack(&dir, &["render", "big.toml", "-o", "big.png"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("big.toml: the render needs an estimated"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("big.png").exists());
+}
+
 /// An output that cannot be written is refused before the render, naming the path the
 /// user gave (not the hidden temporary file), and nothing is left behind.
 #[test]

@@ -46,6 +46,30 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// need more memory than `limits` allow (before reading the file, and before anything of
 /// the render is allocated).
 pub fn load_scene_within(path: &Path, limits: &Limits) -> Result<Scene> {
+    load(path, limits, RenderCheck::Here)
+}
+
+/// [`load_scene_within`] without the check of what rendering the scene at its own
+/// settings would take: for a caller that changes the settings first (the command line's
+/// `--width`, `--spp`, …) and then checks the render it will make, so that flags can
+/// bring an over-large scene within the limit. The file and its images are checked.
+pub fn load_scene_to_adjust(path: &Path, limits: &Limits) -> Result<Scene> {
+    load(path, limits, RenderCheck::ByCaller)
+}
+
+/// [`parse_scene_within`] without the render's check, as [`load_scene_to_adjust`].
+pub fn parse_scene_to_adjust(source: &str, path: &Path, limits: &Limits) -> Result<Scene> {
+    parse(source, path, limits, RenderCheck::ByCaller)
+}
+
+/// Whether loading checks the memory the render at the scene's own settings would take.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum RenderCheck {
+    Here,
+    ByCaller,
+}
+
+fn load(path: &Path, limits: &Limits, check: RenderCheck) -> Result<Scene> {
     let read_error = |error| SceneError::Read {
         path: path.display().to_string(),
         error,
@@ -73,7 +97,7 @@ pub fn load_scene_within(path: &Path, limits: &Limits) -> Result<Scene> {
         });
     }
     let source = String::from_utf8(raw).map_err(|e| not_utf8(path, e))?;
-    parse_scene_within(&source, path, limits)
+    parse(&source, path, limits, check)
 }
 
 /// The error for a scene file that is not UTF-8 text, at its first byte that is not.
@@ -106,6 +130,10 @@ fn check_file_size(bytes: u64, path: &Path, limits: &Limits) -> Result<()> {
 
 /// [`parse_scene`] within `limits`.
 pub fn parse_scene_within(source: &str, path: &Path, limits: &Limits) -> Result<Scene> {
+    parse(source, path, limits, RenderCheck::Here)
+}
+
+fn parse(source: &str, path: &Path, limits: &Limits, check: RenderCheck) -> Result<Scene> {
     check_file_size(source.len() as u64, path, limits)?;
     let toml_error = |e: toml::de::Error, prefix: &str| {
         let span = e.span().unwrap_or(0..0);
@@ -132,7 +160,7 @@ pub fn parse_scene_within(source: &str, path: &Path, limits: &Limits) -> Result<
         objects: Objects::default(),
         maps: HashMap::new(),
     }
-    .scene(desc)
+    .scene(desc, check)
 }
 
 struct Loader<'a> {
@@ -257,7 +285,7 @@ impl Loader<'_> {
         self.finite(uv, uv.is_finite(), span, what)
     }
 
-    fn scene(mut self, desc: SceneDesc) -> Result<Scene> {
+    fn scene(mut self, desc: SceneDesc, check: RenderCheck) -> Result<Scene> {
         let default_render = RenderDesc::default();
         let render = desc
             .render
@@ -310,8 +338,10 @@ impl Loader<'_> {
             textures: self.textures,
             objects: self.objects,
         };
-        // What rendering it would take, on the default threads and tiles (the command
-        // line checks again with its own).
+        if check == RenderCheck::ByCaller {
+            return Ok(scene);
+        }
+        // What rendering it would take, on the default threads and tiles.
         let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
         let estimate = Estimate::render(&scene, workers, Threads::TILE_ROWS);
         limits.check(&estimate).map_err(|msg| {

@@ -8,7 +8,10 @@ pub mod load;
 pub mod model;
 
 pub use error::SceneError;
-pub use load::{load_scene, load_scene_within, parse_scene, parse_scene_within};
+pub use load::{
+    load_scene, load_scene_to_adjust, load_scene_within, parse_scene, parse_scene_to_adjust,
+    parse_scene_within,
+};
 pub use model::{
     Hit, Kind, MAX_RADIANCE, Object, ObjectId, Objects, RenderSettings, Scene, ToneMap,
 };
