@@ -274,6 +274,40 @@ fn beer_law_through_nested_media() {
     );
 }
 
+/// Adaptive depth control ends only paths that can no longer change a pixel by a code
+/// value, also under an HDR probe whose sun is 60 times brighter than 1: scenes 1 and 2
+/// render within one code value of the same scenes without it (a bailout of 1e-9, so
+/// that only the depth limit ends paths). With the cutoff not scaled by the scene's
+/// brightest radiance, their glass lost glints by many code values.
+#[test]
+fn adaptive_depth_control_changes_no_pixel_by_more_than_a_code_value() {
+    let size = (320, 240);
+    for path in ["scenes/scene1.toml", "scenes/scene2.toml"] {
+        let scene = small(path, size.0, size.1);
+        assert!(scene.brightest > 50.0, "{path}: the sun sets the scale");
+        let mut exact = scene.clone();
+        exact.settings.bailout = 1e-9;
+        let mut unscaled = scene.clone();
+        unscaled.brightest = 1.0;
+        let srgb = |s: &Scene| {
+            let fb = render(s, Tracer::packet(), Threads::new(0), &|| {})
+                .unwrap()
+                .0;
+            raypack::output::to_srgb8(&fb, s.settings.tone_map)
+        };
+        let worst = |a: &image::RgbImage, b: &image::RgbImage| {
+            let channels = a.as_raw().iter().zip(b.as_raw());
+            channels.map(|(x, y)| x.abs_diff(*y)).max().unwrap()
+        };
+        let reference = srgb(&exact);
+        assert!(worst(&srgb(&scene), &reference) <= 1, "{path}");
+        assert!(
+            worst(&srgb(&unscaled), &reference) > 1,
+            "{path}: the test can fail"
+        );
+    }
+}
+
 /// FNV-1a over the bits of every channel of every pixel.
 fn fingerprint(fb: &Framebuffer) -> u64 {
     fb.pixels
@@ -317,12 +351,12 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scenes/scene1.toml",
             small("scenes/scene1.toml", 64, 48),
-            0xbcfc_4db8_ca9d_d697_u64,
+            0xd49d_8b92_1666_4eca_u64,
         ),
         (
             "scenes/scene3.toml",
             small("scenes/scene3.toml", 64, 48),
-            0x85c1_920e_5314_b158_u64,
+            0xec76_7032_0186_1030_u64,
         ),
         (
             "scenes/scene5.toml",
@@ -332,7 +366,7 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scene 3, lens and glossy",
             blurred,
-            0x9716_054f_5568_3ba2_u64,
+            0x03eb_e04c_7841_0423_u64,
         ),
     ];
     let bless = std::env::var_os("RAYPACK_BLESS").is_some();

@@ -578,15 +578,15 @@ fn bounce_lanes<L: Lanes>(
     if live_bits == 0 {
         return 0;
     }
-    let bailout = scene.settings.bailout;
+    let cutoff = scene.cutoff();
     let s = whitted::split(parent.rays.dir, f, &h.optics);
 
     let spawned = s.spawned(h.absorbed);
     let (reflect_weight, refract_weight) = (spawned.reflect_weight, spawned.refract_weight);
     let reflected_attenuation = parent.attenuation * reflect_weight;
-    let reflects = live & spawned.reflects & whitted::survives(reflected_attenuation, bailout);
+    let reflects = live & spawned.reflects & whitted::survives(reflected_attenuation, cutoff);
     let refracted_attenuation = parent.attenuation * refract_weight;
-    let refracts = live & spawned.refracts & whitted::survives(refracted_attenuation, bailout);
+    let refracts = live & spawned.refracts & whitted::survives(refracted_attenuation, cutoff);
     let (reflect_bits, refract_bits) = (reflects.bits(), refracts.bits());
     counts.reflection += u64::from(reflect_bits.count_ones());
     counts.refraction += u64::from(refract_bits.count_ones());

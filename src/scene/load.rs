@@ -327,7 +327,9 @@ impl Loader<'_> {
         self.children(root, desc.children())?;
 
         let (path, source, limits) = (self.path, self.source, self.limits);
+        let brightest = Scene::brightest_of(ambient, &background, &lights, &area_lights);
         let scene = Scene {
+            brightest,
             settings,
             camera,
             ambient,

@@ -237,7 +237,8 @@ pub struct RenderSettings {
     pub max_depth: u32,
     /// Adaptive depth control (POV-Ray's `adc_bailout`): a reflection or refraction ray
     /// is not traced when every channel of its path's attenuation — the product of the
-    /// reflectances, transmittances and absorptions since the camera — is below this.
+    /// reflectances, transmittances and absorptions since the camera — times the scene's
+    /// [`brightest`](Scene::brightest) radiance is below this ([`Scene::cutoff`]).
     pub bailout: f32,
     pub sampler: Sampler,
     pub seed: u64,
@@ -253,7 +254,8 @@ impl RenderSettings {
     /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
     pub const MAX_DEPTH: u32 = 64;
     /// The default [`RenderSettings::bailout`]: a path that can no longer change an 8-bit
-    /// pixel of a scene lit in [0, 1] by a whole code value ends.
+    /// pixel by a whole code value ends (of a scene lit in [0, 1]; brighter light, an HDR
+    /// probe's sun say, lowers the cutoff in proportion: [`Scene::cutoff`]).
     pub const BAILOUT: f32 = 1.0 / 255.0;
 
     /// Checks one side of the image (`what` is "width" or "height").
@@ -295,9 +297,43 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub objects: Objects,
+    /// The brightest radiance a path can pick up, as a scale for adaptive depth control:
+    /// the larger of 1, the background's brightest channel (a probe's brightest texel
+    /// times its intensity) and the lights' brightest channels summed (ambient, point
+    /// and area lights: a surface may see them all). From [`Scene::brightest_of`].
+    pub brightest: f32,
 }
 
 impl Scene {
+    /// [`Scene::brightest`] of a scene lit by `ambient`, `lights` and `area_lights`
+    /// under `background`.
+    pub fn brightest_of(
+        ambient: Rgb,
+        background: &Background,
+        lights: &[PointLight],
+        area_lights: &[AreaLight],
+    ) -> f32 {
+        let sky = match background {
+            Background::Constant(c) => c.max_element(),
+            Background::Probe { map, intensity, .. } => map.max_texel().max_element() * intensity,
+        };
+        let lit = ambient.max_element()
+            + lights.iter().map(|l| l.color.max_element()).sum::<f32>()
+            + area_lights
+                .iter()
+                .map(|l| l.color.max_element())
+                .sum::<f32>();
+        1.0f32.max(sky).max(lit)
+    }
+
+    /// The attenuation below which, in every channel, a path ends (adaptive depth
+    /// control): the bailout over the brightest radiance, so that what a dropped path
+    /// could still have added stays below the bailout whatever the scene's light.
+    #[inline]
+    pub fn cutoff(&self) -> f32 {
+        self.settings.bailout / self.brightest
+    }
+
     /// Every image map the scene holds, each once (textures, height maps and the probe
     /// may share one file's map).
     pub fn image_maps(&self) -> Vec<&Arc<ImageMap>> {
@@ -347,6 +383,25 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The brightest radiance is at least 1, else the larger of the background's
+    /// brightest channel and the lights' brightest channels summed.
+    #[test]
+    fn the_brightest_radiance_bounds_lights_and_background() {
+        let light = |c: Rgb| PointLight {
+            position: Vec3::ZERO,
+            color: c,
+        };
+        let area = AreaLight::new(Vec3::ZERO, Vec3::X, Vec3::Z, Rgb::new(0.2, 3.0, 0.1), 2);
+        let sky = Background::Constant(Rgb::new(0.1, 0.2, 0.3));
+        let dim = [light(Rgb::splat(0.2))];
+        assert_eq!(Scene::brightest_of(Rgb::splat(0.1), &sky, &dim, &[]), 1.0);
+        let lights = [light(Rgb::new(1.0, 0.5, 0.0)), light(Rgb::splat(0.4))];
+        let lit = Scene::brightest_of(Rgb::splat(0.1), &sky, &lights, &[area]);
+        assert!((lit - (0.1 + 1.0 + 0.4 + 3.0)).abs() < 1e-6, "{lit}");
+        let sun = Background::Constant(Rgb::new(60.0, 50.0, 40.0));
+        assert_eq!(Scene::brightest_of(Rgb::ZERO, &sun, &lights, &[]), 60.0);
+    }
     use crate::math::Mat4;
 
     fn placed<S>(shape: S, m: Mat4) -> Object<S> {

@@ -51,7 +51,7 @@ pub struct PathRay {
 impl PathRay {
     /// A secondary ray of this path that leaves along `ray` with attenuation `weight`,
     /// or none when adaptive depth control ends it there (`weight` times the path's
-    /// attenuation below the scene's bailout in every channel).
+    /// attenuation below the scene's [`cutoff`](Scene::cutoff) in every channel).
     fn spawn(
         &self,
         scene: &Scene,
@@ -61,7 +61,7 @@ impl PathRay {
         rng: SampleRng,
     ) -> Option<PathRay> {
         let attenuation = self.attenuation * weight;
-        survives::<f32>(attenuation.into(), scene.settings.bailout).then_some(PathRay {
+        survives::<f32>(attenuation.into(), scene.cutoff()).then_some(PathRay {
             ray,
             depth: self.depth + 1,
             attenuation,
@@ -73,10 +73,10 @@ impl PathRay {
 }
 
 /// Whether paths of attenuation `attenuation` go on: adaptive depth control ends those
-/// below `bailout` in every channel.
+/// below `cutoff` ([`Scene::cutoff`]) in every channel.
 #[inline(always)]
-pub fn survives<L: Lanes>(attenuation: V3<L>, bailout: f32) -> L::Mask {
-    attenuation.max_coordinate().ge(L::splat(bailout))
+pub fn survives<L: Lanes>(attenuation: V3<L>, cutoff: f32) -> L::Mask {
+    attenuation.max_coordinate().ge(L::splat(cutoff))
 }
 
 /// The random stream of the ray reflected (or of a glossy sample's ray) at a hit of a
