@@ -168,6 +168,26 @@ mod tests {
         assert!(bright.x < 1.0 && bright.x > 0.99);
     }
 
+    /// Reinhard scales the colour by 1/(1 + L) of its luminance (Rec. 709 weights), so
+    /// that hue is kept, not each channel by its own 1/(1 + c); exposure scales the
+    /// radiance first; a channel still above 1 clamps.
+    #[test]
+    fn reinhard_scales_colour_by_its_luminance_after_exposure() {
+        let l = 0.2126 * 2.0 + 0.7152 * 0.5; // of (2, 0.5, 0)
+        let expected = Rgb::new(1.0, 0.5 / (1.0 + l), 0.0);
+        let out = tone_map(Rgb::new(2.0, 0.5, 0.0), ToneMap::Reinhard { exposure: 1.0 });
+        assert!((out - expected).length() < 1e-6, "{out}");
+        let exposed = tone_map(
+            Rgb::new(1.0, 0.25, 0.0),
+            ToneMap::Reinhard { exposure: 2.0 },
+        );
+        assert!((exposed - expected).length() < 1e-6, "{exposed}");
+        // Not per channel: that would give 0.5 / 1.5 for the green.
+        assert!((out.y - 0.5 / 1.5).abs() > 0.05);
+        let clamped = tone_map(Rgb::new(0.5, 0.25, 2.0), ToneMap::Clamp { exposure: 2.0 });
+        assert_eq!(clamped, Rgb::new(1.0, 0.5, 1.0));
+    }
+
     #[test]
     fn unknown_extension_is_refused() {
         assert!(FileFormat::from_path(Path::new("a.jpg")).is_err());

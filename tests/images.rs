@@ -170,6 +170,100 @@ fn the_five_scenes_hold_what_scenes_md_lists() {
     );
 }
 
+/// Scene 3, the benchmark scene, holds every number SCENES.md gives it; every scene has
+/// its tone map (Reinhard at exposure 1 for the HDR scenes 1 and 2, else a clamp).
+#[test]
+fn scene3_holds_scenes_md_numbers_and_every_scene_its_tone_map() {
+    use raypack::background::Background;
+    use raypack::camera::{Camera, Projection};
+    use raypack::scene::ToneMap;
+    use raypack::texture::Texture;
+    for (n, tone_map) in [1, 2, 3, 4, 5].map(|n| {
+        let s = load_scene(Path::new(&format!("scenes/scene{n}.toml"))).unwrap();
+        (n, s.settings.tone_map)
+    }) {
+        let hdr = n <= 2;
+        let expected = match hdr {
+            true => ToneMap::Reinhard { exposure: 1.0 },
+            false => ToneMap::Clamp { exposure: 1.0 },
+        };
+        assert_eq!(tone_map, expected, "scene {n}");
+    }
+    let s = load_scene(Path::new("scenes/scene3.toml")).unwrap();
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let camera = Camera::look_at(
+        Projection::perspective(50.0),
+        v(0.0, 1.6, 6.0),
+        v(0.0, 0.9, 0.0),
+        Vec3::Y,
+    );
+    // A pinhole (its focus distance, the distance to look_at, matters only with a lens).
+    assert_eq!(s.camera.lens.aperture, 0.0);
+    let lens = s.camera.lens;
+    assert_eq!(s.camera, Camera { lens, ..camera });
+    assert_eq!(s.background, Background::Constant(Rgb::new(0.55, 0.7, 0.9)));
+    assert_eq!(s.ambient, Rgb::splat(0.1));
+    let lights: Vec<_> = s.lights.iter().map(|l| (l.position, l.color)).collect();
+    assert_eq!(
+        lights,
+        [
+            (v(-5.0, 8.0, 7.0), Rgb::ONE),
+            (v(6.0, 5.0, 4.0), Rgb::splat(0.4))
+        ]
+    );
+    assert!(s.area_lights.is_empty());
+    let [plane] = &s.objects.planes[..] else {
+        panic!("one plane")
+    };
+    assert_eq!((plane.shape.normal, plane.shape.d), (Vec3::Y, 0.0));
+    assert!(plane.transform.is_none());
+    let floor = &s.materials[plane.material as usize];
+    let checker = Texture::Checker {
+        size: 1.0,
+        a: Rgb::splat(0.9),
+        b: Rgb::splat(0.15),
+    };
+    assert_eq!(s.textures[floor.texture.unwrap() as usize], checker);
+    assert_eq!(
+        (floor.specular, floor.reflect, floor.transmit),
+        (Rgb::ZERO, Rgb::ZERO, 0.0)
+    );
+    // (centre, radius), then the material: diffuse, specular, shininess, reflect,
+    // transmit, ior, Fresnel, filter.
+    let spheres = [
+        (
+            (v(-0.8, 1.0, 0.5), 1.0),
+            (Rgb::new(0.1, 0.0, 0.0), Rgb::ONE, 150.0, Rgb::ZERO),
+            (0.9, 1.5, true, Rgb::new(0.95, 0.25, 0.25)),
+        ),
+        (
+            (v(-0.2, 1.3, -2.5), 1.3),
+            (Rgb::splat(0.05), Rgb::ONE, 100.0, Rgb::splat(0.9)),
+            (0.0, 1.0, false, Rgb::ONE),
+        ),
+        (
+            (v(1.7, 0.6, 1.2), 0.6),
+            (Rgb::new(0.1, 0.25, 0.8), Rgb::splat(0.6), 40.0, Rgb::ZERO),
+            (0.0, 1.0, false, Rgb::ONE),
+        ),
+    ];
+    assert_eq!(s.objects.spheres.len(), spheres.len());
+    for (o, ((center, radius), surface, glass)) in s.objects.spheres.iter().zip(spheres) {
+        assert_eq!((o.shape.center, o.shape.radius), (center, radius));
+        assert!(o.transform.is_none());
+        let m = &s.materials[o.material as usize];
+        assert_eq!(
+            (m.diffuse, m.specular, m.shininess, m.reflect),
+            surface,
+            "{}",
+            m.name
+        );
+        let filter = m.filter.color();
+        assert_eq!((m.transmit, m.ior, m.fresnel, filter), glass, "{}", m.name);
+        assert!(m.texture.is_none() && m.bump.is_none() && m.roughness == 0.0);
+    }
+}
+
 #[test]
 fn no_nan_or_negative_value_anywhere() {
     for path in [

@@ -164,6 +164,34 @@ mod tests {
         }
     }
 
+    /// At every angle below the critical one, the term is the unpolarised reflectance
+    /// of the Fresnel equations, the mean of the s- and p-polarised ones, found here
+    /// from Snell's law in f64 (an approximation such as Schlick's agrees only at normal
+    /// and grazing incidence: at 60° into glass it gives 0.070 for 0.089).
+    #[test]
+    fn fresnel_is_the_unpolarised_reflectance_at_every_angle() {
+        for eta in [1.5f64, 1.33, 2.4, 1.0 / 1.5, 1.0 / 1.33] {
+            for degrees in [0.0f64, 15.0, 30.0, 45.0, 60.0, 75.0, 85.0] {
+                let (cos_i, sin_i) = (degrees.to_radians().cos(), degrees.to_radians().sin());
+                let sin_t = sin_i / eta;
+                if sin_t >= 1.0 {
+                    continue; // beyond the critical angle: the next test
+                }
+                let cos_t = (1.0 - sin_t * sin_t).sqrt();
+                let rs = ((cos_i - eta * cos_t) / (cos_i + eta * cos_t)).powi(2);
+                let rp = ((cos_t - eta * cos_i) / (cos_t + eta * cos_i)).powi(2);
+                let expected = (rs + rp) / 2.0;
+                let got = fresnel(cos_i as f32, eta as f32) as f64;
+                assert!(
+                    (got - expected).abs() < 2e-6,
+                    "eta {eta}, {degrees}°: {got} for {expected}"
+                );
+            }
+        }
+        let at_60 = fresnel(0.5, 1.5);
+        assert!(close(at_60, 0.0892, 1e-4), "{at_60}");
+    }
+
     #[test]
     fn fresnel_tends_to_one_at_grazing_incidence() {
         assert!(close(fresnel(1e-4, 1.5), 1.0, 1e-3));

@@ -710,6 +710,45 @@ mod tests {
         assert_eq!(std::mem::size_of::<PathRay>(), 96);
     }
 
+    /// The split's weights are SPEC.md's: a Fresnel material reflects the share F of
+    /// its transmittance (F from the Fresnel equations: 0.0892 at 60° into glass) and
+    /// refracts 1 − F of it; under total internal reflection all of it reflects and
+    /// nothing refracts; without the Fresnel term the fixed weights stay.
+    #[test]
+    fn the_split_shares_the_transmittance_by_the_fresnel_term() {
+        let (sin, cos) = (60f32.to_radians().sin(), 60f32.to_radians().cos());
+        let split_at = |dir: Vec3, reflect: f32, fresnel: bool| {
+            let f = frame::<f32>(
+                Vec3::ZERO.into(),
+                Vec3::Y.into(),
+                Vec3::Y.into(),
+                dir.into(),
+            );
+            let m = Optics::<f32> {
+                reflect: Vec3::splat(reflect).into(),
+                transmit: 0.9,
+                ior: 1.5,
+                fresnel,
+            };
+            let s = split::<f32>(dir.into(), &f, &m);
+            (Vec3::from(s.reflect_weight), s.refracts, s.refract_weight)
+        };
+        let close = |a: f32, b: f32| (a - b).abs() < 1e-4;
+        // Into the glass at 60°.
+        let (r, refracts, t) = split_at(Vec3::new(sin, -cos, 0.0), 0.0, true);
+        assert!(refracts && close(t, (1.0 - 0.0892) * 0.9), "{t}");
+        assert!(
+            [r.x, r.y, r.z].iter().all(|&c| close(c, 0.0892 * 0.9)),
+            "{r}"
+        );
+        // Out of it at 60°, beyond the critical angle (41.8°): all of it reflects.
+        let (r, refracts, _) = split_at(Vec3::new(sin, cos, 0.0), 0.0, true);
+        assert!(!refracts && r == Vec3::splat(0.9), "{r}");
+        // Fixed weights without the Fresnel term.
+        let (r, refracts, t) = split_at(Vec3::new(sin, -cos, 0.0), 0.1, false);
+        assert!(refracts && t == 0.9 && r == Vec3::splat(0.1), "{r} {t}");
+    }
+
     /// The split in the lanes of a packet gives each lane the bits it gives one ray:
     /// mirrors, glass with and without the Fresnel term, from outside and inside, total
     /// internal reflection among them, in packets of mixed materials.
