@@ -856,6 +856,94 @@ mod tests {
         }
     }
 
+    /// Quincunx's weights are SCENES.md's: a corner, shared by four pixels, counts ⅛ in
+    /// each; a pixel's centre ½ in its own. (A ramp alone cannot tell: any symmetric
+    /// weights summing to 1 reconstruct it.)
+    #[test]
+    fn quincunx_weighs_each_corner_an_eighth_and_the_centre_a_half() {
+        let (w, h) = (5, 4);
+        let lit = |at: Vec2| move |f: Vec2| if f == at { Rgb::ONE } else { Rgb::ZERO };
+        let (pixels, _) = run(&sampler("quincunx"), w, h, lit(Vec2::new(2.0, 1.0)));
+        for (p, v) in pixels.iter().enumerate() {
+            let (x, y) = (p as u32 % w, p as u32 / w);
+            let touches = (1..=2).contains(&x) && (0..=1).contains(&y);
+            assert_eq!(v.x, if touches { 0.125 } else { 0.0 }, "pixel ({x}, {y})");
+        }
+        let (pixels, _) = run(&sampler("quincunx"), w, h, lit(Vec2::new(3.5, 2.5)));
+        for (p, v) in pixels.iter().enumerate() {
+            assert_eq!(v.x, if p == 2 * 5 + 3 { 0.5 } else { 0.0 }, "pixel {p}");
+        }
+    }
+
+    /// Adaptive refines where a corner differs from the centre by more than the
+    /// threshold (0.1) in any one channel, and only there.
+    #[test]
+    fn adaptive_refines_past_the_threshold_in_any_channel() {
+        let base = 9 * 9 + 8 * 8;
+        let step = |c: Rgb| move |f: Vec2| if f.x < 3.3 { c } else { Rgb::ZERO };
+        let shot = |c: Rgb| run(&sampler("adaptive"), 8, 8, step(c)).1;
+        assert_eq!(shot(Rgb::splat(0.09)), base, "0.09 is within the threshold");
+        assert_eq!(shot(Rgb::new(0.0, 0.0, 0.09)), base);
+        assert!(
+            shot(Rgb::new(0.0, 0.0, 0.11)) > base,
+            "0.11 in blue alone refines"
+        );
+        assert!(shot(Rgb::new(0.11, 0.0, 0.0)) > base);
+    }
+
+    /// Statistical sampling stops each pixel at the first batch of 4 after which the
+    /// standard error of its samples' mean luminance, √(s²/n) with the unbiased sample
+    /// variance s², is under the threshold (0.01), or at 64 samples: recomputed here from
+    /// each pixel's samples, on an image whose pixels vary by different amounts.
+    #[test]
+    fn statistical_stops_each_pixel_where_its_standard_error_falls_under_the_threshold() {
+        let Sampler::Statistical { threshold, max } = sampler("statistical") else {
+            unreachable!()
+        };
+        // Pixel x varies across itself by an amplitude that grows with x.
+        let f = |p: Vec2| Rgb::splat(0.5 + 0.02 * p.x.floor() * (p.x.fract() - 0.5));
+        let mut s = BlockSampler::new(&sampler("statistical"), 8, Block { y0: 0, y1: 2 }, 7);
+        while !s.is_done() {
+            let r: Vec<Rgb> = s.round().iter().map(|x| f(x.film)).collect();
+            s.submit(r);
+        }
+        let error = |l: &[f64]| {
+            let n = l.len() as f64;
+            let mean = l.iter().sum::<f64>() / n;
+            let s2 = l.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            (s2 / n).sqrt()
+        };
+        let mut counts = Vec::new();
+        for y in 0..2 {
+            for x in 0..8 {
+                let l: Vec<f64> = s
+                    .weights(x, y)
+                    .iter()
+                    .map(|(film, _)| crate::math::luminance(f(*film)) as f64)
+                    .collect();
+                let n = l.len();
+                assert!(
+                    n % 4 == 0 && (4..=max as usize).contains(&n),
+                    "({x}, {y}): {n}"
+                );
+                let stopped = n == max as usize || error(&l) < threshold as f64;
+                assert!(stopped, "({x}, {y}) went on to {n}");
+                if n > 4 {
+                    let before = error(&l[..n - 4]);
+                    assert!(
+                        before >= threshold as f64,
+                        "({x}, {y}) was done at {}",
+                        n - 4
+                    );
+                }
+                counts.push(n);
+            }
+        }
+        // The flat pixels stop at once, the most varied go far.
+        assert_eq!(counts[0], 4);
+        assert!(counts[7] > 16, "{counts:?}");
+    }
+
     #[test]
     fn adaptive_refines_only_on_edges_and_converges() {
         let flat = run(&sampler("adaptive"), 8, 8, |_| Rgb::ONE).1;
