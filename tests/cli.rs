@@ -396,6 +396,33 @@ fn hdr_and_exr_hold_linear_floats() {
             assert!((got - want).abs() <= tolerance, "{name}: {sky:?}");
         }
     }
+    // Radiance above 1 is kept, not clamped: a sky of (2.5, 40, 0.3).
+    let text = "[camera]\nposition = [0, 0, 0]\nlook_at = [0, 0, -1]\n\
+                [background]\ncolor = [2.5, 40, 0.3]\n";
+    std::fs::write(dir.join("bright.toml"), text).unwrap();
+    for name in ["bright.hdr", "bright.exr"] {
+        let args = [
+            "render",
+            "bright.toml",
+            "-o",
+            name,
+            "--width",
+            "4",
+            "--height",
+            "3",
+        ];
+        let out = raypack(&dir, &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let img = image::open(dir.join(name)).unwrap().into_rgb32f();
+        // RGBE keeps 8 bits of mantissa to the largest channel's exponent: 40 < 2⁶, so
+        // steps of 64/256 (half a step, rounding).
+        let tolerance = if name.ends_with("hdr") { 0.125 } else { 0.0 };
+        for p in img.pixels() {
+            for (got, want) in p.0.iter().zip([2.5, 40.0, 0.3]) {
+                assert!((got - want).abs() <= tolerance, "{name}: {:?}", p.0);
+            }
+        }
+    }
 }
 
 #[test]

@@ -343,29 +343,35 @@ fn an_opaque_occluder_leaves_exactly_the_ambient_term() {
 
 #[test]
 fn beer_law_through_nested_media() {
-    // Looking down through a 2 m thick slab (ior 1, so rays go straight) that passes half
-    // per metre, with a 1 m air pocket inside it: 1 m of filtering remains, 0.5 of the
-    // background. Outside the pocket's footprint, 2 m: 0.25. The origin offsets against
-    // acne (1e-4 m a surface) shorten each segment slightly, hence the tolerance.
+    // Looking down through a 2 m thick slab (ior 1, so rays go straight) that passes
+    // (0.5, 1, 0.25) per metre, channel by channel, with a 1 m air pocket inside it: 1 m
+    // of filtering remains, (0.5, 1, 0.25) of the white background. Outside the pocket's
+    // footprint, 2 m: the squares. The origin offsets against acne (1e-4 m a surface)
+    // shorten each segment slightly, hence the tolerance. Both tracers, since the packet
+    // tracer filters lane-wise.
     let scene = top_down(
         "",
         "[background]\ncolor = 1\n\
-         [material.slab]\ntransmit = 1\nior = 1\nfilter = 0.5\n\
+         [material.slab]\ntransmit = 1\nior = 1\nfilter = [0.5, 1, 0.25]\n\
          [material.air]\ntransmit = 1\nior = 1\n\
          [[box]]\nsize = [10, 2, 10]\nmaterial = \"slab\"\n\
          [[box]]\nsize = [0.5, 1, 0.5]\nmaterial = \"air\"\n",
     );
-    let fb = render_reference(&scene);
-    let through_pocket = fb.pixel(4, 4);
-    let beside = fb.pixel(0, 0);
-    assert!(
-        (through_pocket - Rgb::splat(0.5)).abs().max_element() < 5e-4,
-        "{through_pocket}"
-    );
-    assert!(
-        (beside - Rgb::splat(0.25)).abs().max_element() < 5e-4,
-        "{beside}"
-    );
+    for tracer in [Tracer::reference(), Tracer::packet()] {
+        let fb = render(&scene, tracer, Threads::new(1), &|| {}).unwrap().0;
+        let through_pocket = fb.pixel(4, 4);
+        let beside = fb.pixel(0, 0);
+        let (one, two) = (Rgb::new(0.5, 1.0, 0.25), Rgb::new(0.25, 1.0, 0.0625));
+        let name = tracer.name();
+        assert!(
+            (through_pocket - one).abs().max_element() < 5e-4,
+            "{name}: {through_pocket}"
+        );
+        assert!(
+            (beside - two).abs().max_element() < 5e-4,
+            "{name}: {beside}"
+        );
+    }
 }
 
 /// Adaptive depth control ends only paths that can no longer change a pixel by a code
