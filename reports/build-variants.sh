@@ -25,7 +25,9 @@
 # target folder (target/variants/NAME) so that none rebuilds another's dependencies, and
 # all write results to target/criterion. Criterion also writes every run to the `new`
 # baseline, which the report takes as the default build: `lto` runs last because it is
-# the bench profile's own build, so `new` ends as `cargo bench` would leave it. On a
+# the bench profile's own build, so `new` ends as `cargo bench` would leave it; when a
+# chosen list ends with another of the builds of figure A, the default build measures
+# its groups again at the end, so that `new` never holds another build's results. On a
 # 2-core machine each variant takes about 2 minutes to build and 3 to 4 to measure.
 # Usage: reports/build-variants.sh [VARIANT...]
 set -euo pipefail
@@ -57,4 +59,14 @@ for name in "${chosen[@]}"; do
     CARGO_PROFILE_BENCH_CODEGEN_UNITS=$cgu CARGO_TARGET_DIR="target/variants/$name" \
     cargo bench --bench thesis -- --save-baseline "$name" 'per_sampler|unroll_vs_loop'
 done
+# The last of figure A's builds to run wrote `new`: unless it was `lto` (the default
+# build), the default build writes it again.
+last=""
+for name in "${chosen[@]}"; do
+  case $name in looped|unrolled) ;; *) last=$name ;; esac
+done
+if [[ -n $last && $last != lto ]]; then
+  echo "== default build: per_sampler and unroll_vs_loop again, into \`new\` (after $last)" >&2
+  cargo bench --bench thesis -- 'per_sampler|unroll_vs_loop'
+fi
 cargo run --release --quiet -- report

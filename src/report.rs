@@ -311,11 +311,16 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
 }
 
 /// The build variants of `reports/build-variants.sh`, in the order they are shown.
+/// All but `lto` build without LTO and with 16 codegen units, and the first three for
+/// baseline x86-64 (SSE2: packets of 4 lanes), so their labels say so.
 pub const BUILD_ORDER: [(&str, &str); 5] = [
-    ("o2", "opt-level 2"),
-    ("o3", "opt-level 3"),
-    ("o3-nounroll", "opt-level 3, LLVM loop unrolling off"),
-    ("o3-native", "opt-level 3, target-cpu=native"),
+    ("o2", "opt-level 2, x86-64, no LTO"),
+    ("o3", "opt-level 3, x86-64, no LTO"),
+    (
+        "o3-nounroll",
+        "opt-level 3, x86-64, no LTO, LLVM loop unrolling off",
+    ),
+    ("o3-native", "opt-level 3, target-cpu=native, no LTO"),
     (
         "lto",
         "opt-level 3, target-cpu=native, fat LTO, 1 codegen unit",
@@ -430,11 +435,26 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
     )?;
     writeln!(
         md,
-        "| vector extensions (build) | {} |",
+        "| vector extensions (default build) | {} |",
         isa(&machine.isa.build)
     )?;
+    // `Width::native` of a build with these extensions: the "packet" rows' width.
+    let has = |e: &str| machine.isa.build.contains(&e);
+    let width = if has("avx512f") {
+        16
+    } else if has("avx") {
+        8
+    } else {
+        4
+    };
+    writeln!(md, "| packet width (default build) | {width} lanes |")?;
     writeln!(md, "| rustc | {} |", machine.rustc)?;
-    writeln!(md, "| flags | {} |\n", machine.flags)?;
+    writeln!(md, "| flags (default build) | {} |\n", machine.flags)?;
+    writeln!(
+        md,
+        "The default build is this report's own, as `cargo bench` builds it; the build \
+         variants of figure A state their own settings.\n"
+    )?;
 
     let mut missing = |group: &str, command: &str, md: &mut String| -> Result<bool> {
         if results.has_group(group) {
@@ -477,8 +497,9 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
                 mega(p),
                 times(ratio(r, p))
             )?;
-            series[0].1.push(r.map(|e| e.median_ns / 1e6));
-            series[1].1.push(p.map(|e| e.median_ns / 1e6));
+            // Rays per second, not time: the scenes shoot very different numbers of rays.
+            series[0].1.push(r.and_then(|e| e.mega_per_s()));
+            series[1].1.push(p.and_then(|e| e.mega_per_s()));
         }
         writeln!(md, "\nSpeed-up is the reference time ÷ the packet time.\n")?;
         write!(md, "{}", results.measured())?;
@@ -488,7 +509,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
             bar_chart(
                 &svg,
                 "Figure B: scenes, 640×480, 1 spp, 1 thread",
-                "ms",
+                "Mrays/s",
                 &scenes,
                 &series,
             )?,
@@ -791,6 +812,29 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         results.get("per_sampler", "reference", "single", "o3"),
         results.get("per_sampler", "reference", "single", "o2"),
     );
+    // How much the same render — the reference tracer, scene 3, `single`, this build —
+    // differs between the groups' runs: a difference smaller than that, between results
+    // of separate runs, is no finding.
+    let same: Vec<f64> = [
+        results.get("per_scene", "reference", "scene3", "new"),
+        results.get("per_sampler", "reference", "single", "new"),
+        results.get(
+            "unroll_vs_loop",
+            "reference",
+            crate::math::VECTOR_MATH,
+            "new",
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|e| e.median_ns)
+    .collect();
+    let drift = (same.len() > 1).then(|| {
+        let (lo, hi) = same
+            .iter()
+            .fold((f64::MAX, 0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        hi / lo - 1.0
+    });
     match loop_unroll {
         Some(r) => writeln!(
             md,
@@ -799,7 +843,7 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
              {r:.2}; the whole tracer switches, camera, intersection, shading and textures). \
              {}{}{}{}\n",
             percent_faster(r),
-            unrolling_against_the_thesis(r),
+            unrolling_against_the_thesis(r, drift),
             nounroll.map_or(String::new(), |n| format!(
                 " With LLVM's loop unrolling switched off, scene 3 `single` takes {n:.2}× as \
                  long as at plain opt-level 3."
@@ -865,14 +909,38 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
 }
 
 /// How a looped ÷ unrolled time ratio `r` compares with the thesis, where hand
-/// unrolling made the tracer about 20 % faster.
-fn unrolling_against_the_thesis(r: f64) -> &'static str {
-    if (r - 1.0).abs() < 0.1 {
+/// unrolling made the tracer about 20 % faster. The two builds are measured in runs of
+/// their own: `drift` is how much one render differs between runs (as a fraction), and
+/// a difference within it is no finding.
+fn unrolling_against_the_thesis(r: f64, drift: Option<f64>) -> String {
+    let within = drift.filter(|&d| (r - 1.0).abs() <= d);
+    let between_runs = |d: f64| {
+        format!(
+            "the same render (the reference tracer, scene 3, `single`) took up to {:.0} % \
+             longer in one group's run than in another's",
+            d * 100.0
+        )
+    };
+    if let Some(d) = within {
+        return format!(
+            "The builds ran separately, and {}: as much as this difference, so it is no \
+             finding either way.",
+            between_runs(d)
+        );
+    }
+    let finding = if (r - 1.0).abs() < 0.1 {
         "The difference is under 10 %, less than half the thesis's 20 %."
     } else if r > 1.0 {
         "Unrolling pays here, as in the thesis."
     } else {
         "Here unrolling costs time: the opposite of the thesis's finding."
+    };
+    match drift {
+        Some(d) => format!(
+            "{finding} (The builds ran separately; {}.)",
+            between_runs(d)
+        ),
+        None => finding.to_string(),
     }
 }
 
@@ -985,9 +1053,20 @@ mod tests {
 
     #[test]
     fn unrolling_is_set_against_the_thesis_by_sign_and_size() {
-        assert!(unrolling_against_the_thesis(1.05).contains("under 10 %"));
-        assert!(unrolling_against_the_thesis(0.95).contains("under 10 %"));
-        assert!(unrolling_against_the_thesis(1.25).contains("pays here"));
-        assert!(unrolling_against_the_thesis(0.78).contains("the opposite"));
+        assert!(unrolling_against_the_thesis(1.05, None).contains("under 10 %"));
+        assert!(unrolling_against_the_thesis(0.95, None).contains("under 10 %"));
+        assert!(unrolling_against_the_thesis(1.25, None).contains("pays here"));
+        assert!(unrolling_against_the_thesis(0.78, None).contains("the opposite"));
+        // Within what runs differ by: no finding; beyond it, the finding and the drift.
+        let within = unrolling_against_the_thesis(0.78, Some(0.3));
+        assert!(
+            within.contains("no finding") && within.contains("up to 30 %"),
+            "{within}"
+        );
+        let beyond = unrolling_against_the_thesis(0.78, Some(0.05));
+        assert!(
+            beyond.contains("the opposite") && beyond.contains("up to 5 %"),
+            "{beyond}"
+        );
     }
 }

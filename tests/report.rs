@@ -152,6 +152,19 @@ fn tables_and_charts_carry_the_numbers_over() {
     assert!(md.contains("**No results for `kernels`**"));
     assert_eq!(written.missing.len(), 2, "{:?}", written.missing);
 
+    // The same render (reference, scene 3, single) took 80 ms in every group here.
+    assert!(
+        md.contains("(The builds ran separately; the same render (the reference tracer, scene 3, `single`) took up to 0 % longer"),
+        "{md}"
+    );
+    // The machine table names the default build's packet width (SSE2 here: 4 lanes).
+    assert!(
+        md.contains("| packet width (default build) | 4 lanes |"),
+        "{md}"
+    );
+    // Figure B compares the scenes by rays per second.
+    let figure_b = std::fs::read_to_string(out.join("figure-b-scenes.svg")).unwrap();
+    assert!(figure_b.contains("Mrays/s"), "{figure_b}");
     for chart in [
         "figure-a-samplers.svg",
         "figure-b-scenes.svg",
