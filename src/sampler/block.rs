@@ -923,7 +923,7 @@ mod tests {
                     .collect();
                 let n = l.len();
                 assert!(
-                    n % 4 == 0 && (4..=max as usize).contains(&n),
+                    n.is_multiple_of(4) && (4..=max as usize).contains(&n),
                     "({x}, {y}): {n}"
                 );
                 let stopped = n == max as usize || error(&l) < threshold as f64;
