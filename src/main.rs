@@ -563,9 +563,19 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
         Mapping::LatLong => args.width / 2,
         Mapping::Angular => args.width,
     });
-    for (what, v) in [("width", args.width), ("height", height)] {
-        RenderSettings::check_side(what, v).map_err(|m| anyhow!("--{what}: {m}"))?;
-    }
+    RenderSettings::check_side("width", args.width).map_err(|m| anyhow!("--width: {m}"))?;
+    RenderSettings::check_side("height", height).map_err(|m| match args.height {
+        Some(_) => anyhow!("--height: {m}"),
+        // Not given: it follows from the width.
+        None => anyhow!(
+            "--width {} makes {}, {height} pixels, but {m}; give --height",
+            args.width,
+            match mapping {
+                Mapping::LatLong => "a lat-long probe half as high",
+                Mapping::Angular => "an angular probe as high",
+            }
+        ),
+    })?;
     Limits {
         memory: args.memory_limit,
     }

@@ -75,7 +75,7 @@ impl Sky {
                         sum += self.radiance(d);
                     }
                 }
-                fb.pixels[(y * width + x) as usize] = 0.25 * sum;
+                fb.pixels[y as usize * width as usize + x as usize] = 0.25 * sum;
             }
         }
         fb

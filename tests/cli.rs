@@ -502,6 +502,13 @@ fn an_unwritable_output_is_refused_before_rendering() {
         assert!(err.contains(what), "{output}: {err}");
         assert!(!err.contains(".tmp"), "{err}");
     }
+    let out = raypack(&dir, &["probe", "--width", "1", "-o", "sky.hdr"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(
+        err.contains("--width 1 makes a lat-long probe half as high, 0 pixels"),
+        "{err}"
+    );
     let out = raypack(&dir, &["probe", "--width", "8", "-o", "nowhere/sky.hdr"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(

@@ -80,6 +80,21 @@ fn radius_not_positive() {
     assert_error(&src, 6, 10, "sphere radius must be at most about 1.8e19");
 }
 
+/// Values beyond f32's range are named as such, not as flat or collinear shapes.
+#[test]
+fn out_of_range_transforms_and_triangles_say_so() {
+    let src = format!(
+        "{CAMERA}[[sphere]]\nradius = 1\ntransform = [{{ scale = [1e20, 1e20, 1e-20] }}]\n"
+    );
+    assert_error(&src, 7, 13, "transform out of f32's range");
+    let src = format!("{CAMERA}[[sphere]]\nradius = 1\ntransform = [{{ scale = [1, 1, 0] }}]\n");
+    assert_error(&src, 7, 13, "singular transform (determinant 0)");
+    let src =
+        format!("{CAMERA}[[triangle]]\nvertices = [[-3e38, 0, 0], [3e38, 0, 0], [0, 3e38, 0]]\n");
+    let (message, _) = error_of(&src);
+    assert!(message.contains("its area overflows f32"), "{message}");
+}
+
 /// A camera whose view direction overflows would see only the background.
 #[test]
 fn camera_too_far_from_its_target() {

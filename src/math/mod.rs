@@ -54,7 +54,7 @@ pub fn from_glam(v: glam::Vec3) -> Vec3 {
 }
 pub use ray::Ray;
 pub use rng::SampleRng;
-pub use transform::Transform;
+pub use transform::{Transform, Unusable};
 
 /// Linear RGB radiance or reflectance; one f32 per channel, no alpha.
 pub type Rgb = Vec3;

@@ -6,6 +6,15 @@ use super::{Mat4, Vec3, from_glam, to_glam};
 
 use super::Ray;
 
+/// Why a matrix makes no [`Transform`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Unusable {
+    /// Singular, or nearly, relative to its scale: it flattens what it transforms.
+    Flat { determinant: f32 },
+    /// The matrix, its scale or its inverse is beyond f32's range.
+    OutOfRange,
+}
+
 /// An invertible object-to-world transform with its inverse kept beside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
@@ -25,21 +34,33 @@ impl Transform {
     /// column lengths (Hadamard's bound), which is 1 for any rotation and uniform scale —
     /// so a tiny but well-shaped object is fine and a flattened one is not.
     pub fn from_matrix(m: Mat4) -> Option<Transform> {
+        Transform::try_from_matrix(m).ok()
+    }
+
+    /// [`Transform::from_matrix`], saying why not: flat (singular), or beyond f32's
+    /// range (the matrix, its scale bound or its inverse overflows).
+    pub fn try_from_matrix(m: Mat4) -> Result<Transform, Unusable> {
         if !m.is_finite() {
-            return None;
+            return Err(Unusable::OutOfRange);
         }
         let bound = m.x_axis.truncate().length()
             * m.y_axis.truncate().length()
             * m.z_axis.truncate().length();
         let det = m.determinant();
-        if !(bound > 0.0 && bound.is_finite() && det.abs() > 1e-6 * bound) {
-            return None;
+        if !(bound.is_finite() && det.is_finite()) {
+            return Err(Unusable::OutOfRange);
+        }
+        if !(bound > 0.0 && det.abs() > 1e-6 * bound) {
+            return Err(Unusable::Flat { determinant: det });
         }
         let inv = m.inverse();
-        inv.is_finite().then_some(Transform {
-            to_world: m,
-            to_object: inv,
-        })
+        match inv.is_finite() {
+            true => Ok(Transform {
+                to_world: m,
+                to_object: inv,
+            }),
+            false => Err(Unusable::OutOfRange),
+        }
     }
 
     /// `self` followed by `outer` (the matrix `outer · self`), as a group's transform is

@@ -384,7 +384,7 @@ impl BlockSampler {
     }
 
     fn start_statistical(&mut self, threshold: f32, max: u32) {
-        let pixels = (self.width * self.rows()) as usize;
+        let pixels = self.width as usize * self.rows() as usize;
         self.state = State::Statistical {
             threshold,
             max,
@@ -591,7 +591,7 @@ impl BlockSampler {
     /// keys, since rounds do not keep them.)
     pub fn weights(&self, x: u32, y: u32) -> Vec<(Vec2, f32)> {
         assert!(self.is_done(), "all rounds shaded");
-        let p = ((y - self.block.y0) * self.width + x) as usize;
+        let p = (y - self.block.y0) as usize * self.width as usize + x as usize;
         match self.state {
             State::Fixed { per_pixel } => self.samples[p * per_pixel..(p + 1) * per_pixel]
                 .iter()
@@ -655,7 +655,7 @@ impl BlockSampler {
 
     /// The block's pixels, row-major ([`BlockSampler::pixel`]).
     pub fn pixels(&self) -> Vec<Rgb> {
-        (0..(self.width * self.rows()) as usize)
+        (0..self.width as usize * self.rows() as usize)
             .map(|i| self.pixel(i))
             .collect()
     }

@@ -23,7 +23,8 @@ use crate::budget::{Bytes, Estimate, Limits};
 use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
-use crate::math::{Mat4, Rgb, Transform, Vec2, Vec3, to_glam};
+
+use crate::math::{Mat4, Rgb, Transform, Unusable, Vec2, Vec3, to_glam};
 use crate::render::Threads;
 use crate::sampler::{Sampler, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
@@ -36,6 +37,18 @@ type Result<T> = std::result::Result<T, SceneError>;
 /// The largest image `scale` a scene may give, in repeats per unit of uv: beyond it the
 /// texel coordinates of ordinary uv lose their fraction in f32 (and soon overflow).
 const MAX_IMAGE_SCALE: f32 = 1e6;
+
+/// Why a triangle of finite vertices cannot be intersected, if it cannot: its vertices
+/// so far apart that its edges' cross product overflows into NaN (∞ − ∞; an infinite
+/// area alone is a large triangle, which the watertight test handles), or (nearly)
+/// collinear.
+fn degenerate(t: &Triangle) -> Option<&'static str> {
+    let area = t.double_area();
+    if area.is_nan() {
+        return Some("its vertices are too far apart: its area overflows f32");
+    }
+    (area <= 1e-12).then_some("its vertices are collinear")
+}
 
 /// Reads and validates the scene file at `path` within the default [`Limits`].
 pub fn load_scene(path: &Path) -> Result<Scene> {
@@ -834,14 +847,19 @@ impl Loader<'_> {
             };
             m = s * m;
         }
-        let own = Transform::from_matrix(m).ok_or_else(|| {
-            self.err(
-                steps.span(),
-                format!(
-                    "singular transform (determinant {}): it flattens the object",
-                    m.determinant()
-                ),
-            )
+        let own = Transform::try_from_matrix(m).map_err(|why| {
+            let message = match why {
+                Unusable::Flat { determinant } => {
+                    format!(
+                        "singular transform (determinant {determinant}): it flattens the object"
+                    )
+                }
+                Unusable::OutOfRange => "transform out of f32's range: its matrix, scale or \
+                                         inverse overflows (scales between about 1e-12 and \
+                                         1e12 are safe)"
+                    .to_string(),
+            };
+            self.err(steps.span(), message)
         })?;
         let Some(parent) = parent else {
             return Ok((!own.is_identity()).then_some(own));
@@ -961,8 +979,8 @@ impl Loader<'_> {
                 self.finite_vec(v1, span.clone(), "triangle vertex")?,
                 self.finite_vec(v2, span.clone(), "triangle vertex")?,
             );
-            if shape.double_area().is_nan() || shape.double_area() <= 1e-12 {
-                return Err(self.err(span, "degenerate triangle: its vertices are collinear"));
+            if let Some(why) = degenerate(&shape) {
+                return Err(self.err(span, format!("degenerate triangle: {why}")));
             }
             if let Some(uv) = t.uv {
                 let mut checked = [Vec2::ZERO; 3];
@@ -1039,11 +1057,8 @@ impl Loader<'_> {
                 })
             };
             let mut shape = Triangle::new(corner(face[0])?, corner(face[1])?, corner(face[2])?);
-            if shape.double_area().is_nan() || shape.double_area() <= 1e-12 {
-                return Err(self.err(
-                    span.clone(),
-                    format!("mesh face {k} is degenerate: its vertices are collinear"),
-                ));
+            if let Some(why) = degenerate(&shape) {
+                return Err(self.err(span.clone(), format!("mesh face {k} is degenerate: {why}")));
             }
             if m.uv.is_some() {
                 shape.uv = face.map(|i| uv[i as usize]);

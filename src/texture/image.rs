@@ -47,9 +47,13 @@ impl ImageMap {
         }
     }
 
-    /// Reads `path` (format by its extension) into linear texels.
+    /// Reads `path` (format by its extension) into linear texels. Without the image
+    /// crate's own cap on what a decoder may allocate (512 MiB): the scene loader checks
+    /// the decoded size against `--memory-limit` before it asks for this.
     pub fn load(path: &Path, encoding: Encoding) -> Result<ImageMap, String> {
-        let img = image::open(path).map_err(|e| e.to_string())?;
+        let mut reader = image::ImageReader::open(path).map_err(|e| e.to_string())?;
+        reader.no_limits();
+        let img = reader.decode().map_err(|e| e.to_string())?;
         let float_file = matches!(
             img.color(),
             image::ColorType::Rgb32F | image::ColorType::Rgba32F
