@@ -37,6 +37,14 @@ chosen=()
 for name in "${@:-${all[@]}}"; do
   if [[ $name == vector ]]; then chosen+=(looped unrolled); else chosen+=("$name"); fi
 done
+# Every name checked before anything runs: a run that stopped halfway would leave
+# `new` holding another build's results.
+for name in "${chosen[@]}"; do
+  case $name in
+    looped|unrolled|o2|o3|o3-nounroll|o3-native|lto) ;;
+    *) echo "unknown variant '$name' (known: vector ${all[*]})" >&2; exit 1 ;;
+  esac
+done
 export CRITERION_HOME="$PWD/target/criterion"
 for name in "${chosen[@]}"; do
   case $name in

@@ -22,8 +22,8 @@ use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_to_adjust, parse
 use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
 
-/// `eprintln!` that ignores a failed write: a closed stderr (`2>&- `, or a pipe whose
-/// reader has gone) must not turn an error into a panic and exit status 101.
+/// `eprintln!` that ignores a failed write: a stderr that is a pipe whose reader has
+/// gone (EPIPE) must not turn an error into a panic and exit status 101.
 macro_rules! report_to_stderr {
     ($($arg:tt)*) => {{
         let _ = writeln!(std::io::stderr(), $($arg)*);
@@ -647,7 +647,16 @@ fn run_aa(args: AaArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
-    check_writable(&args.output.join(format!("aa-{}.png", Sampler::NAMES[0])))?;
+    let stem = args
+        .scene
+        .file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy());
+    // Not `aa-<stem>.png`: for a scene named after a sampler that is one of the crops.
+    let grid = args.output.join(format!("aa-{stem}-grid.png"));
+    for name in Sampler::NAMES {
+        check_writable(&args.output.join(format!("aa-{name}.png")))?;
+    }
+    check_writable(&grid)?;
     let mut crops = Vec::new();
     for (name, sampler) in samplers {
         scene.settings.sampler = sampler;
@@ -668,15 +677,7 @@ fn run_aa(args: AaArgs) -> Result<()> {
         write_png(&args.output.join(format!("aa-{name}.png")), &crop)?;
         crops.push(crop);
     }
-    let stem = args
-        .scene
-        .file_stem()
-        .map_or_else(|| "scene".into(), |s| s.to_string_lossy());
-    // Not `aa-<stem>.png`: for a scene named after a sampler that is one of the crops.
-    write_png(
-        &args.output.join(format!("aa-{stem}-grid.png")),
-        &figures::tile(&crops, 5, 6),
-    )
+    write_png(&grid, &figures::tile(&crops, 5, 6))
 }
 
 /// The most worker threads `--threads` takes: far more than a machine has cores, and

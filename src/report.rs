@@ -438,15 +438,8 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
         "| vector extensions (default build) | {} |",
         isa(&machine.isa.build)
     )?;
-    // `Width::native` of a build with these extensions: the "packet" rows' width.
-    let has = |e: &str| machine.isa.build.contains(&e);
-    let width = if has("avx512f") {
-        16
-    } else if has("avx") {
-        8
-    } else {
-        4
-    };
+    // The "packet" rows' width: `Width::native` of a build with these extensions.
+    let width = crate::packet::Width::in_one_register(&machine.isa.build).lanes();
     writeln!(md, "| packet width (default build) | {width} lanes |")?;
     writeln!(md, "| rustc | {} |", machine.rustc)?;
     writeln!(md, "| flags (default build) | {} |\n", machine.flags)?;
@@ -914,12 +907,15 @@ pub fn write_report(results: &Results, machine: &Machine, out: &Path) -> Result<
 /// a difference within it is no finding.
 fn unrolling_against_the_thesis(r: f64, drift: Option<f64>) -> String {
     let within = drift.filter(|&d| (r - 1.0).abs() <= d);
-    let between_runs = |d: f64| {
-        format!(
+    let between_runs = |d: f64| match d < 0.005 {
+        true => "the same render (the reference tracer, scene 3, `single`) took the same \
+                 time, within 0.5 %, in every group's run"
+            .to_string(),
+        false => format!(
             "the same render (the reference tracer, scene 3, `single`) took up to {:.0} % \
              longer in one group's run than in another's",
             d * 100.0
-        )
+        ),
     };
     if let Some(d) = within {
         return format!(

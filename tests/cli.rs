@@ -415,8 +415,8 @@ fn hdr_and_exr_hold_linear_floats() {
         assert!(out.status.success(), "{}", stderr(&out));
         let img = image::open(dir.join(name)).unwrap().into_rgb32f();
         // RGBE keeps 8 bits of mantissa to the largest channel's exponent: 40 < 2⁶, so
-        // steps of 64/256 (half a step, rounding).
-        let tolerance = if name.ends_with("hdr") { 0.125 } else { 0.0 };
+        // steps of 64/256, which the encoder truncates to.
+        let tolerance = if name.ends_with("hdr") { 0.25 } else { 0.0 };
         for p in img.pixels() {
             for (got, want) in p.0.iter().zip([2.5, 40.0, 0.3]) {
                 assert!((got - want).abs() <= tolerance, "{name}: {:?}", p.0);
@@ -539,14 +539,16 @@ fn endless_scene_files_and_closed_stderr_fail_cleanly() {
         ),
         "{err}"
     );
-    let mut child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+    // A pipe whose reader is gone before raypack starts: its error message meets EPIPE.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let status = Command::new(env!("CARGO_BIN_EXE_raypack"))
         .current_dir(&dir)
         .args(["render", "nowhere.toml"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
+        .stderr(writer)
+        .status()
         .unwrap();
-    drop(child.stderr.take());
-    assert_eq!(child.wait().unwrap().code(), Some(1));
+    assert_eq!(status.code(), Some(1));
 }
 
 #[test]

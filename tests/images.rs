@@ -374,9 +374,9 @@ fn beer_law_through_nested_media() {
     }
 }
 
-/// Adaptive depth control ends only paths that can no longer change a pixel by a code
-/// value, also under an HDR probe whose sun is 60 times brighter than 1: scenes 1 and 2
-/// render within one code value of the same scenes without it (a bailout of 1e-9, so
+/// Adaptive depth control changes no pixel of scenes 1 and 2 by more than a code value,
+/// under an HDR probe whose sun is 60 times brighter than 1: they render within one code
+/// value of the same scenes without it (a bailout of 1e-9, so
 /// that only the depth limit ends paths). With the cutoff not scaled by the scene's
 /// brightest radiance, their glass lost glints by many code values.
 #[test]
@@ -456,7 +456,7 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scenes/scene3.toml",
             small("scenes/scene3.toml", 64, 48),
-            0xec76_7032_0186_1030_u64,
+            0x6909_77fb_253d_a0d3_u64,
         ),
         (
             "scenes/scene5.toml",
@@ -466,7 +466,7 @@ fn every_vector_type_renders_the_same_bits() {
         (
             "scene 3, lens and glossy",
             blurred,
-            0x03eb_e04c_7841_0423_u64,
+            0xf014_1240_227d_08ff_u64,
         ),
     ];
     let bless = std::env::var_os("RAYPACK_BLESS").is_some();

@@ -154,7 +154,7 @@ fn tables_and_charts_carry_the_numbers_over() {
 
     // The same render (reference, scene 3, single) took 80 ms in every group here.
     assert!(
-        md.contains("(The builds ran separately; the same render (the reference tracer, scene 3, `single`) took up to 0 % longer"),
+        md.contains("(The builds ran separately; the same render (the reference tracer, scene 3, `single`) took the same time, within 0.5 %, in every group's run.)"),
         "{md}"
     );
     // The machine table names the default build's packet width (SSE2 here: 4 lanes).

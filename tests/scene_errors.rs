@@ -77,7 +77,29 @@ fn radius_not_positive() {
     assert_error(&src, 6, 10, "cylinder radius must be greater than 0");
     // A radius whose square overflows would make a sphere that nothing hits.
     let src = format!("{CAMERA}[[sphere]]\nradius = 1e30\n");
-    assert_error(&src, 6, 10, "sphere radius must be at most about 1.8e19");
+    assert_error(
+        &src,
+        6,
+        10,
+        "sphere radius 1000000000000000000000000000000 is too large",
+    );
+    // Shrunk by a transform, the object-space ray is longer: 1e18 fits alone, not so.
+    let src = format!("{CAMERA}[[sphere]]\nradius = 1e18\n");
+    parse_scene(&src, Path::new("ok.toml")).unwrap();
+    let shrunk = format!("{src}transform = [{{ scale = 0.01 }}]\n");
+    assert_error(
+        &shrunk,
+        6,
+        10,
+        "sphere radius 1000000000000000000 is too large",
+    );
+    let src = format!("{CAMERA}[[cylinder]]\nradius = 1e30\n");
+    assert_error(
+        &src,
+        6,
+        10,
+        "cylinder radius 1000000000000000000000000000000 is too large",
+    );
 }
 
 /// Values beyond f32's range are named as such, not as flat or collinear shapes.
@@ -86,6 +108,8 @@ fn out_of_range_transforms_and_triangles_say_so() {
     let src = format!(
         "{CAMERA}[[sphere]]\nradius = 1\ntransform = [{{ scale = [1e20, 1e20, 1e-20] }}]\n"
     );
+    assert_error(&src, 7, 13, "transform out of f32's range");
+    let src = format!("{CAMERA}[[sphere]]\nradius = 1\ntransform = [{{ scale = 1e-15 }}]\n");
     assert_error(&src, 7, 13, "transform out of f32's range");
     let src = format!("{CAMERA}[[sphere]]\nradius = 1\ntransform = [{{ scale = [1, 1, 0] }}]\n");
     assert_error(&src, 7, 13, "singular transform (determinant 0)");

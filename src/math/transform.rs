@@ -43,14 +43,18 @@ impl Transform {
         if !m.is_finite() {
             return Err(Unusable::OutOfRange);
         }
-        let bound = m.x_axis.truncate().length()
-            * m.y_axis.truncate().length()
-            * m.z_axis.truncate().length();
+        let lengths = [m.x_axis, m.y_axis, m.z_axis].map(|a| a.truncate().length());
+        let bound = lengths[0] * lengths[1] * lengths[2];
         let det = m.determinant();
-        if !(bound.is_finite() && det.is_finite()) {
+        if lengths.contains(&0.0) {
+            return Err(Unusable::Flat { determinant: det });
+        }
+        // Three non-zero axes whose product over- or underflows: a scale f32 cannot
+        // hold (1e-15 on every axis, say), not a flattening.
+        if !(bound.is_finite() && bound > 0.0 && det.is_finite()) {
             return Err(Unusable::OutOfRange);
         }
-        if !(bound > 0.0 && det.abs() > 1e-6 * bound) {
+        if det.abs() <= 1e-6 * bound {
             return Err(Unusable::Flat { determinant: det });
         }
         let inv = m.inverse();

@@ -72,12 +72,20 @@ impl Width {
         Width::ALL.into_iter().find(|w| w.lanes() == lanes)
     }
 
-    /// The widest packet this build runs in one register: 16 with AVX-512, 8 with AVX,
-    /// else 4 (SSE). Wider packets still work everywhere (`wide` emulates them).
+    /// The widest packet this build runs in one register ([`Width::in_one_register`] of
+    /// the extensions it was compiled for). Wider packets still work everywhere (`wide`
+    /// emulates them).
     pub fn native() -> Width {
-        if cfg!(target_feature = "avx512f") {
+        Width::in_one_register(&crate::stats::Isa::detect().build)
+    }
+
+    /// The widest packet one register holds in a build for the vector extensions
+    /// `extensions` (as [`crate::stats::Isa`] names them): 16 with AVX-512, 8 with AVX,
+    /// else 4 (SSE).
+    pub fn in_one_register(extensions: &[&str]) -> Width {
+        if extensions.contains(&"avx512f") {
             Width::W16
-        } else if cfg!(target_feature = "avx") {
+        } else if extensions.contains(&"avx") {
             Width::W8
         } else {
             Width::W4

@@ -219,6 +219,35 @@ impl Loader<'_> {
         }
     }
 
+    /// A sphere's or cylinder's radius, which the intersectors square and multiply by a
+    /// ray's squared length in object space (up to the square of the largest stretch
+    /// of `xf`'s world-to-object map): refused where that product could overflow, and
+    /// the shape would vanish.
+    fn check_radius(
+        &self,
+        span: Range<usize>,
+        what: &str,
+        radius: f32,
+        xf: &Option<Transform>,
+    ) -> Result<()> {
+        let stretch = xf.map_or(1.0, |t| {
+            let m = t.to_object;
+            let axes = [m.x_axis, m.y_axis, m.z_axis].map(|a| a.truncate().length());
+            axes[0] + axes[1] + axes[2]
+        });
+        // A margin of 16 for the products beside it (|l|², the quadratic's terms).
+        match (16.0 * (radius * stretch).powi(2)).is_finite() {
+            true => Ok(()),
+            false => Err(self.err(
+                span,
+                format!(
+                    "{what} radius {radius} is too large for f32 in its object space (at \
+                     most about 1e18 for an untransformed {what}): its square overflows"
+                ),
+            )),
+        }
+    }
+
     fn positive_or(&self, v: &Option<Spanned<f32>>, default: f32, what: &str) -> Result<f32> {
         v.as_ref().map_or(Ok(default), |v| self.positive(v, what))
     }
@@ -340,7 +369,8 @@ impl Loader<'_> {
         self.children(root, desc.children())?;
 
         let (path, source, limits) = (self.path, self.source, self.limits);
-        let brightest = Scene::brightest_of(ambient, &background, &lights, &area_lights);
+        let brightest =
+            Scene::brightest_of(ambient, &background, &lights, &area_lights, &self.materials);
         let scene = Scene {
             brightest,
             settings,
@@ -905,19 +935,12 @@ impl Loader<'_> {
         } = children;
         for s in spheres {
             let (span, s): (_, &SphereDesc) = (s.span(), s.get_ref());
-            let radius = self.positive(&s.radius, "sphere radius")?;
-            // The intersector works with the radius squared.
-            if !(radius * radius).is_finite() {
-                return Err(self.err(
-                    s.radius.span(),
-                    format!("sphere radius must be at most about 1.8e19 (its square overflows), got {radius}"),
-                ));
-            }
             let shape = Sphere {
                 center: self.finite_vec(s.center, span, "sphere center")?,
-                radius,
+                radius: self.positive(&s.radius, "sphere radius")?,
             };
             let (xf, mat) = self.placement(&s.transform, &s.material, inherited)?;
+            self.check_radius(s.radius.span(), "sphere", shape.radius, &xf)?;
             let o = self.place(shape, xf, mat);
             self.objects.spheres.push(o);
         }
@@ -962,12 +985,14 @@ impl Loader<'_> {
         for c in cylinders {
             let (span, c): (_, &CylinderDesc) = (c.span(), c.get_ref());
             let shape = Cylinder {
-                center: self.finite_vec(c.center, span, "cylinder center")?,
+                center: self.finite_vec(c.center, span.clone(), "cylinder center")?,
                 radius: self.positive_or(&c.radius, 1.0, "cylinder radius")?,
                 half_height: 0.5 * self.positive_or(&c.height, 1.0, "cylinder height")?,
                 open: c.open,
             };
             let (xf, mat) = self.placement(&c.transform, &c.material, inherited)?;
+            let at = c.radius.as_ref().map_or(span.clone(), |r| r.span());
+            self.check_radius(at, "cylinder", shape.radius, &xf)?;
             let o = self.place(shape, xf, mat);
             self.objects.cylinders.push(o);
         }

@@ -238,7 +238,8 @@ pub struct RenderSettings {
     /// Adaptive depth control (POV-Ray's `adc_bailout`): a reflection or refraction ray
     /// is not traced when every channel of its path's attenuation — the product of the
     /// reflectances, transmittances and absorptions since the camera — times the scene's
-    /// [`brightest`](Scene::brightest) radiance is below this ([`Scene::cutoff`]).
+    /// [`brightest`](Scene::brightest) radiance and the exposure is below this
+    /// ([`Scene::cutoff`]).
     pub bailout: f32,
     pub sampler: Sampler,
     pub seed: u64,
@@ -253,9 +254,9 @@ impl RenderSettings {
     pub const MAX_SAMPLES: u32 = 4_096;
     /// Deeper recursion than this is refused (the reference tracer recurses on the stack).
     pub const MAX_DEPTH: u32 = 64;
-    /// The default [`RenderSettings::bailout`]: a path that can no longer change an 8-bit
-    /// pixel by a whole code value ends (of a scene lit in [0, 1]; brighter light, an HDR
-    /// probe's sun say, lowers the cutoff in proportion: [`Scene::cutoff`]).
+    /// The default [`RenderSettings::bailout`]: a path that can no longer add a whole
+    /// code value of linear 8-bit to a pixel ends (brighter light, an HDR probe's sun
+    /// say, lowers the cutoff in proportion: [`Scene::cutoff`]).
     pub const BAILOUT: f32 = 1.0 / 255.0;
 
     /// Checks one side of the image (`what` is "width" or "height").
@@ -297,41 +298,52 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
     pub objects: Objects,
-    /// The brightest radiance a path can pick up, as a scale for adaptive depth control:
-    /// the larger of 1, the background's brightest channel (a probe's brightest texel
-    /// times its intensity) and the lights' brightest channels summed (ambient, point
-    /// and area lights: a surface may see them all). From [`Scene::brightest_of`].
+    /// A bound on the radiance a ray can bring back, as the scale of adaptive depth
+    /// control: the larger of 1, the background's brightest channel (a probe's brightest
+    /// texel times its intensity) and the lights' brightest channels summed (ambient,
+    /// point and area lights: a surface may see them all) times one plus the brightest
+    /// specular channel of any material (Lambert's share is at most 1, Blinn's highlight
+    /// adds up to the specular colour). From [`Scene::brightest_of`].
     pub brightest: f32,
 }
 
 impl Scene {
     /// [`Scene::brightest`] of a scene lit by `ambient`, `lights` and `area_lights`
-    /// under `background`.
+    /// under `background`, whose materials are `materials`.
     pub fn brightest_of(
         ambient: Rgb,
         background: &Background,
         lights: &[PointLight],
         area_lights: &[AreaLight],
+        materials: &[Material],
     ) -> f32 {
         let sky = match background {
             Background::Constant(c) => c.max_element(),
             Background::Probe { map, intensity, .. } => map.max_texel().max_element() * intensity,
         };
-        let lit = ambient.max_element()
+        let lights = ambient.max_element()
             + lights.iter().map(|l| l.color.max_element()).sum::<f32>()
             + area_lights
                 .iter()
                 .map(|l| l.color.max_element())
                 .sum::<f32>();
-        1.0f32.max(sky).max(lit)
+        let specular = materials
+            .iter()
+            .map(|m| m.specular.max_element())
+            .fold(0.0, f32::max);
+        1.0f32.max(sky).max(lights * (1.0 + specular))
     }
 
     /// The attenuation below which, in every channel, a path ends (adaptive depth
-    /// control): the bailout over the brightest radiance, so that what a dropped path
-    /// could still have added stays below the bailout whatever the scene's light.
+    /// control): the bailout over the brightest radiance times the tone map's exposure,
+    /// so that what a dropped path could still have added to a pixel, exposed and before
+    /// the tone curve, stays below the bailout.
     #[inline]
     pub fn cutoff(&self) -> f32 {
-        self.settings.bailout / self.brightest
+        let exposure = match self.settings.tone_map {
+            ToneMap::Clamp { exposure } | ToneMap::Reinhard { exposure } => exposure,
+        };
+        self.settings.bailout / (self.brightest * exposure)
     }
 
     /// Every image map the scene holds, each once (textures, height maps and the probe
@@ -395,12 +407,27 @@ mod tests {
         let area = AreaLight::new(Vec3::ZERO, Vec3::X, Vec3::Z, Rgb::new(0.2, 3.0, 0.1), 2);
         let sky = Background::Constant(Rgb::new(0.1, 0.2, 0.3));
         let dim = [light(Rgb::splat(0.2))];
-        assert_eq!(Scene::brightest_of(Rgb::splat(0.1), &sky, &dim, &[]), 1.0);
+        let shiny = |ks: Rgb| Material {
+            specular: ks,
+            ..Material::default_matte()
+        };
+        let matte = [Material::default_matte()];
+        assert_eq!(
+            Scene::brightest_of(Rgb::splat(0.1), &sky, &dim, &[], &matte),
+            1.0
+        );
         let lights = [light(Rgb::new(1.0, 0.5, 0.0)), light(Rgb::splat(0.4))];
-        let lit = Scene::brightest_of(Rgb::splat(0.1), &sky, &lights, &[area]);
+        let lit = Scene::brightest_of(Rgb::splat(0.1), &sky, &lights, &[area], &matte);
         assert!((lit - (0.1 + 1.0 + 0.4 + 3.0)).abs() < 1e-6, "{lit}");
+        // A highlight adds up to the brightest specular channel of any material.
+        let materials = [shiny(Rgb::new(0.2, 0.5, 0.1)), Material::default_matte()];
+        let lit = Scene::brightest_of(Rgb::splat(0.1), &sky, &lights, &[area], &materials);
+        assert!((lit - 4.5 * 1.5).abs() < 1e-5, "{lit}");
         let sun = Background::Constant(Rgb::new(60.0, 50.0, 40.0));
-        assert_eq!(Scene::brightest_of(Rgb::ZERO, &sun, &lights, &[]), 60.0);
+        assert_eq!(
+            Scene::brightest_of(Rgb::ZERO, &sun, &lights, &[], &matte),
+            60.0
+        );
     }
     use crate::math::Mat4;
 

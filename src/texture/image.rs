@@ -109,12 +109,16 @@ impl ImageMap {
         self.filter(self.footprint(uv, wrap_u, wrap_v))
     }
 
-    /// The texels [`ImageMap::bilinear`] reads at `uv`, and their weights. A uv so far
-    /// out that its texel coordinate is not finite (an overflow, or a NaN) reads the
-    /// first texel: it has no fraction left to filter by, and must not make a NaN.
+    /// The texels [`ImageMap::bilinear`] reads at `uv`, and their weights. A texel
+    /// coordinate that overflows reads as the largest finite one of its sign (the last
+    /// texel when clamped), a NaN one as 0: it has no fraction left to filter by, and
+    /// must not make a NaN.
     #[inline]
     pub fn footprint(&self, uv: Vec2, wrap_u: Wrap, wrap_v: Wrap) -> Footprint {
-        let finite = |c: f32| if c.is_finite() { c } else { 0.0 };
+        let finite = |c: f32| match c.is_nan() {
+            true => 0.0,
+            false => c.clamp(-f32::MAX, f32::MAX),
+        };
         let x = finite(uv.x * self.width as f32 - 0.5);
         let y = finite(uv.y * self.height as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
@@ -220,10 +224,15 @@ mod tests {
     }
 
     /// A uv whose texel coordinate overflows, or is NaN, reads a texel, not a NaN; a
-    /// huge finite one has no fraction left and reads a whole texel.
+    /// huge finite one has no fraction left and reads a whole texel. Clamped, the far
+    /// edges read the edge texels.
     #[test]
     fn uv_beyond_precision_reads_a_texel() {
         let m = ramp();
+        let clamped = |u: f32| m.bilinear(Vec2::new(u, u), Wrap::Clamp, Wrap::Clamp);
+        assert_eq!(clamped(f32::INFINITY), m.texel(3, 2));
+        assert_eq!(clamped(f32::MAX), m.texel(3, 2));
+        assert_eq!(clamped(f32::NEG_INFINITY), m.texel(0, 0));
         for u in [f32::MAX, -f32::MAX, f32::INFINITY, f32::NAN, 1e30] {
             for wrap in [Wrap::Repeat, Wrap::Clamp] {
                 let c = m.bilinear(Vec2::new(u, u), wrap, wrap);
