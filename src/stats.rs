@@ -104,25 +104,47 @@ pub struct Isa {
     pub build: Vec<&'static str>,
 }
 
+/// Calls the macro `$m` with the vector extensions [`Isa`] reports, so that both of its
+/// lists name the same ones.
+macro_rules! each_extension {
+    ($m:ident) => {
+        $m!(
+            "sse2", "sse4.1", "avx", "avx2", "fma", "avx512f", "avx512vl"
+        )
+    };
+}
+
 impl Isa {
     pub fn detect() -> Isa {
         let mut cpu = Vec::new();
-        let mut build = Vec::new();
-        macro_rules! check {
+        macro_rules! detect {
             ($($f:tt),*) => {$(
                 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
                 if std::arch::is_x86_feature_detected!($f) {
                     cpu.push($f);
                 }
+            )*};
+        }
+        each_extension!(detect);
+        Isa {
+            cpu,
+            build: Isa::built_for(),
+        }
+    }
+
+    /// The extensions this build was compiled for (known at compile time: nothing is
+    /// detected).
+    pub fn built_for() -> Vec<&'static str> {
+        let mut build = Vec::new();
+        macro_rules! built {
+            ($($f:tt),*) => {$(
                 if cfg!(target_feature = $f) {
                     build.push($f);
                 }
             )*};
         }
-        check!(
-            "sse2", "sse4.1", "avx", "avx2", "fma", "avx512f", "avx512vl"
-        );
-        Isa { cpu, build }
+        each_extension!(built);
+        build
     }
 }
 

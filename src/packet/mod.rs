@@ -76,7 +76,7 @@ impl Width {
     /// the extensions it was compiled for). Wider packets still work everywhere (`wide`
     /// emulates them).
     pub fn native() -> Width {
-        Width::in_one_register(&crate::stats::Isa::detect().build)
+        Width::in_one_register(&crate::stats::Isa::built_for())
     }
 
     /// The widest packet one register holds in a build for the vector extensions

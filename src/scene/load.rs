@@ -23,7 +23,6 @@ use crate::budget::{Bytes, Estimate, Limits};
 use crate::camera::{Camera, Lens, Projection};
 use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
-
 use crate::math::{Mat4, Rgb, Transform, Unusable, Vec2, Vec3, to_glam};
 use crate::render::Threads;
 use crate::sampler::{Sampler, SamplerParams};
