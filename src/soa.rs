@@ -4,8 +4,8 @@
 //! traversal loop reads plain floats, chases no pointer and calls no trait object. Each
 //! kind holds its world-space primitives apart from the transformed ones, which keep their
 //! object-space parameters and world-to-object map (also as arrays); consecutive ones
-//! that share a map (a mesh's faces) form a run, into whose space a packet is carried
-//! once.
+//! that share a map (a mesh's faces) form a span, into whose space a packet is carried
+//! once; the spans keep the scene model's order, the order the reference tracer tests in.
 //!
 //! Traversal ([`Soa::closest`], [`Soa::occluded`]) runs one packet of rays against every
 //! primitive with the lane-generic `hit` kernels of [`crate::geometry`], the very
@@ -212,9 +212,20 @@ pub struct KindBuffer<P> {
     pub placed: P,
     pub placed_index: Vec<u32>,
     pub to_object: Affines,
-    /// The placed primitives in runs that share one transform (a mesh's faces, say), so
-    /// that a packet is carried into their space once per run.
-    pub placed_runs: Vec<Range<usize>>,
+    /// Both lists in the scene model's order, as spans of consecutive primitives: world
+    /// ones, or placed ones that share one transform (a mesh's faces, say), so that a
+    /// packet is carried into their space once per span. Traversed in this order, the
+    /// primitives are tested in the order the reference tracer tests them, and of two
+    /// hits at exactly the same distance (coincident surfaces) both keep the first.
+    pub spans: Vec<Span>,
+}
+
+/// Consecutive primitives of a [`KindBuffer`]: rows of its world buffer, or of its placed
+/// buffer under one transform.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Span {
+    World(Range<usize>),
+    Placed(Range<usize>),
 }
 
 impl<P: Primitives> KindBuffer<P> {
@@ -223,15 +234,22 @@ impl<P: Primitives> KindBuffer<P> {
         for (index, o) in objects.iter().enumerate() {
             match &o.transform {
                 None => {
+                    let i = b.world.len();
+                    match b.spans.last_mut() {
+                        Some(Span::World(span)) => span.end = i + 1,
+                        _ => b.spans.push(Span::World(i..i + 1)),
+                    }
                     b.world.push(&o.shape);
                     b.world_index.push(index as u32);
                 }
                 Some(xf) => {
                     let to_object = Affine::from_mat4(&xf.to_object);
                     let i = b.placed.len();
-                    match b.placed_runs.last_mut() {
-                        Some(run) if b.to_object.get(run.start) == to_object => run.end = i + 1,
-                        _ => b.placed_runs.push(i..i + 1),
+                    match b.spans.last_mut() {
+                        Some(Span::Placed(span)) if b.to_object.get(span.start) == to_object => {
+                            span.end = i + 1
+                        }
+                        _ => b.spans.push(Span::Placed(i..i + 1)),
                     }
                     b.placed.push(&o.shape);
                     b.placed_index.push(index as u32);
@@ -253,15 +271,21 @@ impl<P: Primitives> KindBuffer<P> {
     /// Narrows `closest` to this kind's primitives, recording `kind` where they win.
     #[inline(always)]
     fn closest<L: Lanes>(&self, kind: Kind, rays: &Rays<V3<L>>, closest: &mut Closest<L>) {
-        for i in 0..self.world.len() {
-            let t = self.world.hit(i, rays, closest.t);
-            closest.update(t, kind, self.world_index[i]);
-        }
-        for run in &self.placed_runs {
-            let local = self.to_object.get(run.start).rays(rays);
-            for i in run.clone() {
-                let t = self.placed.hit(i, &local, closest.t);
-                closest.update(t, kind, self.placed_index[i]);
+        for span in &self.spans {
+            match span {
+                Span::World(span) => {
+                    for i in span.clone() {
+                        let t = self.world.hit(i, rays, closest.t);
+                        closest.update(t, kind, self.world_index[i]);
+                    }
+                }
+                Span::Placed(span) => {
+                    let local = self.to_object.get(span.start).rays(rays);
+                    for i in span.clone() {
+                        let t = self.placed.hit(i, &local, closest.t);
+                        closest.update(t, kind, self.placed_index[i]);
+                    }
+                }
             }
         }
     }
@@ -271,21 +295,27 @@ impl<P: Primitives> KindBuffer<P> {
     #[inline(always)]
     fn occlude<L: Lanes>(&self, rays: &Rays<V3<L>>, t_max: L, blocked: &mut L::Mask, full: u32) {
         let miss = L::splat(MISS);
-        for i in 0..self.world.len() {
+        for span in &self.spans {
             if blocked.bits() == full {
                 return;
             }
-            *blocked = *blocked | self.world.hit(i, rays, t_max).lt(miss);
-        }
-        for run in &self.placed_runs {
-            if blocked.bits() == full {
-                return;
-            }
-            let local = self.to_object.get(run.start).rays(rays);
-            for i in run.clone() {
-                *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
-                if blocked.bits() == full {
-                    return;
+            match span {
+                Span::World(span) => {
+                    for i in span.clone() {
+                        *blocked = *blocked | self.world.hit(i, rays, t_max).lt(miss);
+                        if blocked.bits() == full {
+                            return;
+                        }
+                    }
+                }
+                Span::Placed(span) => {
+                    let local = self.to_object.get(span.start).rays(rays);
+                    for i in span.clone() {
+                        *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
+                        if blocked.bits() == full {
+                            return;
+                        }
+                    }
                 }
             }
         }
@@ -447,7 +477,7 @@ mod tests {
     }
 
     #[test]
-    fn faces_under_one_transform_form_one_run() {
+    fn spans_keep_the_model_order_and_faces_under_one_transform_form_one() {
         let moved = |x: f32| {
             let m = Mat4::from_translation(glam::Vec3::new(x, 0.0, 0.0));
             Some(Transform::from_matrix(m).unwrap())
@@ -459,21 +489,41 @@ mod tests {
                 Vec3::new(k, 1.0, -1.0),
             )
         };
-        // Three faces of one mesh, one face elsewhere, then one under the first
-        // transform again: runs are of consecutive faces.
-        let faces = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (0.0, 5.0), (3.0, 0.0)];
+        // Three faces of one mesh, one face elsewhere, one under the first transform
+        // again, then two in world space between two more of the mesh's: spans are of
+        // consecutive faces, in the model's order.
+        let faces = [
+            (0.0, moved(0.0)),
+            (1.0, moved(0.0)),
+            (2.0, moved(0.0)),
+            (0.0, moved(5.0)),
+            (3.0, moved(0.0)),
+            (4.0, None),
+            (5.0, None),
+            (6.0, moved(0.0)),
+        ];
         let objects: Vec<Object<Triangle>> = faces
             .into_iter()
             .enumerate()
-            .map(|(id, (k, x))| Object {
+            .map(|(id, (k, transform))| Object {
                 shape: face(k),
-                transform: moved(x),
+                transform,
                 material: 0,
                 id: id as u32,
             })
             .collect();
         let buffer = KindBuffer::<Triangles>::new(&objects);
-        assert_eq!(buffer.placed_runs, [0..3, 3..4, 4..5]);
-        assert_eq!(buffer.placed_index, [0, 1, 2, 3, 4]);
+        assert_eq!(
+            buffer.spans,
+            [
+                Span::Placed(0..3),
+                Span::Placed(3..4),
+                Span::Placed(4..5),
+                Span::World(0..2),
+                Span::Placed(5..6)
+            ]
+        );
+        assert_eq!(buffer.placed_index, [0, 1, 2, 3, 4, 7]);
+        assert_eq!(buffer.world_index, [5, 6]);
     }
 }

@@ -102,6 +102,78 @@ fn scene5_matches_the_reference() {
     check_scene_under_every_sampler("scenes/scene5.toml");
 }
 
+/// Coincident surfaces, each pair one placed under a transform and one in world space (a
+/// plane moved along itself over a plane, a sphere moved to where another is), in both
+/// orders: every tracer and width tests the primitives of a kind in the scene's order,
+/// so they all keep the same one of two hits at exactly the same distance — the first
+/// listed, for the planes.
+#[test]
+fn coincident_surfaces_give_every_tracer_the_same_hit() {
+    let text = r#"
+ambient = 1
+[render]
+width = 48
+height = 36
+[camera]
+position = [0, 2, 5]
+look_at = [0, 0.5, 0]
+[background]
+color = [0, 0, 0]
+[material.red]
+diffuse = [1, 0, 0]
+[material.blue]
+diffuse = [0, 0, 1]
+[material.green]
+diffuse = [0, 1, 0]
+[material.white]
+diffuse = [1, 1, 1]
+[[plane]]
+normal = [0, 1, 0]
+material = "red"
+transform = [{ translate = [1, 0, 0] }]
+[[plane]]
+normal = [0, 1, 0]
+material = "blue"
+[[sphere]]
+center = [-1, 1, 0]
+radius = 0.5
+material = "green"
+[[sphere]]
+center = [0, 0, 0]
+radius = 0.5
+material = "white"
+transform = [{ translate = [-1, 1, 0] }]
+[[sphere]]
+center = [0, 0, 0]
+radius = 0.5
+material = "white"
+transform = [{ translate = [1, 1, 0] }]
+[[sphere]]
+center = [1, 1, 0]
+radius = 0.5
+material = "green"
+"#;
+    let scene = parse_scene(text, Path::new("coincident.toml")).unwrap();
+    let threads = Threads::new(1);
+    let reference = image(&scene, Tracer::reference(), threads);
+    let floor = reference.pixels.last().unwrap().to_array();
+    assert_eq!(floor, [1.0, 0.0, 0.0], "the first plane listed is kept");
+    assert!(
+        reference
+            .pixels
+            .iter()
+            .all(|p| p.to_array() != [0.0, 0.0, 1.0]),
+        "the second plane is never seen"
+    );
+    for width in Width::ALL {
+        let packet = image(&scene, Tracer::Packet(width), threads);
+        assert!(
+            packet == reference,
+            "W = {width:?}: not the reference's hits"
+        );
+    }
+}
+
 /// A scene of `n` random objects of every kind, each under a random scale, rotation and
 /// translation, with random matte, mirror, glossy and glass materials, seeded by `seed`.
 fn random_scene(seed: u64, n: usize) -> String {
