@@ -1,7 +1,10 @@
 //! Numerical robustness: a scene far from the origin renders like the same scene at the
 //! origin (no shadow acne from self-intersection, no light leaking through), and rays
 //! aimed exactly at the shared edges and vertices of a closed mesh never pass between its
-//! triangles.
+//! triangles. And bounded ray trees: adaptive depth control ends paths whose attenuation
+//! falls below the bailout, a glossy path splits at its first glossy bounce only, and
+//! glass between mirrors, which splits at every crossing, grows with the depth
+//! polynomially, not as 2^depth.
 
 use std::path::Path;
 
@@ -234,4 +237,41 @@ fn glossy_mirrors_facing_each_other_split_once_not_at_every_bounce() {
     // Two lobe samples at the first bounce, then each goes on alone: 0.9⁵² ≥ 1/255 >
     // 0.9⁵³, so 2 × 52 rays a pixel, where splitting at every bounce would make 2⁵³.
     assert_eq!(reflections_per_pixel(&facing_mirrors(0.9, 0.5, 2)), 2 * 52);
+}
+
+/// A Fresnel glass slab between two perfect mirrors, the camera between them looking at
+/// the slab: every crossing splits a path in two, so without adaptive depth control the
+/// tree would grow as 2^depth. The secondary rays per pixel (both tracers agree) at
+/// depths 32 and 64.
+fn glass_between_mirrors() -> [f64; 2] {
+    let src = "[render]\nwidth = 8\nheight = 6\nmax_depth = 64\n\
+         [camera]\nposition = [0, 0, 0]\nlook_at = [1, 0.1, 0]\nfov = 40\n\
+         [[light]]\nposition = [0, 5, 0]\n\
+         [material.mirror]\ndiffuse = 0\nreflect = 1\n\
+         [material.glass]\ntransmit = 1\nior = 1.5\nfresnel = true\n\
+         [[plane]]\nnormal = [1, 0, 0]\npoint = [-2, 0, 0]\nmaterial = \"mirror\"\n\
+         [[plane]]\nnormal = [-1, 0, 0]\npoint = [2, 0, 0]\nmaterial = \"mirror\"\n\
+         [[box]]\ncenter = [1, 0, 0]\nsize = [0.5, 10, 10]\nmaterial = \"glass\"\n";
+    let mut scene = raypack::scene::parse_scene(src, Path::new("glass.toml")).unwrap();
+    [32, 64].map(|depth| {
+        scene.settings.max_depth = depth;
+        let [a, b] = [Tracer::reference(), Tracer::packet()].map(|t| {
+            let counts = render(&scene, t, Threads::new(1), &|| {}).unwrap().1;
+            counts.reflection + counts.refraction
+        });
+        assert_eq!(a, b, "depth {depth}: the tracers spawn the same rays");
+        a as f64 / 48.0
+    })
+}
+
+#[test]
+fn glass_between_mirrors_grows_with_the_depth_polynomially() {
+    // Near normal incidence the glass reflects 4 %: 0.04² is below the bailout, so a
+    // path survives at most one of the weak reflections. Its paths are then the strong
+    // one and one per crossing, each at most `depth` long: at most the square of the
+    // depth, 4× from depth 32 to 64, where 2^depth would be 2³²× (measured: 303 and 742
+    // secondary rays per pixel).
+    let [d32, d64] = glass_between_mirrors();
+    assert!(d32 > 64.0, "paths split: {d32} rays a pixel at depth 32");
+    assert!(d64 > d32 && d64 <= 4.0 * d32, "{d32} → {d64} rays a pixel");
 }
