@@ -217,7 +217,7 @@ enum StatsFormat {
     Json,
 }
 
-/// Set by the Ctrl-C (SIGINT) handler; the render stops at the next row or chunk.
+/// Set by the Ctrl-C (SIGINT) handler; the render stops at the next tile or chunk.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Exit status of a render stopped by Ctrl-C (128 + SIGINT, as shells report it).

@@ -46,7 +46,7 @@ use crate::math::lanes::{LaneMask, Lanes, Rays};
 use crate::math::{Ray, Rgb, SampleRng, Vec3};
 use crate::sampler::Sample;
 use crate::scene::{ObjectId, Scene};
-use crate::shading::MaterialId;
+use crate::shading::{self, MaterialId};
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
@@ -400,7 +400,7 @@ fn shade<L: Lanes>(
         // rays of one sample may share the packet).
         let f = whitted::frame(h.p, h.normal, h.normal, rays.dir);
         let weights = queue.weights(start);
-        let ambient = whitted::ambient(h.absorbed, scene.ambient, h.diffuse);
+        let ambient = shading::ambient_lanes(h.absorbed, scene.ambient, h.diffuse);
         let slots = queue.slots(start);
         // The misses take a constant background lane-wise; a probe's (looked up above
         // for the whole packet) is added ray by ray.

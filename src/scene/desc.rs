@@ -3,7 +3,7 @@
 //! their byte span (`Spanned`) so the loader can point at them.
 //!
 //! Objects are listed per kind (`[[sphere]]`, `[[box]]`, …) at the top level and inside
-//! `[[group]]`s, which nest to any depth (`[[group.group.box]]`).
+//! `[[group]]`s, which nest up to 64 deep (`[[group.group.box]]`).
 
 use std::collections::BTreeMap;
 use std::fmt;

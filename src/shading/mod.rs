@@ -12,6 +12,13 @@ pub use material::{Material, MaterialId};
 use crate::math::lanes::{LaneMask, Lanes, V3};
 use crate::math::{Rgb, Vec3};
 
+/// The ambient term `absorbed ⊗ ambient ⊗ diffuse` (SPEC.md §2), on lanes: `absorbed` is
+/// what the medium the ray crossed let through (Beer's law), one in the open.
+#[inline(always)]
+pub fn ambient_lanes<L: Lanes>(absorbed: V3<L>, ambient: Rgb, diffuse: V3<L>) -> V3<L> {
+    absorbed * V3::broadcast(ambient) * diffuse
+}
+
 /// Lambert's diffuse term `max(n·l, 0) · m_diff ⊗ s_diff`.
 pub fn lambert(n: Vec3, l: Vec3, diffuse: Rgb, light: Rgb) -> Rgb {
     lambert_lanes::<f32>(n.into(), l.into(), diffuse.into(), light.into()).into()

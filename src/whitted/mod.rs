@@ -25,7 +25,7 @@ use crate::math::sampling::phong_lobe;
 use crate::math::{Ray, Rgb, SampleRng, Vec2, Vec3};
 use crate::scene::{Hit, ObjectId, Scene};
 use crate::shading::optics::{Filter, fresnel_lanes, reflect_lanes, refract_lanes};
-use crate::shading::{Material, MaterialId, blinn_lanes, lambert_lanes};
+use crate::shading::{Material, MaterialId, ambient_lanes, blinn_lanes, lambert_lanes};
 
 /// A ray of a path: where it goes, how deep in the tree of rays it is, how much of what
 /// it finds reaches the camera, which media it is travelling through and the random
@@ -347,15 +347,11 @@ pub fn light_sample(at: &LitPoint, x: Vec3, light: Rgb, sink: &mut impl Sink) {
 /// lane-wise shading (`packet::shade`) takes these steps in the same order for each
 /// ray, and fills each queue in the order of the rays.
 fn direct_light(scene: &Scene, at: &LitPoint, rng: SampleRng, sink: &mut impl Sink) {
-    sink.radiance(ambient::<f32>(at.absorbed.into(), scene.ambient, at.diffuse.into()).into());
+    sink.radiance(
+        ambient_lanes::<f32>(at.absorbed.into(), scene.ambient, at.diffuse.into()).into(),
+    );
     sink.point_lights(scene, at);
     area_lights(scene, at, rng, sink);
-}
-
-/// The ambient term `absorbed ⊗ ambient ⊗ diffuse`, lane by lane.
-#[inline(always)]
-pub fn ambient<L: Lanes>(absorbed: V3<L>, ambient: Rgb, diffuse: V3<L>) -> V3<L> {
-    absorbed * V3::broadcast(ambient) * diffuse
 }
 
 /// The feelers from `at` to the samples of every area light ([`Sink::area_light`]), the
