@@ -89,23 +89,18 @@ impl Filter {
     }
 
     /// Beer's law: the share of light left after `distance` metres in the medium,
-    /// `filter^distance` per channel, with `powf`'s bits ([`powf::powf`]).
+    /// `filter^distance` per channel, with `powf`'s bits ([`powf::powf`]): one lane of
+    /// [`Filter::over_lanes`].
     #[inline]
     pub fn over(&self, distance: f32) -> Rgb {
-        if self.is_clear() {
-            return Rgb::ONE;
-        }
-        let channel = |c: usize| {
-            powf::pow_with_log2(self.log2[c], distance)
-                .unwrap_or_else(|| self.color[c].powf(distance))
-        };
-        Rgb::new(channel(0), channel(1), channel(2))
+        self.over_lanes::<f32>(true, distance).into()
     }
 
-    /// [`Filter::over`] lane by lane, in the lanes `inside` (1 in the others): lane `i` is
-    /// `self.over(lengths[i])`, bit for bit. The powers are taken in f64 lanes
-    /// ([`powf::exp2`]; its table lookups vectorise as gathers), and again by `powf` only
-    /// where that falls back.
+    /// [`Filter::over`] lane by lane, in the lanes `inside` (1 in the others): lane `i`
+    /// is `filter^lengths[i]` per channel, [`powf::powf`]'s bits (`pow_with_log2` of the
+    /// filter's `log2`, unrolled here over lanes and channels). The powers are taken in
+    /// f64 lanes ([`powf::exp2`]; its table lookups vectorise as gathers), and again by
+    /// `powf` only where that falls back.
     #[inline(always)]
     pub fn over_lanes<L: Lanes>(&self, inside: L::Mask, lengths: L) -> V3<L> {
         if self.is_clear() {
@@ -311,8 +306,11 @@ mod tests {
             let got = f.over_lanes::<f32x16>(mask, f32x16::new(lengths));
             let got = [got.x, got.y, got.z].map(|c| c.to_array());
             for i in 0..16 {
+                // `powf`'s bits per channel: the definition, not `over` (one lane of this).
                 let want = if inside[i] == 1.0 {
-                    f.over(lengths[i])
+                    let c = f.color();
+                    let pow = |x: f32| crate::math::powf::powf(x, lengths[i]);
+                    Rgb::new(pow(c[0]), pow(c[1]), pow(c[2]))
                 } else {
                     Rgb::ONE
                 };
