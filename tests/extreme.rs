@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
+use raypack::packet::Width;
 use raypack::render::{Threads, Tracer, render};
 use raypack::scene::parse_scene;
 
@@ -103,7 +104,10 @@ fn check(text: &str) -> Result<bool, TestCaseError> {
             Ok(false)
         }
         Ok(scene) => {
-            for tracer in [Tracer::reference(), Tracer::packet()] {
+            // Every packet width, as Embree's verify runs its NaN and Inf cases in every
+            // width mode.
+            let packets = Width::ALL.map(Tracer::Packet);
+            for tracer in std::iter::once(Tracer::reference()).chain(packets) {
                 let (fb, _) = render(&scene, tracer, Threads::new(1), &|| {}).unwrap();
                 for c in &fb.pixels {
                     prop_assert!(

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use raypack::math::{Rgb, Vec3};
+use raypack::packet::Width;
 use raypack::render::{Framebuffer, Threads, Tracer, render};
 use raypack::scene::{Scene, load_scene, parse_scene};
 
@@ -274,12 +275,15 @@ fn no_nan_or_negative_value_anywhere() {
         "scenes/scene5.toml",
     ] {
         let scene = small(path, 160, 120);
-        let fb = render_reference(&scene);
-        for (i, c) in fb.pixels.iter().enumerate() {
-            assert!(
-                c.is_finite() && c.min_element() >= 0.0,
-                "{path}: pixel {i} = {c}"
-            );
+        let packets = Width::ALL.map(Tracer::Packet);
+        for tracer in std::iter::once(Tracer::reference()).chain(packets) {
+            let (fb, _) = render(&scene, tracer, Threads::new(2), &|| {}).unwrap();
+            for (i, c) in fb.pixels.iter().enumerate() {
+                assert!(
+                    c.is_finite() && c.min_element() >= 0.0,
+                    "{path}, {tracer:?}: pixel {i} = {c}"
+                );
+            }
         }
     }
 }

@@ -8,10 +8,10 @@
 
 use std::path::Path;
 
-use wide::f32x8;
+use wide::{f32x4, f32x8, f32x16};
 
 use raypack::geometry::Triangle;
-use raypack::math::lanes::{Rays, V3};
+use raypack::math::lanes::{Lanes, Rays, V3};
 use raypack::math::{Mat4, Ray, Vec3, from_glam, luminance, to_glam};
 use raypack::reference;
 use raypack::render::{Framebuffer, Threads, Tracer, render};
@@ -172,18 +172,28 @@ fn rays_through_shared_edges_and_vertices_never_slip_through() {
         }
         rays.push(Ray::new(centre, out));
     }
-    let mut misses = 0;
+    // Whether `ray`, in every lane of a packet of `L`, misses in some lane.
+    fn slips<L: Lanes>(soa: &Soa, ray: &Ray) -> bool {
+        let closest = soa.closest(&Rays::<V3<L>>::from_ray(ray), L::splat(f32::INFINITY));
+        let mut t = [0.0; 16];
+        closest.t.store(&mut t);
+        t[..L::WIDTH].contains(&f32::INFINITY)
+    }
+    // The reference tracer, and the packet tracer at every width (as Embree's verify
+    // runs its watertightness cases in every width mode).
+    let mut misses = [0; 5];
     for ray in &rays {
-        misses += reference::closest_hit(&objects, ray).is_none() as usize;
-        let packet = Rays::<V3<f32x8>>::from_ray(ray);
-        let closest = soa.closest(&packet, f32x8::splat(f32::INFINITY));
-        misses += (closest.t.to_array()[0] == f32::INFINITY) as usize;
+        misses[0] += reference::closest_hit(&objects, ray).is_none() as usize;
+        misses[1] += slips::<f32>(&soa, ray) as usize;
+        misses[2] += slips::<f32x4>(&soa, ray) as usize;
+        misses[3] += slips::<f32x8>(&soa, ray) as usize;
+        misses[4] += slips::<f32x16>(&soa, ray) as usize;
     }
     assert_eq!(
         misses,
-        0,
-        "{misses} of {} rays slipped through",
-        2 * rays.len()
+        [0; 5],
+        "rays of {} that slipped through: reference, W = 1, 4, 8, 16",
+        rays.len()
     );
 }
 
