@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 
 use super::{MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{Lanes, Rays};
-use crate::math::spherical::atan2;
+use crate::math::spherical::globe_u;
 use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -86,10 +86,7 @@ impl Shape for Cylinder {
     fn surface(&self, p: Vec3) -> Surface {
         let o = p - self.center;
         let uv = if self.on_side(o) {
-            Vec2::new(
-                0.5 + atan2(-o.x, -o.z) / (2.0 * PI),
-                0.5 - 0.5 * o.y / self.half_height,
-            )
+            Vec2::new(globe_u(o.x, o.z), 0.5 - 0.5 * o.y / self.half_height)
         } else {
             Vec2::new(0.5 + 0.5 * o.x / self.radius, 0.5 + 0.5 * o.z / self.radius)
         };

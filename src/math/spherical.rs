@@ -66,6 +66,15 @@ pub fn latlong_from_direction(d: Vec3) -> Vec2 {
     Vec2::new(u, v)
 }
 
+/// The longitude coordinate of a globe seen from outside, of a point in direction
+/// (`x`, ·, `z`) from its axis (the y axis; any length): ½ at −z, growing towards −x
+/// (counter-clockwise seen from above, so images are not mirrored), once around. It is
+/// the u of [`latlong_from_direction`] (made for looking out from inside) reversed, bit
+/// for bit `1 − u`.
+pub fn globe_u(x: f32, z: f32) -> f32 {
+    1.0 - (0.5 + atan2(x, -z) / (2.0 * PI))
+}
+
 /// [`latlong_from_direction`] of each lane: `u = ½ + atan2(x, −z)/2π`, `v` the angle
 /// from +y over π (`acos y` for a unit direction, taken as the arc tangent of the
 /// distance from the y axis over y, which holds at the poles and for any length).
