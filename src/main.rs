@@ -1,13 +1,14 @@
 //! The `raypack` command line: parses flags, loads the scene, renders, writes the image
 //! and the statistics. No rendering logic lives here.
 
+use std::ffi::OsStr;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -259,11 +260,12 @@ impl std::fmt::Display for Interrupted {
 
 /// `dir/NAME.partial.EXT` for the output `dir/NAME.EXT`.
 fn partial_path(output: &Path) -> PathBuf {
-    let stem = output.file_stem().unwrap_or_default().to_string_lossy();
-    let name = match output.extension() {
-        Some(ext) => format!("{stem}.partial.{}", ext.to_string_lossy()),
-        None => format!("{stem}.partial"),
-    };
+    let mut name = output.file_stem().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    if let Some(ext) = output.extension() {
+        name.push(".");
+        name.push(ext);
+    }
     output.with_file_name(name)
 }
 
@@ -436,6 +438,9 @@ fn run_render(args: RenderArgs) -> Result<()> {
     };
     // A bad name or place is refused before rendering, not after.
     FileFormat::from_path(&output)?;
+    if args.scene.is_some() {
+        check_not_the_scene(&output, &scene_path)?;
+    }
     check_writable(&output)?;
     let tracer = match (args.tracer, args.simd) {
         (TracerArg::Reference, None) => Tracer::Reference,
@@ -647,12 +652,11 @@ fn run_aa(args: AaArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
-    let stem = args
-        .scene
-        .file_stem()
-        .map_or_else(|| "scene".into(), |s| s.to_string_lossy());
     // Not `aa-<stem>.png`: for a scene named after a sampler that is one of the crops.
-    let grid = args.output.join(format!("aa-{stem}-grid.png"));
+    let mut grid = std::ffi::OsString::from("aa-");
+    grid.push(args.scene.file_stem().unwrap_or(OsStr::new("scene")));
+    grid.push("-grid.png");
+    let grid = args.output.join(grid);
     for name in Sampler::NAMES {
         check_writable(&args.output.join(format!("aa-{name}.png")))?;
     }
@@ -694,11 +698,29 @@ fn threads_arg(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
+/// `NAME.png` in the current folder for the scene file `dir/NAME.EXT`, the name's
+/// bytes as they are (not only UTF-8).
 fn default_output(scene: &Path) -> PathBuf {
-    let stem = scene
+    let mut name = scene
         .file_stem()
-        .map_or_else(|| "render".into(), |s| s.to_string_lossy());
-    PathBuf::from(format!("{stem}.png"))
+        .unwrap_or(OsStr::new("render"))
+        .to_os_string();
+    name.push(".png");
+    PathBuf::from(name)
+}
+
+/// Refuses an output that is the scene file itself (a scene named `NAME.png`, say, whose
+/// default output is its own name): writing would destroy the scene.
+fn check_not_the_scene(output: &Path, scene: &Path) -> Result<()> {
+    if let (Ok(o), Ok(s)) = (std::fs::canonicalize(output), std::fs::canonicalize(scene))
+        && o == s
+    {
+        bail!(
+            "{}: the output would replace the scene file itself; name another with -o",
+            output.display()
+        );
+    }
+    Ok(())
 }
 
 fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Result<()> {

@@ -1,9 +1,13 @@
 //! Image files: PNG (8-bit, tone mapped, sRGB transfer), Radiance HDR and OpenEXR
 //! (linear float). Files are written atomically: to a temporary file beside the target,
 //! flushed to disk, then renamed over it, so a failed or interrupted write never leaves a
-//! truncated file or destroys an existing one.
+//! truncated file or destroys an existing one. A file replaced keeps its permissions, a
+//! read-only one is refused, and a symbolic link stays one: the file it names is
+//! replaced.
 
+use std::ffi::{OsStr, OsString};
 use std::fs::File;
+use std::hash::{Hash, Hasher};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -90,23 +94,67 @@ pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
     })
 }
 
-/// The temporary file `write_atomically` writes before renaming: hidden, beside the
-/// target (a rename is atomic only within one file system), unique per process.
-fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy());
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+/// Where a write to `path` lands: `path` itself, or for a symbolic link the file it
+/// names (links followed to the end), so that the link stays a link.
+fn write_target(path: &Path) -> PathBuf {
+    let mut target = path.to_path_buf();
+    // A bound, for a loop of links (the write then fails on the last one).
+    for _ in 0..40 {
+        match std::fs::read_link(&target) {
+            Ok(next) => {
+                target = match target.parent() {
+                    Some(dir) => dir.join(next),
+                    None => next,
+                }
+            }
+            Err(_) => break,
+        }
+    }
+    target
 }
 
-/// Whether `path` can be written as [`write_atomically`] writes it: not a folder, in a
-/// folder that exists and takes a new file (its temporary file is created and removed).
-/// For a command to ask before the work whose result goes there, not after.
+/// The longest file name most file systems take, in bytes.
+const NAME_MAX: usize = 255;
+
+/// The temporary file `write_atomically` writes before renaming: hidden, beside the
+/// target (a rename is atomic only within one file system), unique per process and
+/// target. A name too long to take the decoration gives a short one, by a hash of it.
+fn temporary_path(target: &Path) -> PathBuf {
+    let name = target.file_name().unwrap_or(OsStr::new("out"));
+    let pid = std::process::id();
+    let mut tmp = OsString::from(".");
+    tmp.push(name);
+    tmp.push(format!(".{pid}.tmp"));
+    if tmp.len() > NAME_MAX {
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        name.hash(&mut hasher);
+        tmp = format!(".raypack-{:016x}.{pid}.tmp", hasher.finish()).into();
+    }
+    target.with_file_name(tmp)
+}
+
+/// Refuses to replace a read-only file: its owner meant it to stay as it is (a rename
+/// would replace it all the same, where the folder is writable).
+fn check_not_read_only(path: &Path, target: &Path) -> Result<()> {
+    match std::fs::metadata(target) {
+        Ok(m) if m.permissions().readonly() => {
+            bail!("cannot write {}: the file is read-only", path.display())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Whether `path` can be written as [`write_atomically`] writes it: not a folder nor a
+/// read-only file, in a folder that exists and takes a new file (its temporary file is
+/// created and removed). For a command to ask before the work whose result goes there,
+/// not after.
 pub fn check_writable(path: &Path) -> Result<()> {
-    if path.is_dir() {
+    let target = write_target(path);
+    if target.is_dir() {
         bail!("cannot write {}: it is a folder", path.display());
     }
-    let parent = match path.parent() {
+    check_not_read_only(path, &target)?;
+    let parent = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
@@ -117,7 +165,7 @@ pub fn check_writable(path: &Path) -> Result<()> {
             parent.display()
         );
     }
-    let tmp = temporary_path(path);
+    let tmp = temporary_path(&target);
     File::create(&tmp).with_context(|| {
         format!(
             "cannot write {}: cannot create a file in {}",
@@ -130,12 +178,16 @@ pub fn check_writable(path: &Path) -> Result<()> {
 }
 
 /// Writes through `write` into a temporary file, flushes it to disk and renames it to
-/// `path`; on any error the temporary file is removed and `path` is left untouched.
+/// `path`; on any error the temporary file is removed and `path` is left untouched. A
+/// file that `path` replaces keeps its permissions (not its owner); a read-only one is
+/// not replaced; a symbolic link stays, and the file it names is replaced.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
 ) -> Result<()> {
-    let tmp = temporary_path(path);
+    let target = write_target(path);
+    check_not_read_only(path, &target)?;
+    let tmp = temporary_path(&target);
     let result = (|| {
         let file = File::create(&tmp).with_context(|| {
             format!(
@@ -144,11 +196,15 @@ pub fn write_atomically(
                 tmp.display()
             )
         })?;
+        if let Ok(old) = std::fs::metadata(&target) {
+            file.set_permissions(old.permissions())
+                .with_context(|| format!("cannot give {} its permissions", path.display()))?;
+        }
         let mut w = BufWriter::new(file);
         write(&mut w).with_context(|| format!("cannot encode {}", path.display()))?;
         w.flush()?;
         w.get_ref().sync_all()?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+        std::fs::rename(&tmp, &target).with_context(|| format!("cannot write {}", path.display()))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -478,6 +478,104 @@ fn flags_can_bring_a_scene_within_the_memory_limit() {
     assert!(!dir.join("big.png").exists());
 }
 
+/// What an output replaces is respected: a read-only file is refused before the render;
+/// a private file stays private; a symbolic link stays a link, its file replaced; a
+/// scene file is never its own output (`pic.png` holding a scene, say, whose default
+/// output is its own name); a name long enough that the temporary file's decoration
+/// would pass 255 bytes still writes.
+#[test]
+fn an_output_keeps_its_permissions_links_and_scene() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("output-kept");
+    let s3 = scene("scene3.toml");
+    let small = ["--width", "8", "--height", "6"];
+    let render_to = |output: &str| {
+        let mut args = vec!["render", &s3, "-o", output];
+        args.extend(small);
+        raypack(&dir, &args)
+    };
+    let mode = |name: &str| {
+        let m = std::fs::metadata(dir.join(name)).unwrap();
+        m.permissions().mode() & 0o777
+    };
+    let set_mode = |name: &str, mode: u32| {
+        let p = std::fs::Permissions::from_mode(mode);
+        std::fs::set_permissions(dir.join(name), p).unwrap();
+    };
+
+    std::fs::write(dir.join("ro.png"), b"kept").unwrap();
+    set_mode("ro.png", 0o444);
+    let out = render_to("ro.png");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("cannot write ro.png: the file is read-only"));
+    assert_eq!(std::fs::read(dir.join("ro.png")).unwrap(), b"kept");
+
+    std::fs::write(dir.join("private.png"), b"old").unwrap();
+    set_mode("private.png", 0o600);
+    assert!(render_to("private.png").status.success());
+    assert_eq!(mode("private.png"), 0o600);
+    assert!(image::open(dir.join("private.png")).is_ok());
+
+    std::fs::write(dir.join("target.png"), b"old").unwrap();
+    std::os::unix::fs::symlink("target.png", dir.join("link.png")).unwrap();
+    assert!(render_to("link.png").status.success());
+    let link = std::fs::symlink_metadata(dir.join("link.png")).unwrap();
+    assert!(link.file_type().is_symlink(), "the link stays a link");
+    assert!(
+        image::open(dir.join("target.png")).is_ok(),
+        "its file is the image"
+    );
+
+    std::fs::copy(&s3, dir.join("pic.png")).unwrap();
+    let scene_text = std::fs::read(dir.join("pic.png")).unwrap();
+    let mut args = vec!["render", "pic.png"];
+    args.extend(small);
+    let out = raypack(&dir, &args);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("pic.png: the output would replace the scene file itself"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(dir.join("pic.png")).unwrap(), scene_text);
+
+    // A scene whose name is not UTF-8 gives its default output that name's bytes.
+    {
+        use std::ffi::OsStr;
+        use std::os::unix::ffi::OsStrExt;
+        let name = OsStr::from_bytes(b"sc\xffene.toml");
+        std::fs::copy(&s3, dir.join(name)).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_raypack"))
+            .current_dir(&dir)
+            .arg("render")
+            .arg(name)
+            .args(small)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(image::open(dir.join(OsStr::from_bytes(b"sc\xffene.png"))).is_ok());
+    }
+
+    let long = format!("{}.png", "a".repeat(250));
+    assert!(
+        render_to(&long).status.success(),
+        "{}",
+        stderr(&render_to(&long))
+    );
+    assert!(image::open(dir.join(&long)).is_ok());
+    let hidden = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with('.')
+        })
+        .count();
+    assert_eq!(hidden, 0, "no temporary file left");
+}
+
 /// An output that cannot be written is refused before the render, naming the path the
 /// user gave (not the hidden temporary file), and nothing is left behind.
 #[test]
