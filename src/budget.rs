@@ -7,7 +7,9 @@
 //! The estimate is an upper bound of the large buffers, each from its element's size:
 //! the framebuffer and its encoded copy, the sampler's samples (a tile round per worker,
 //! or the whole-image block of the samplers that share samples), the packet tracer's
-//! queues for one batch and one bounce, the primitives (scene model and SoA copy), and
+//! queues for one batch (a generation, or a chunk of one, per bounce down to the depth
+//! limit, and the feelers of the rays shaded at once), the primitives (scene model and
+//! SoA copy), and
 //! the texture and probe images; an image file is checked before it is decoded.
 
 use std::fmt;
@@ -121,9 +123,9 @@ impl Estimate {
         } else {
             workers.saturating_mul(tile_samples).saturating_mul(sample)
         };
-        // The packet tracer's queues for one batch and one bounce: every camera ray of
-        // the batch, the rays it spawns, and the feelers of each (the queues are reused
-        // from bounce to bounce).
+        // The packet tracer's queues for one batch: each generation's rays and, where
+        // they are more than a chunk, the chunk being traced (`packet::CHUNK`), down to
+        // the depth limit; and the feelers of the rays traced at once.
         let batch = tile_samples.min(packet::BATCH as u64);
         let lens = scene.camera.lens.samples as u64;
         // A hit spawns one refraction ray and one reflection ray, or a glossy lobe's.
@@ -139,9 +141,20 @@ impl Estimate {
                 .iter()
                 .map(|l| l.samples as u64 * l.samples as u64)
                 .sum::<u64>();
-        let rays = lens.saturating_mul(1 + reflections + 1);
-        // And the batch's table of media, kept over all its bounces: an entry per
-        // refracted ray inside an object, counted as one per camera ray and bounce.
+        let chunk = packet::CHUNK as u64;
+        // Generation 0 is the camera's rays; each later one, at most a chunk's children.
+        let mut generation = batch.saturating_mul(lens);
+        let held = |generation: u64| generation + if generation > chunk { chunk } else { 0 };
+        let (mut rays, mut largest) = (held(generation), generation);
+        for _ in 0..s.max_depth {
+            generation = generation.min(chunk).saturating_mul(1 + reflections);
+            rays = rays.saturating_add(held(generation));
+            largest = largest.max(generation);
+        }
+        // The feelers of the rays shaded at once: a generation, or a chunk of one.
+        let shaded = largest.min(chunk);
+        // And the batch's table of media, kept over all its bounces: an entry per set of
+        // media a refracted ray is in, counted as one per camera ray and bounce.
         let transmissive = scene.materials.iter().any(|m| m.is_transmissive());
         let media = match transmissive {
             true => lens
@@ -149,9 +162,10 @@ impl Estimate {
                 .saturating_mul(size_of::<Media>() as u64),
             false => 0,
         };
-        let queues = workers.saturating_mul(batch).saturating_mul(
-            rays.saturating_mul(packet::RAY_BYTES as u64 + feelers * packet::FEELER_BYTES as u64)
-                .saturating_add(media),
+        let queues = workers.saturating_mul(
+            rays.saturating_mul(packet::RAY_BYTES as u64)
+                .saturating_add(shaded.saturating_mul(feelers * packet::FEELER_BYTES as u64))
+                .saturating_add(batch.saturating_mul(media)),
         );
         let o = &scene.objects;
         // The scene model's objects and, for the packet tracer, a copy in SoA buffers

@@ -220,6 +220,14 @@ pub struct KindBuffer<P> {
     pub spans: Vec<Span>,
 }
 
+/// The rows of `span` of a buffer of `primitives` and their `index`, bounded by both
+/// lengths (which they never pass): so that the compiler, knowing each row within them,
+/// drops the bounds checks of the rows' loads.
+#[inline(always)]
+fn span_rows<P: Primitives>(span: &Range<usize>, primitives: &P, index: &[u32]) -> Range<usize> {
+    span.start..span.end.min(primitives.len()).min(index.len())
+}
+
 /// Consecutive primitives of a [`KindBuffer`]: rows of its world buffer, or of its placed
 /// buffer under one transform.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -274,14 +282,14 @@ impl<P: Primitives> KindBuffer<P> {
         for span in &self.spans {
             match span {
                 Span::World(span) => {
-                    for i in span.clone() {
+                    for i in span_rows(span, &self.world, &self.world_index) {
                         let t = self.world.hit(i, rays, closest.t);
                         closest.update(t, kind, self.world_index[i]);
                     }
                 }
                 Span::Placed(span) => {
                     let local = self.to_object.get(span.start).rays(rays);
-                    for i in span.clone() {
+                    for i in span_rows(span, &self.placed, &self.placed_index) {
                         let t = self.placed.hit(i, &local, closest.t);
                         closest.update(t, kind, self.placed_index[i]);
                     }
@@ -301,7 +309,7 @@ impl<P: Primitives> KindBuffer<P> {
             }
             match span {
                 Span::World(span) => {
-                    for i in span.clone() {
+                    for i in span_rows(span, &self.world, &self.world_index) {
                         *blocked = *blocked | self.world.hit(i, rays, t_max).lt(miss);
                         if blocked.bits() == full {
                             return;
@@ -310,7 +318,7 @@ impl<P: Primitives> KindBuffer<P> {
                 }
                 Span::Placed(span) => {
                     let local = self.to_object.get(span.start).rays(rays);
-                    for i in span.clone() {
+                    for i in span_rows(span, &self.placed, &self.placed_index) {
                         *blocked = *blocked | self.placed.hit(i, &local, t_max).lt(miss);
                         if blocked.bits() == full {
                             return;

@@ -681,7 +681,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
         (&["render", &s3, "--bogus"], "unexpected argument '--bogus'"),
         (
             &["render", &s3, "--width", "100000", "--height", "100000"],
-            "scene3.toml: the render needs an estimated 223.5 GiB of memory (image 223.5 GiB)",
+            "scene3.toml: the render needs an estimated 223.6 GiB of memory (image 223.5 GiB)",
         ),
         (
             &[
@@ -694,7 +694,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "--memory-limit",
                 "100M",
             ],
-            "184.2 MiB of memory (samples 175.8 MiB, image 7.0 MiB, ray queues 1.4 MiB), \
+            "190.9 MiB of memory (samples 175.8 MiB, ray queues 8.1 MiB, image 7.0 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (
@@ -902,7 +902,7 @@ fn sampler_flags_are_checked_where_they_apply() {
                 "--height",
                 "120",
             ],
-            "needs an estimated 10.5 GiB of memory (samples 10.5 GiB)",
+            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB)",
         ),
     ];
     for (flags, what) in cases {

@@ -174,6 +174,58 @@ material = "green"
     }
 }
 
+/// A ray tree far wider than a chunk of the packet tracer's queues (`packet::CHUNK`): two
+/// mirrors around nested glass spheres, under a bailout of 10⁻⁸ at depth 64, where every
+/// crossing splits. Its generations are traced a chunk at a time, each chunk's
+/// descendants before the next, and still match the reference at every width, and each
+/// width gives the same bits.
+#[test]
+fn ray_trees_wider_than_a_chunk_match_the_reference() {
+    let text = r#"
+[render]
+width = 16
+height = 12
+max_depth = 64
+adc_bailout = 1e-8
+[camera]
+position = [0, 0, 3]
+look_at = [0, 0, 0]
+[[light]]
+position = [0, 3, 3]
+[material.mirror]
+reflect = 0.95
+[material.glass]
+transmit = 1
+ior = 1.5
+fresnel = true
+[[plane]]
+normal = [1, 0, 0]
+point = [-2, 0, 0]
+material = "mirror"
+[[plane]]
+normal = [1, 0, 0]
+point = [2, 0, 0]
+material = "mirror"
+[[sphere]]
+radius = 1
+material = "glass"
+[[sphere]]
+radius = 0.5
+center = [0, 0, 0.2]
+material = "glass"
+"#;
+    let scene = parse_scene(text, Path::new("tree.toml")).unwrap();
+    let (_, counts) = render(&scene, Tracer::packet(), Threads::new(1), &|| {}).unwrap();
+    // One batch holds every sample: on average a generation is wider than a chunk.
+    let secondary = counts.reflection + counts.refraction;
+    let generations = u64::from(scene.settings.max_depth);
+    assert!(
+        secondary > generations * raypack::packet::CHUNK as u64,
+        "{secondary} secondary rays"
+    );
+    check_all_widths(&scene, "a ray tree wider than a chunk");
+}
+
 /// A scene of `n` random objects of every kind, each under a random scale, rotation and
 /// translation, with random matte, mirror, glossy and glass materials, seeded by `seed`.
 fn random_scene(seed: u64, n: usize) -> String {

@@ -175,12 +175,9 @@ fn first_lanes<L: Lanes>(active: usize) -> L::Mask {
 /// memory is allocated once.
 #[derive(Default)]
 struct Workspace {
-    /// A generation of rays: the camera's or the reflected ones, then the refracted
-    /// ([`REFLECTED`], [`REFRACTED`]). Traced in that order, they add to their samples
-    /// in an order that does not depend on the packet width: each generation's
-    /// reflections are written lane-wise as one block, its refractions as another.
-    queue: [RayQueue; 2],
-    next: [RayQueue; 2],
+    /// The generations of rays being traced, by depth: the camera's at 0
+    /// ([`Generation`]).
+    generations: Vec<Generation>,
     /// The feelers of a generation: to the area lights' samples ([`AREA_FEELERS`]),
     /// then to each point light in turn. Tested in that order, they add to their
     /// samples in the order the feelers of one queue, light after light, would.
@@ -194,6 +191,28 @@ struct Workspace {
     /// The media of the batch's rays.
     media: MediaTable,
 }
+
+/// A generation of rays: the camera's, or those spawned by a chunk of the generation
+/// before it (the whole of it, mostly).
+#[derive(Default)]
+struct Generation {
+    /// The camera or reflected rays, then the refracted ([`REFLECTED`], [`REFRACTED`]).
+    /// Traced in that order, they add to their samples in an order that does not depend
+    /// on the packet width: each generation's reflections are written lane-wise as one
+    /// block, its refractions as another.
+    spawned: [RayQueue; 2],
+    /// The chunk of `spawned` being traced, where those are more than [`CHUNK`] rays.
+    chunk: [RayQueue; 2],
+}
+
+/// The most rays of one generation traced together, a whole number of packets of every
+/// width. A generation of more (a ray tree that grows with each bounce: glass between
+/// mirrors, under a small bailout) is traced a chunk at a time, each chunk's descendants
+/// before the next chunk, so that the queues hold at most this many rays per
+/// generation and their children (and a batch needs memory in proportion to the depth,
+/// not to the size of its ray trees). Far more than a batch's generation has in the
+/// scenes of SCENES.md, whose generations are traced whole.
+pub const CHUNK: usize = 4 * BATCH;
 
 /// The queue of a generation's camera and reflected rays, and of its refracted rays.
 const REFLECTED: usize = 0;
@@ -220,8 +239,7 @@ fn trace<L: Lanes>(
     out: &mut Vec<Rgb>,
 ) {
     let Workspace {
-        queue,
-        next,
+        generations,
         shadows,
         hits,
         radiance,
@@ -230,15 +248,15 @@ fn trace<L: Lanes>(
     } = w;
     radiance.reset(samples.len());
     media.clear();
-    queue
-        .iter_mut()
-        .chain(next.iter_mut())
-        .for_each(RayQueue::clear);
+    if generations.is_empty() {
+        generations.push(Generation::default());
+    }
+    generations[0].spawned.iter_mut().for_each(RayQueue::clear);
     shadows.resize_with(POINT_FEELERS + scene.lights.len(), ShadowQueue::default);
     shadows.iter_mut().for_each(ShadowQueue::clear);
 
     timed(&mut stats.camera, samples.len(), || {
-        let queue = &mut queue[0];
+        let queue = &mut generations[0].spawned[REFLECTED];
         if scene.camera.lens.is_pinhole() {
             pinhole_rays::<L>(scene, samples, film, queue, media);
         } else {
@@ -250,11 +268,69 @@ fn trace<L: Lanes>(
             }
         }
     });
-    counts.primary += queue[0].len() as u64;
+    counts.primary += generations[0].spawned[REFLECTED].len() as u64;
 
-    let mut primary = true;
-    while queue.iter().any(|q| !q.is_empty()) {
-        let (i_occ, o_occ) = if primary {
+    let mut batch = Batch {
+        scene,
+        soa,
+        generations,
+        shadows,
+        hits,
+        radiance,
+        media,
+        counts,
+        stats,
+    };
+    batch.trace_generation::<L>(0);
+    radiance.append_to(out);
+}
+
+/// What the passes of a batch's generations work with.
+struct Batch<'a> {
+    scene: &'a Scene,
+    soa: &'a Soa,
+    generations: &'a mut Vec<Generation>,
+    shadows: &'a mut Vec<ShadowQueue>,
+    hits: &'a mut Hits,
+    radiance: &'a mut Radiance,
+    media: &'a mut MediaTable,
+    counts: &'a mut RayCounts,
+    stats: &'a mut PassStats,
+}
+
+impl Batch<'_> {
+    /// Traces generation `depth`'s spawned rays and all they spawn, whole or
+    /// [`CHUNK`] rays at a time (the reflected ones, then the refracted), and clears it.
+    fn trace_generation<L: Lanes>(&mut self, depth: usize) {
+        let spawned = &self.generations[depth].spawned;
+        if spawned.iter().map(RayQueue::len).sum::<usize>() <= CHUNK {
+            self.trace_chunk::<L>(depth, false);
+        } else {
+            for kind in [REFLECTED, REFRACTED] {
+                let len = self.generations[depth].spawned[kind].len();
+                for start in (0..len).step_by(CHUNK) {
+                    let Generation { spawned, chunk } = &mut self.generations[depth];
+                    chunk[kind].copy_rows(&spawned[kind], start..len.min(start + CHUNK));
+                    chunk[1 - kind].clear();
+                    self.trace_chunk::<L>(depth, true);
+                }
+            }
+        }
+        self.generations[depth]
+            .spawned
+            .iter_mut()
+            .for_each(RayQueue::clear);
+    }
+
+    /// Intersects and shades the rays of generation `depth` (its chunk if `chunked`,
+    /// else all it spawned), tests their feelers, then traces the generation they
+    /// spawn.
+    fn trace_chunk<L: Lanes>(&mut self, depth: usize, chunked: bool) {
+        if self.generations.len() == depth + 1 {
+            self.generations.push(Generation::default());
+        }
+        let stats = &mut *self.stats;
+        let (i_occ, o_occ) = if depth == 0 {
             (
                 &mut stats.intersect_occupancy.primary,
                 &mut stats.occlude_occupancy.primary,
@@ -265,35 +341,45 @@ fn trace<L: Lanes>(
                 &mut stats.occlude_occupancy.secondary,
             )
         };
+        let (this, rest) = self.generations[depth..].split_at_mut(1);
+        let queues = match chunked {
+            true => &mut this[0].chunk,
+            false => &mut this[0].spawned,
+        };
+        let next = &mut rest[0].spawned;
         // The reflected rays (and the camera's), then the refracted.
-        for queue in queue.iter_mut().filter(|q| !q.is_empty()) {
+        for queue in queues.iter_mut().filter(|q| !q.is_empty()) {
             *i_occ += timed(&mut stats.intersect, queue.len(), || {
-                intersect::<L>(soa, queue, hits)
+                intersect::<L>(self.soa, queue, self.hits)
             });
             let (hits_lanewise, spawned_lanewise) = timed(&mut stats.shade, queue.len(), || {
                 let queues = Queues {
-                    shadows,
+                    shadows: self.shadows,
                     next,
-                    media,
+                    media: self.media,
                 };
-                shade::<L>(scene, queue, hits, queues, radiance, counts)
+                shade::<L>(
+                    self.scene,
+                    queue,
+                    self.hits,
+                    queues,
+                    self.radiance,
+                    self.counts,
+                )
             });
             stats.shade_lanewise += hits_lanewise;
             stats.spawned_lanewise += spawned_lanewise;
         }
-
-        for shadows in shadows.iter_mut().filter(|s| s.len() > 0) {
+        for shadows in self.shadows.iter_mut().filter(|s| s.len() > 0) {
             *o_occ += timed(&mut stats.occlude, shadows.len(), || {
-                occlude::<L>(soa, shadows, radiance)
+                occlude::<L>(self.soa, shadows, self.radiance)
             });
+            shadows.clear();
         }
-
-        std::mem::swap(queue, next);
-        next.iter_mut().for_each(RayQueue::clear);
-        shadows.iter_mut().for_each(ShadowQueue::clear);
-        primary = false;
+        if next.iter().any(|q| !q.is_empty()) {
+            self.trace_generation::<L>(depth + 1);
+        }
     }
-    radiance.append_to(out);
 }
 
 /// The queues the shading pass writes.

@@ -8,6 +8,7 @@
 //! Queues hold live rays only, so they are always compact: after a bounce the survivors
 //! are packed densely and every packet but the last is full.
 
+use std::collections::HashMap;
 use std::mem::size_of;
 
 use crate::math::lanes::{COMPRESS_PERMUTES, LaneMask, Lanes, Rays, V3};
@@ -144,6 +145,20 @@ impl<const N: usize> Columns<N> {
         self.len = self.len.min(len);
     }
 
+    /// Replaces the rows with rows `rows` of `other`, column by column.
+    pub fn copy_rows(&mut self, other: &Columns<N>, rows: std::ops::Range<usize>) {
+        assert!(rows.end <= other.len, "rows of the other columns");
+        self.clear();
+        while rows.len() + PADDING >= self.stride {
+            self.grow();
+        }
+        for c in 0..N {
+            self.data[c * self.stride..][..rows.len()]
+                .copy_from_slice(&other.data[c * other.stride..][rows.clone()]);
+        }
+        self.len = rows.len();
+    }
+
     /// Doubles the room of every column, keeping the rows.
     #[cold]
     fn grow(&mut self) {
@@ -253,13 +268,18 @@ fn slot_from_f32(x: f32) -> usize {
 
 /// The media of a batch's rays: a ray queue holds an index into this table, which a
 /// reflected ray shares with its parent and a refracted ray, which enters or leaves an
-/// object, finds anew ([`MediaTable::cross`]). Each set of media is stored once while the
-/// table is short ([`MediaTable::SEARCHED`] entries, far more than a scene's glass
-/// usually makes), so that rays in the same media have the same index and a packet of
-/// them crosses a surface at once. Index [`MediaTable::OPEN`] is the open.
+/// object, finds anew ([`MediaTable::cross`]). Each set of media is stored once (found
+/// by a search while the table is short, [`MediaTable::SEARCHED`] entries, far more than
+/// a scene's glass usually makes; by a hash map beyond), so that rays in the same media
+/// have the same index and a packet of them crosses a surface at once. Index
+/// [`MediaTable::OPEN`] is the open.
 #[derive(Clone, Debug)]
 pub struct MediaTable {
     media: Vec<Media>,
+    /// Each set of media's entry, once the table is too long to search
+    /// ([`MediaTable::SEARCHED`]): so that the table holds each set once however many
+    /// rays refract in a batch (a ray tree that grows with each bounce).
+    index: HashMap<Media, u32>,
     /// The crossings met in this batch, up to [`MediaTable::CROSSINGS`] of them: the
     /// entry a ray came from, whether it entered the object's front, the object and its
     /// material → the entry it goes to and that entry's innermost medium.
@@ -274,6 +294,7 @@ impl Default for MediaTable {
     fn default() -> MediaTable {
         MediaTable {
             media: vec![Media::default()],
+            index: HashMap::new(),
             crossings: Vec::new(),
         }
     }
@@ -290,6 +311,7 @@ impl MediaTable {
     /// Only the open left, for the next batch.
     pub fn clear(&mut self) {
         self.media.truncate(1);
+        self.index.clear();
         self.crossings.clear();
     }
 
@@ -300,13 +322,23 @@ impl MediaTable {
         if media.current().is_none() {
             return Self::OPEN;
         }
-        if self.media.len() < Self::SEARCHED
-            && let Some(i) = self.media.iter().position(|m| *m == media)
-        {
-            return i as u32;
+        if self.media.len() < Self::SEARCHED {
+            if let Some(i) = self.media.iter().position(|m| *m == media) {
+                return i as u32;
+            }
+        } else {
+            if self.index.is_empty() {
+                self.index = (0..).zip(&self.media).map(|(i, m)| (*m, i)).collect();
+            }
+            if let Some(&i) = self.index.get(&media) {
+                return i;
+            }
         }
         let index = u32::try_from(self.media.len()).expect("fewer than 2^32 media in a batch");
         self.media.push(media);
+        if !self.index.is_empty() {
+            self.index.insert(media, index);
+        }
         index
     }
 
@@ -594,6 +626,11 @@ impl RayQueue {
     /// Keeps the first `len` rays.
     pub fn truncate(&mut self, len: usize) {
         self.0.truncate(len);
+    }
+
+    /// Replaces the rays with rays `rows` of `other`.
+    pub fn copy_rows(&mut self, other: &RayQueue, rows: std::ops::Range<usize>) {
+        self.0.copy_rows(&other.0, rows);
     }
 
     /// Zeroes the rays from the length up to `len` (a whole number of packets).
@@ -969,8 +1006,8 @@ mod tests {
     }
 
     /// Rays in the same media share an entry, however they came into them; crossing
-    /// gives what `Media::cross` gives, whether remembered or not, and past the searched
-    /// length or the remembered crossings entries are added anew, still right.
+    /// gives what `Media::cross` gives, whether remembered or not; and past the searched
+    /// length or the remembered crossings each set of media still has one entry.
     #[test]
     fn media_are_stored_once_and_crossings_remembered() {
         let mut table = MediaTable::default();
@@ -1007,12 +1044,14 @@ mod tests {
         }
         for (object, &index) in (0..200).zip(&entries) {
             let (again, _) = table.cross(MediaTable::OPEN, true, 100 + object, object);
-            assert_eq!(table.get(again), table.get(index));
+            // Past the searched length, found by the hash map: the same entry.
+            assert_eq!(again, index);
             assert_eq!(
                 table.cross(again, false, 100 + object, object),
                 (MediaTable::OPEN, None)
             );
         }
+        assert_eq!(table.len(), 5 + 200, "each set of media once");
         table.clear();
         assert_eq!(table.len(), 1);
         assert_eq!(table.cross(MediaTable::OPEN, true, 9, 4), (1, Some(4)));

@@ -31,6 +31,13 @@ impl PartialEq for Media {
 
 impl Eq for Media {}
 
+/// By the objects it holds, as `==` compares.
+impl std::hash::Hash for Media {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.objects[..self.len as usize].hash(state);
+    }
+}
+
 impl Media {
     /// The material of the innermost medium, `None` in the open (air, vacuum).
     pub fn current(&self) -> Option<MaterialId> {
