@@ -24,7 +24,9 @@
 //!    then each point light's, stopping once a packet is all blocked; unblocked feelers
 //!    add their radiance to their sample as each packet is done;
 //! 5. the next generation is traced the same way, its reflected rays, then its
-//!    refracted ones, until it is empty (the depth limit ends every path).
+//!    refracted ones, until it is empty (the depth limit ends every path); one of more
+//!    than [`CHUNK`] rays a chunk at a time, each chunk's descendants before the next,
+//!    so that the queues' memory grows with the depth, not with the ray tree.
 //!
 //! What the samples gather is kept in columns (`queue::Radiance`): a packet whose rays
 //! are of consecutive samples (a camera generation's, mostly) adds to them lane-wise.
