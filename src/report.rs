@@ -108,6 +108,7 @@ impl Results {
                             continue;
                         }
                         let e: Estimates = read_json(&estimates)?;
+                        check_median(&estimates, e.median.point_estimate)?;
                         let measured = std::fs::metadata(&estimates)
                             .and_then(|m| m.modified())
                             .ok();
@@ -308,6 +309,26 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{}: not a criterion file", path.display()))
+}
+
+/// The shortest and longest median time of a benchmark the report takes, in ns: 10 ps
+/// (a few instructions' time is more) and about 11½ days. Outside them a figure is not a
+/// measurement (a file edited by hand or damaged), and its rate would be infinite or its
+/// chart's axis unbounded.
+const MEDIAN_NS: std::ops::RangeInclusive<f64> = 0.01..=1e15;
+
+/// Refuses an `estimates.json` whose median time `ns` is not one a benchmark measures.
+fn check_median(path: &Path, ns: f64) -> Result<()> {
+    if !MEDIAN_NS.contains(&ns) {
+        anyhow::bail!(
+            "{}: a median time of {ns} ns is not a measurement (it must be between {} and \
+             {:e} ns)",
+            path.display(),
+            MEDIAN_NS.start(),
+            MEDIAN_NS.end()
+        );
+    }
+    Ok(())
 }
 
 /// The build variants of `reports/build-variants.sh`, in the order they are shown.

@@ -326,3 +326,20 @@ fn a_broken_estimates_file_is_named() {
         "{err:#}"
     );
 }
+
+/// A median time that no benchmark measures (zero, negative, or so small or large that
+/// a rate is infinite or a chart's axis unbounded) is refused, naming its file: such a
+/// file once made the report hang building a chart from 0 to infinity.
+#[test]
+fn a_median_that_is_no_measurement_is_refused() {
+    for (k, median) in [0.0, -5.0, 1e-300, 1e308].into_iter().enumerate() {
+        let dir = scratch(&format!("median-{k}"));
+        let root = dir.join("criterion");
+        result(&root, "per_scene/packet/scene1", "new", median, 10);
+        let err = Results::read(&root).unwrap_err();
+        assert!(
+            format!("{err:#}").contains("scene1/new/estimates.json: a median time of"),
+            "{median}: {err:#}"
+        );
+    }
+}
