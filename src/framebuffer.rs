@@ -55,15 +55,34 @@ pub struct Unwritten {
     written: AtomicUsize,
 }
 
+/// The memory for an image's pixels was not to be had.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("cannot allocate the {width}×{height} image: {bytes} bytes are not to be had")]
+pub struct ImageMemory {
+    pub width: u32,
+    pub height: u32,
+    pub bytes: u64,
+}
+
 impl Unwritten {
-    pub fn new(width: u32, height: u32) -> Unwritten {
-        Unwritten {
+    /// The pixels, or the error of an allocator that has not that much memory (a huge
+    /// image under a raised `--memory-limit`), which is reported, not aborted on.
+    pub fn new(width: u32, height: u32) -> Result<Unwritten, ImageMemory> {
+        let len = width as usize * height as usize;
+        let mut pixels = Vec::new();
+        pixels.try_reserve_exact(len).map_err(|_| ImageMemory {
             width,
             height,
-            pixels: Box::new_uninit_slice(width as usize * height as usize),
+            bytes: (len as u64).saturating_mul(std::mem::size_of::<Rgb>() as u64),
+        })?;
+        pixels.resize_with(len, MaybeUninit::uninit);
+        Ok(Unwritten {
+            width,
+            height,
+            pixels: pixels.into_boxed_slice(),
             handed_out: false,
             written: AtomicUsize::new(0),
-        }
+        })
     }
 
     /// The whole image as one chunk.
@@ -176,6 +195,15 @@ fn zeroed(len: usize) -> Box<[Rgb]> {
 mod tests {
     use super::*;
 
+    /// An image the allocator cannot give is an error to report, not an abort.
+    #[test]
+    fn an_image_beyond_memory_is_an_error() {
+        let e = Unwritten::new(u32::MAX, u32::MAX)
+            .err()
+            .expect("no such memory");
+        assert_eq!((e.width, e.height, e.bytes), (u32::MAX, u32::MAX, u64::MAX));
+    }
+
     #[test]
     fn framebuffers_start_black_and_take_every_pixel() {
         for (width, height) in [(0, 0), (1, 1), (640, 480), (700, 1100), (3, 0)] {
@@ -193,7 +221,7 @@ mod tests {
     #[test]
     fn unwritten_framebuffers_take_each_chunks_pixels() {
         for (width, height, chunk) in [(640, 480, 640 * 4), (7, 5, 3), (3, 0, 2), (1, 1, 1)] {
-            let mut image = Unwritten::new(width, height);
+            let mut image = Unwritten::new(width, height).unwrap();
             image
                 .par_chunks(chunk)
                 .enumerate()
@@ -207,10 +235,10 @@ mod tests {
                     .all(|(i, &p)| p == Rgb::splat(i as f32))
             );
         }
-        let mut whole = Unwritten::new(4, 2);
+        let mut whole = Unwritten::new(4, 2).unwrap();
         whole.all().write(|i| Rgb::splat(i as f32 + 0.5));
         assert_eq!(whole.finish().pixel(3, 1), Rgb::splat(7.5));
-        let mut each = Unwritten::new(4, 2);
+        let mut each = Unwritten::new(4, 2).unwrap();
         each.all()
             .write_each((0..8).map(|i| Rgb::splat(i as f32 - 0.5)));
         assert_eq!(each.finish().pixel(3, 1), Rgb::splat(6.5));
@@ -220,7 +248,7 @@ mod tests {
     fn a_chunk_takes_a_colour_for_each_pixel_no_fewer_and_no_more() {
         for n in [7, 9] {
             let caught = std::panic::catch_unwind(|| {
-                let mut image = Unwritten::new(4, 2);
+                let mut image = Unwritten::new(4, 2).unwrap();
                 image.all().write_each(std::iter::repeat_n(Rgb::ONE, n));
             });
             assert!(caught.is_err(), "{n} colours for 8 pixels");
@@ -246,14 +274,14 @@ mod tests {
     #[test]
     #[should_panic(expected = "a colour for each pixel")]
     fn a_chunk_counts_the_colours_it_was_given_not_their_stated_length() {
-        let mut image = Unwritten::new(4, 2);
+        let mut image = Unwritten::new(4, 2).unwrap();
         image.all().write_each(Lying(7));
     }
 
     #[test]
     #[should_panic(expected = "every pixel of the image written")]
     fn an_unwritten_chunk_is_caught() {
-        let mut image = Unwritten::new(8, 8);
+        let mut image = Unwritten::new(8, 8).unwrap();
         image.par_chunks(16).enumerate().for_each(|(c, pixels)| {
             if c != 2 {
                 pixels.write(|_| Rgb::ONE);
@@ -266,7 +294,7 @@ mod tests {
     #[should_panic(expected = "handed out once")]
     fn an_unwritten_image_is_handed_out_once() {
         // Half the chunks written twice would count as every pixel written.
-        let mut image = Unwritten::new(8, 8);
+        let mut image = Unwritten::new(8, 8).unwrap();
         for _ in 0..2 {
             image.par_chunks(16).enumerate().for_each(|(c, pixels)| {
                 if c < 2 {

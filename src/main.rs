@@ -472,8 +472,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
             threads,
             &|| progress.row_done(),
             &INTERRUPTED,
-        )
-        .map_err(|e| anyhow!("cannot start the render threads: {e}"))?;
+        )?;
         progress.bar.finish_and_clear();
         let Rendered {
             image: fb,
@@ -664,8 +663,7 @@ fn run_aa(args: AaArgs) -> Result<()> {
     let mut crops = Vec::new();
     for (name, sampler) in samplers {
         scene.settings.sampler = sampler;
-        let rendered = render_cancellable(&scene, Tracer::packet(), threads, &|| {}, &INTERRUPTED)
-            .map_err(|e| anyhow!("cannot start the render threads: {e}"))?;
+        let rendered = render_cancellable(&scene, Tracer::packet(), threads, &|| {}, &INTERRUPTED)?;
         if !rendered.complete {
             return Err(Interrupted::Crops(crops.len()).into());
         }

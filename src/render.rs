@@ -18,7 +18,7 @@ use crate::soa::Soa;
 use crate::stats::{PassStats, RayCounts};
 
 pub use crate::framebuffer::Framebuffer;
-use crate::framebuffer::Unwritten;
+use crate::framebuffer::{ImageMemory, Unwritten};
 
 /// Which tracer renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -125,6 +125,15 @@ impl Threads {
     }
 }
 
+/// Why a render could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("cannot start the render threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    #[error(transparent)]
+    Memory(#[from] ImageMemory),
+}
+
 /// What a render produced.
 #[derive(Clone, Debug)]
 pub struct Rendered {
@@ -173,7 +182,7 @@ pub fn render(
     tracer: Tracer,
     threads: Threads,
     on_row: &(dyn Fn() + Sync),
-) -> Result<(Framebuffer, RayCounts), rayon::ThreadPoolBuildError> {
+) -> Result<(Framebuffer, RayCounts), RenderError> {
     let never = AtomicBool::new(false);
     let done = render_cancellable(scene, tracer, threads, on_row, &never)?;
     assert!(done.complete, "a render nobody cancels finishes");
@@ -192,10 +201,10 @@ pub fn render_cancellable(
     threads: Threads,
     on_row: &(dyn Fn() + Sync),
     cancel: &AtomicBool,
-) -> Result<Rendered, rayon::ThreadPoolBuildError> {
+) -> Result<Rendered, RenderError> {
     let pool = threads.pool()?;
     let settings = &scene.settings;
-    let mut image = Unwritten::new(settings.width, settings.height);
+    let mut image = Unwritten::new(settings.width, settings.height)?;
     let width = settings.width as usize;
     let tile_rows = threads.tile_rows.max(1);
     let shader = Shader {
