@@ -23,12 +23,30 @@ use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_to_adjust, parse
 use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
 
-/// `eprintln!` that ignores a failed write: a stderr that is a pipe whose reader has
-/// gone (EPIPE) must not turn an error into a panic and exit status 101.
+/// `eprintln!` that ignores a failed write (a stderr that is a pipe whose reader has
+/// gone, EPIPE, must not turn an error into a panic and exit status 101) and prints
+/// control characters escaped ([`printable`]).
 macro_rules! report_to_stderr {
     ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stderr(), $($arg)*);
+        let _ = writeln!(std::io::stderr(), "{}", printable(&format!($($arg)*)));
     }};
+}
+
+/// `text` with its control characters but line breaks and tabs escaped (`\u{1b}`): a
+/// message quotes names and lines of the user's files, and an escape sequence in a
+/// hostile scene file must not reach the terminal (to recolour it, retitle it, …).
+fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    let shown = |c: char| !c.is_control() || c == '\n' || c == '\t';
+    if text.chars().all(shown) {
+        return text.into();
+    }
+    text.chars()
+        .map(|c| match shown(c) {
+            true => c.to_string(),
+            false => c.escape_unicode().to_string(),
+        })
+        .collect::<String>()
+        .into()
 }
 
 /// Scene 3 of SCENES.md, rendered when no scene file is given.

@@ -1066,3 +1066,21 @@ fn the_same_flags_and_seed_give_the_same_bytes_whatever_the_threads() {
         }
     }
 }
+
+/// A name that carries terminal escape sequences is echoed with its control characters
+/// escaped: a hostile scene file cannot recolour or retitle the user's terminal.
+#[test]
+fn control_characters_in_messages_are_escaped() {
+    let dir = scratch("escapes");
+    let mut text = std::fs::read_to_string(scene("scene3.toml")).unwrap();
+    text.push_str("[[sphere]]\nradius = 1\nmaterial = \"x\\u001b[31mred\\u001b]0;title\\u0007\"\n");
+    std::fs::write(dir.join("evil.toml"), text).unwrap();
+    let out = raypack(&dir, &["render", "evil.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(!err.contains('\u{1b}') && !err.contains('\u{7}'), "{err:?}");
+    assert!(
+        err.contains("unknown material `x\\u{1b}[31mred\\u{1b}]0;title\\u{7}`"),
+        "{err}"
+    );
+}
