@@ -570,10 +570,12 @@ fn run_report(args: ReportArgs) -> Result<()> {
 }
 
 fn run_probe(args: ProbeArgs) -> Result<()> {
-    let format = FileFormat::from_path(&args.output)?;
-    if format == FileFormat::Png {
+    if !matches!(
+        FileFormat::from_path(&args.output),
+        Ok(FileFormat::Hdr | FileFormat::Exr)
+    ) {
         return Err(anyhow!(
-            "{}: a probe holds HDR radiance; write .hdr or .exr",
+            "{}: a probe holds HDR radiance; the output must end in .hdr or .exr",
             args.output.display()
         ));
     }
@@ -610,8 +612,11 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
 
 /// Writes an 8-bit image atomically as PNG.
 fn write_png(path: &Path, img: &image::RgbImage) -> Result<()> {
-    if FileFormat::from_path(path)? != FileFormat::Png {
-        return Err(anyhow!("{}: figures are written as .png", path.display()));
+    if !matches!(FileFormat::from_path(path), Ok(FileFormat::Png)) {
+        return Err(anyhow!(
+            "{}: figures are written as PNG; the output must end in .png",
+            path.display()
+        ));
     }
     write_atomically(path, |w| Ok(img.write_to(w, image::ImageFormat::Png)?))
 }

@@ -747,9 +747,29 @@ fn probe_writes_a_lat_long_sky() {
         "{top:?} {bottom:?}"
     );
     assert!(img.pixels().any(|p| p.0[0] > 10.0), "a sun");
-    let out = raypack(&dir, &["probe", "-o", "sky.png"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("a probe holds HDR radiance"));
+    // Each command names the extensions it writes, whatever the wrong one given.
+    for (args, what) in [
+        (
+            ["probe", "-o", "sky.png"],
+            "sky.png: a probe holds HDR radiance; the output must end in .hdr or .exr",
+        ),
+        (
+            ["probe", "-o", "sky"],
+            "sky: a probe holds HDR radiance; the output must end in .hdr or .exr",
+        ),
+        (
+            ["samplers", "-o", "s.hdr"],
+            "s.hdr: figures are written as PNG; the output must end in .png",
+        ),
+        (
+            ["samplers", "-o", "s"],
+            "s: figures are written as PNG; the output must end in .png",
+        ),
+    ] {
+        let out = raypack(&dir, &args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(stderr(&out).contains(what), "{args:?}: {}", stderr(&out));
+    }
 }
 
 #[test]
