@@ -144,8 +144,10 @@ fn extreme_scenes_render_cleanly_or_are_refused() {
     let (rendered, refused) = (rendered.into_inner(), refused.into_inner());
     eprintln!("{cases} cases: {rendered} rendered, {refused} refused at load time");
     // Both outcomes occur, so the test exercises the renderer and the loader.
+    // (A fifth render: slivers such as one 10³⁰ long and 10⁻⁶ wide are refused as
+    // nearly collinear.)
     assert!(
-        rendered >= cases / 4 && refused >= cases / 10,
+        rendered >= cases / 5 && refused >= cases / 10,
         "{rendered} rendered, {refused} refused"
     );
 }

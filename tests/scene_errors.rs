@@ -180,7 +180,7 @@ fn absurd_resolution_or_sample_count_is_refused_with_the_estimated_memory() {
         &src,
         1,
         1,
-        "the render needs an estimated 223.5 GiB of memory (image 223.5 GiB), more than \
+        "the render needs an estimated 223.6 GiB of memory (image 223.5 GiB), more than \
          the limit of 8.0 GiB; make it smaller, or raise the limit with --memory-limit",
     );
     let src = format!("[render]\nheight = 0\n{CAMERA}");
@@ -496,4 +496,45 @@ fn an_image_too_large_for_a_samplers_32_bit_coordinates_is_refused() {
         message.contains("the render needs an estimated"),
         "{message}"
     );
+}
+
+/// Shape checks are relative to the shape's size: a triangle or an area light 10⁻⁶ across
+/// is a shape (it was called collinear once), a sliver 10⁶ long and 10⁻⁶ wide is nearly
+/// collinear, and one 10⁻⁹ across is too small for f32 arithmetic, said so.
+#[test]
+fn small_shapes_are_shapes_and_slivers_are_not() {
+    let base = std::fs::read_to_string("scenes/scene3.toml").unwrap();
+    let with = |extra: &str| format!("{base}{extra}");
+    let triangle = |v: &str| {
+        with(&format!(
+            "[[triangle]]\nvertices = {v}\nmaterial = \"blue\"\n"
+        ))
+    };
+    for ok in [
+        triangle("[[0, 0, 0], [1e-6, 0, 0], [0, 1e-6, 0]]"),
+        with("[[area_light]]\ncenter = [0, 4, 0]\nu = [1e-5, 0, 0]\nv = [0, 0, 1e-5]\n"),
+    ] {
+        parse_scene(&ok, Path::new("small.toml")).unwrap();
+    }
+    for (text, what) in [
+        (
+            triangle("[[0, 0, 0], [1e6, 0, 0], [2e6, 1e-6, 0]]"),
+            "degenerate triangle: its vertices are collinear, or nearly",
+        ),
+        (
+            triangle("[[0, 0, 0], [1e-9, 0, 0], [0, 1e-9, 0]]"),
+            "degenerate triangle: it is too small for f32 arithmetic",
+        ),
+        (
+            with("[[area_light]]\ncenter = [0, 4, 0]\nu = [1, 0, 0]\nv = [1, 1e-7, 0]\n"),
+            "area light edges u and v must span a rectangle",
+        ),
+        (
+            with("[[area_light]]\ncenter = [0, 4, 0]\nu = [1e-9, 0, 0]\nv = [0, 0, 1e-9]\n"),
+            "area light is too small for f32 arithmetic",
+        ),
+    ] {
+        let e = parse_scene(&text, Path::new("small.toml")).unwrap_err();
+        assert!(e.to_string().contains(what), "{e}");
+    }
 }

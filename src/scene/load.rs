@@ -37,16 +37,43 @@ type Result<T> = std::result::Result<T, SceneError>;
 /// texel coordinates of ordinary uv lose their fraction in f32 (and soon overflow).
 const MAX_IMAGE_SCALE: f32 = 1e6;
 
+/// The sine of the angle between two edges below which they count as parallel: a
+/// triangle's or an area light's.
+const PARALLEL_SINE: f32 = 1e-6;
+
+/// The least twice-area of a triangle, and area of an area light, in the units of their
+/// coordinates: the products of edge lengths that a hit point's barycentrics and a
+/// normal are computed from (their squares) then stay normal f32 numbers, with room to
+/// spare. A triangle 10⁻⁶ across is 10⁻¹² of it; one 10⁻⁹ across is too small. (A tiny
+/// shape under a transform is intersected in its object space, where it is its own
+/// size.)
+const MIN_AREA: f32 = 1e-15;
+
+/// Whether the edges `a` and `b` are zero or at an angle whose sine is below
+/// [`PARALLEL_SINE`]: in f64, where neither the cross product nor the product of the
+/// lengths of finite f32 edges overflows.
+fn nearly_parallel(a: Vec3, b: Vec3) -> bool {
+    let [a, b] = [a, b].map(|e| glam::DVec3::new(e.x.into(), e.y.into(), e.z.into()));
+    let sine_times_lengths = a.cross(b).length();
+    sine_times_lengths <= f64::from(PARALLEL_SINE) * a.length() * b.length()
+}
+
 /// Why a triangle of finite vertices cannot be intersected, if it cannot: its vertices
 /// so far apart that its edges' cross product overflows into NaN (∞ − ∞; an infinite
-/// area alone is a large triangle, which the watertight test handles), or (nearly)
-/// collinear.
+/// area alone is a large triangle, which the watertight test handles); collinear, or
+/// nearly (its edges at an angle whose sine is below [`PARALLEL_SINE`]), whatever its
+/// size; or too small for f32 ([`MIN_AREA`]).
 fn degenerate(t: &Triangle) -> Option<&'static str> {
     let area = t.double_area();
     if area.is_nan() {
         return Some("its vertices are too far apart: its area overflows f32");
     }
-    (area <= 1e-12).then_some("its vertices are collinear")
+    if nearly_parallel(t.v1 - t.v0, t.v2 - t.v0) {
+        return Some(
+            "its vertices are collinear, or nearly (its edges at an angle whose sine is below 1e-6)",
+        );
+    }
+    (area < MIN_AREA).then_some("it is too small for f32 arithmetic (twice its area below 1e-15)")
 }
 
 /// Reads and validates the scene file at `path` within the default [`Limits`].
@@ -514,10 +541,17 @@ impl Loader<'_> {
         let center = self.finite_vec(l.center, span.clone(), "area light center")?;
         let u = self.finite_vec(l.u, span.clone(), "area light u")?;
         let v = self.finite_vec(l.v, span.clone(), "area light v")?;
-        if u.cross(v).length_squared() < 1e-12 {
+        let area = u.cross(v).length();
+        if nearly_parallel(u, v) {
             return Err(self.err(
                 span,
                 "area light edges u and v must span a rectangle (not zero or parallel)",
+            ));
+        }
+        if area < MIN_AREA {
+            return Err(self.err(
+                span,
+                "area light is too small for f32 arithmetic (its area below 1e-15)",
             ));
         }
         let samples = self.count(
