@@ -538,3 +538,51 @@ fn small_shapes_are_shapes_and_slivers_are_not() {
         assert!(e.to_string().contains(what), "{e}");
     }
 }
+
+/// A sampler's parameter that is wrong is pointed at on its own line, not at the
+/// sampler's name; an unknown sampler at its name.
+#[test]
+fn sampler_errors_point_at_the_parameter_at_fault() {
+    let cases = [
+        (
+            "sampler = \"adaptive\"\nrefine_depth = 7",
+            3,
+            16,
+            "refinement depth must be 1 to 6, got 7",
+        ),
+        (
+            "sampler = \"statistical\"\nspp = 2",
+            3,
+            7,
+            "maximum count must be at least 4, got 2",
+        ),
+        (
+            "sampler = \"adaptive\"\nthreshold = -1",
+            3,
+            13,
+            "threshold must be greater than 0",
+        ),
+        (
+            "sampler = \"single\"\nthreshold = 0.2",
+            3,
+            13,
+            "the single sampler takes no threshold",
+        ),
+        (
+            "sampler = \"grid4\"\nspp = 8",
+            3,
+            7,
+            "always takes 16 samples per pixel",
+        ),
+        (
+            "spp = 8\nsampler = \"bogus\"",
+            3,
+            11,
+            "unknown sampler `bogus`",
+        ),
+    ];
+    for (render, line, column, what) in cases {
+        let src = format!("[render]\n{render}\n{CAMERA}");
+        assert_error(&src, line, column, what);
+    }
+}

@@ -57,6 +57,24 @@ pub struct SamplerParams {
     pub depth: Option<u32>,
 }
 
+/// A parameter of a sampler: its name, or one of [`SamplerParams`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplerParam {
+    Name,
+    Spp,
+    Threshold,
+    Depth,
+}
+
+/// Why [`Sampler::from_name`] refused a sampler: the parameter at fault, and what is
+/// wrong with it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct SamplerError {
+    pub param: SamplerParam,
+    pub message: String,
+}
+
 impl Sampler {
     /// The names the CLI and scene files use, in the order of SCENES.md's table.
     pub const NAMES: [&'static str; 10] = [
@@ -80,18 +98,24 @@ impl Sampler {
     pub const STATISTICAL_BATCH: u32 = 4;
 
     /// The sampler called `name` with `params`; a parameter the sampler does not take,
-    /// or one out of range, is an error.
-    pub fn from_name(name: &str, params: SamplerParams) -> Result<Sampler, String> {
+    /// or one out of range, is an error, which names the parameter at fault.
+    pub fn from_name(name: &str, params: SamplerParams) -> Result<Sampler, SamplerError> {
+        let fault = |param: SamplerParam| move |message: String| SamplerError { param, message };
+        let (spp_fault, threshold_fault) =
+            (fault(SamplerParam::Spp), fault(SamplerParam::Threshold));
+        let (depth_fault, name_fault) = (fault(SamplerParam::Depth), fault(SamplerParam::Name));
         let SamplerParams {
             spp,
             threshold,
             depth,
         } = params;
-        let refuse = |what: &str| Err(format!("the {name} sampler takes no {what}"));
+        let refuse = |what: &str| format!("the {name} sampler takes no {what}");
         if let Some(t) = threshold
             && !(t.is_finite() && t > 0.0)
         {
-            return Err(format!("threshold must be greater than 0, got {t}"));
+            return Err(threshold_fault(format!(
+                "threshold must be greater than 0, got {t}"
+            )));
         }
         let sampler = match name {
             "single" => Sampler::Single,
@@ -107,10 +131,10 @@ impl Sampler {
             "adaptive" => {
                 let depth = depth.unwrap_or(Self::ADAPTIVE_DEPTH);
                 if !(1..=Self::MAX_ADAPTIVE_DEPTH).contains(&depth) {
-                    return Err(format!(
+                    return Err(depth_fault(format!(
                         "adaptive refinement depth must be 1 to {}, got {depth}",
                         Self::MAX_ADAPTIVE_DEPTH
-                    ));
+                    )));
                 }
                 Sampler::Adaptive {
                     threshold: threshold.unwrap_or(Self::ADAPTIVE_THRESHOLD),
@@ -120,10 +144,10 @@ impl Sampler {
             "statistical" => {
                 let max = spp.unwrap_or(Self::STATISTICAL_MAX);
                 if max < Self::STATISTICAL_BATCH {
-                    return Err(format!(
+                    return Err(spp_fault(format!(
                         "the statistical sampler's maximum count must be at least {}, got {max}",
                         Self::STATISTICAL_BATCH
-                    ));
+                    )));
                 }
                 Sampler::Statistical {
                     threshold: threshold.unwrap_or(Self::STATISTICAL_THRESHOLD),
@@ -131,10 +155,10 @@ impl Sampler {
                 }
             }
             _ => {
-                return Err(format!(
+                return Err(name_fault(format!(
                     "unknown sampler `{name}`; available: {}",
                     Self::NAMES.join(", ")
-                ));
+                )));
             }
         };
         let takes_spp = matches!(
@@ -146,7 +170,7 @@ impl Sampler {
             Sampler::Adaptive { .. } | Sampler::Statistical { .. }
         );
         if spp.is_some() && !takes_spp {
-            return Err(match sampler {
+            return Err(spp_fault(match sampler {
                 Sampler::Quincunx | Sampler::Adaptive { .. } => format!(
                     "the {name} sampler takes no sample count (a sample count applies only \
                      to `random` and `statistical`)"
@@ -156,16 +180,16 @@ impl Sampler {
                      applies only to `random` and `statistical`",
                     sampler.max_samples_per_pixel()
                 ),
-            });
+            }));
         }
         if spp == Some(0) {
-            return Err("a sample count must be at least 1".to_string());
+            return Err(spp_fault("a sample count must be at least 1".to_string()));
         }
         if threshold.is_some() && !takes_threshold {
-            return refuse("threshold");
+            return Err(threshold_fault(refuse("threshold")));
         }
         if depth.is_some() && !matches!(sampler, Sampler::Adaptive { .. }) {
-            return refuse("refinement depth");
+            return Err(depth_fault(refuse("refinement depth")));
         }
         Ok(sampler)
     }
@@ -357,15 +381,9 @@ mod tests {
             depth: Some(9),
             ..SamplerParams::default()
         };
-        assert!(
-            Sampler::from_name("adaptive", deep)
-                .unwrap_err()
-                .contains("1 to 6")
-        );
-        assert!(
-            Sampler::from_name("bogus", SamplerParams::default())
-                .unwrap_err()
-                .contains("unknown sampler")
-        );
+        let e = Sampler::from_name("adaptive", deep).unwrap_err();
+        assert!(e.message.contains("1 to 6") && e.param == SamplerParam::Depth);
+        let e = Sampler::from_name("bogus", SamplerParams::default()).unwrap_err();
+        assert!(e.message.contains("unknown sampler") && e.param == SamplerParam::Name);
     }
 }

@@ -25,7 +25,7 @@ use crate::geometry::{Cuboid, Cylinder, Plane, Sphere, Triangle};
 use crate::light::{AreaLight, PointLight};
 use crate::math::{Mat4, Rgb, Transform, Unusable, Vec2, Vec3, to_glam};
 use crate::render::Threads;
-use crate::sampler::{Sampler, SamplerParams};
+use crate::sampler::{Sampler, SamplerParam, SamplerParams};
 use crate::shading::bump::{Bump, BumpPattern};
 use crate::shading::optics::Filter;
 use crate::shading::{Material, MaterialId};
@@ -617,17 +617,16 @@ impl Loader<'_> {
             .sampler
             .as_ref()
             .map_or("single", |s| s.get_ref().as_str());
-        let sampler = Sampler::from_name(name, params).map_err(|msg| {
-            // Point at the sampler's name, else at the parameter that is wrong.
-            let at = r.sampler.as_ref().map(Spanned::span).or_else(|| {
-                let spans = [
-                    r.spp.as_ref().map(Spanned::span),
-                    r.threshold.as_ref().map(Spanned::span),
-                    r.refine_depth.as_ref().map(Spanned::span),
-                ];
-                spans.into_iter().flatten().next()
-            });
-            self.err(at.unwrap_or(0..0), msg)
+        let sampler = Sampler::from_name(name, params).map_err(|e| {
+            // Point at the parameter at fault, else at the sampler's name.
+            let name = r.sampler.as_ref().map(Spanned::span);
+            let param = match e.param {
+                SamplerParam::Name => None,
+                SamplerParam::Spp => r.spp.as_ref().map(Spanned::span),
+                SamplerParam::Threshold => r.threshold.as_ref().map(Spanned::span),
+                SamplerParam::Depth => r.refine_depth.as_ref().map(Spanned::span),
+            };
+            self.err(param.or(name).unwrap_or(0..0), e.message)
         })?;
         sampler.check_fits(width, height).map_err(|msg| {
             let at = r.sampler.as_ref().map(Spanned::span);
