@@ -23,8 +23,10 @@ use crate::scene::{Object, Scene};
 use crate::whitted::Media;
 
 /// Bytes of memory a scene file's parse takes per byte of text, at most: the peak of
-/// parsing a large mesh file, per byte of its text, with a margin.
-pub const PARSE_BYTES_PER_BYTE: u64 = 48;
+/// loading the densest texts, per byte, with a margin of half. Measured (peak resident
+/// memory of an 8 MB file, rendered at 4×4): `[[sphere]]\nradius=1\n` 400 000 times, 78;
+/// a mesh of 10⁶ faces `[0,1,2]`, 85; looser text takes less (43 to 55).
+pub const PARSE_BYTES_PER_BYTE: u64 = 128;
 
 /// Bytes an image file's decoding takes per pixel, at most: the decoder's pixels (four
 /// f32 channels for EXR), their f32 RGB copy (`into_rgb32f`) and the map's RGB texels.

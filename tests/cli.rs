@@ -632,7 +632,7 @@ fn endless_scene_files_and_closed_stderr_fail_cleanly() {
     let err = stderr(&out);
     assert!(
         err.contains(
-            "/dev/zero: the scene file has more than the 21.3 KiB that the memory \
+            "/dev/zero: the scene file has more than the 8.0 KiB that the memory \
                       limit of 1.0 MiB lets raypack parse"
         ),
         "{err}"

@@ -224,7 +224,7 @@ fn a_scene_file_too_large_to_parse_is_refused_before_it_is_read() {
         .to_string();
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(
-        e.contains("huge.toml: the scene file needs an estimated 268.2 GiB of memory")
+        e.contains("huge.toml: the scene file needs an estimated 715.3 GiB of memory")
             && e.contains("(the file is 5.6 GiB)"),
         "{e}"
     );
