@@ -156,12 +156,13 @@ impl Estimate {
         // The feelers of the rays shaded at once: a generation, or a chunk of one.
         let shaded = largest.min(chunk);
         // And the batch's table of media, kept over all its bounces: an entry per set of
-        // media a refracted ray is in, counted as one per camera ray and bounce.
+        // media a refracted ray is in, counted as one per camera ray and bounce, each
+        // twice (the table, and the hash map that finds it in a long one).
         let transmissive = scene.materials.iter().any(|m| m.is_transmissive());
         let media = match transmissive {
             true => lens
                 .saturating_mul(u64::from(s.max_depth))
-                .saturating_mul(size_of::<Media>() as u64),
+                .saturating_mul(2 * (size_of::<Media>() + size_of::<u64>()) as u64),
             false => 0,
         };
         let queues = workers.saturating_mul(

@@ -231,6 +231,9 @@ pub struct PassStats {
     /// Of the secondary rays the shading pass spawned, those spawned lane-wise (by
     /// packets shaded lane-wise whose materials are not glossy).
     pub spawned_lanewise: u64,
+    /// Rays of generations too large to trace whole, traced a chunk at a time
+    /// (`packet::CHUNK`): a ray tree that grows with each bounce.
+    pub chunked: u64,
     /// Any hit of every feeler; unblocked ones add their radiance.
     pub occlude: Pass,
     /// The sampler taking a round's radiance (for the feedback samplers the refinement
@@ -248,6 +251,7 @@ impl AddAssign for PassStats {
         self.intersect += o.intersect;
         self.shade += o.shade;
         self.shade_lanewise += o.shade_lanewise;
+        self.chunked += o.chunked;
         self.spawned_lanewise += o.spawned_lanewise;
         self.occlude += o.occlude;
         self.reconstruct += o.reconstruct;

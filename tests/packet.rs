@@ -215,14 +215,11 @@ center = [0, 0, 0.2]
 material = "glass"
 "#;
     let scene = parse_scene(text, Path::new("tree.toml")).unwrap();
-    let (_, counts) = render(&scene, Tracer::packet(), Threads::new(1), &|| {}).unwrap();
-    // One batch holds every sample: on average a generation is wider than a chunk.
-    let secondary = counts.reflection + counts.refraction;
-    let generations = u64::from(scene.settings.max_depth);
-    assert!(
-        secondary > generations * raypack::packet::CHUNK as u64,
-        "{secondary} secondary rays"
-    );
+    // As `check_all_widths` renders it: two threads, tiles (and batches) of four rows.
+    let never = AtomicBool::new(false);
+    let done =
+        render_cancellable(&scene, Tracer::packet(), Threads::new(2), &|| {}, &never).unwrap();
+    assert!(done.passes.chunked > 0, "generations traced in chunks");
     check_all_widths(&scene, "a ray tree wider than a chunk");
 }
 

@@ -203,8 +203,9 @@ struct Generation {
     /// on the packet width: each generation's reflections are written lane-wise as one
     /// block, its refractions as another.
     spawned: [RayQueue; 2],
-    /// The chunk of `spawned` being traced, where those are more than [`CHUNK`] rays.
-    chunk: [RayQueue; 2],
+    /// The chunk of `spawned` being traced, where those are more than [`CHUNK`] rays: of
+    /// the reflected rays, then of the refracted.
+    chunk: RayQueue,
 }
 
 /// The most rays of one generation traced together, a whole number of packets of every
@@ -253,7 +254,10 @@ fn trace<L: Lanes>(
     if generations.is_empty() {
         generations.push(Generation::default());
     }
-    generations[0].spawned.iter_mut().for_each(RayQueue::clear);
+    // Empty already, unless a batch before this one stopped halfway (a panic).
+    for g in generations.iter_mut() {
+        g.spawned.iter_mut().for_each(RayQueue::clear);
+    }
     shadows.resize_with(POINT_FEELERS + scene.lights.len(), ShadowQueue::default);
     shadows.iter_mut().for_each(ShadowQueue::clear);
 
@@ -312,8 +316,8 @@ impl Batch<'_> {
                 let len = self.generations[depth].spawned[kind].len();
                 for start in (0..len).step_by(CHUNK) {
                     let Generation { spawned, chunk } = &mut self.generations[depth];
-                    chunk[kind].copy_rows(&spawned[kind], start..len.min(start + CHUNK));
-                    chunk[1 - kind].clear();
+                    chunk.copy_rows(&spawned[kind], start..len.min(start + CHUNK));
+                    self.stats.chunked += chunk.len() as u64;
                     self.trace_chunk::<L>(depth, true);
                 }
             }
@@ -344,8 +348,8 @@ impl Batch<'_> {
             )
         };
         let (this, rest) = self.generations[depth..].split_at_mut(1);
-        let queues = match chunked {
-            true => &mut this[0].chunk,
+        let queues: &mut [RayQueue] = match chunked {
+            true => std::slice::from_mut(&mut this[0].chunk),
             false => &mut this[0].spawned,
         };
         let next = &mut rest[0].spawned;
