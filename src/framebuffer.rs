@@ -198,10 +198,16 @@ mod tests {
     /// An image the allocator cannot give is an error to report, not an abort.
     #[test]
     fn an_image_beyond_memory_is_an_error() {
+        // A size whose bytes overflow, and one the allocator refuses (3 PB, beyond the
+        // address space of x86-64 and AArch64).
         let e = Unwritten::new(u32::MAX, u32::MAX)
             .err()
             .expect("no such memory");
         assert_eq!((e.width, e.height, e.bytes), (u32::MAX, u32::MAX, u64::MAX));
+        let e = Unwritten::new(1 << 24, 1 << 24)
+            .err()
+            .expect("no such memory");
+        assert_eq!(e.bytes, 12 << 48);
     }
 
     #[test]

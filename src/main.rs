@@ -18,7 +18,7 @@ use raypack::output::{FileFormat, check_writable, to_srgb8, write_atomically, wr
 use raypack::packet::Width;
 use raypack::probe::Sky;
 use raypack::render::{Rendered, Threads, Tracer, render_cancellable};
-use raypack::sampler::{Sampler, SamplerParams};
+use raypack::sampler::{Sampler, SamplerParam, SamplerParams};
 use raypack::scene::{RenderSettings, Scene, ToneMap, load_scene_to_adjust, parse_scene_to_adjust};
 use raypack::stats::{Isa, Occupancy, Repeats, Seconds, Stats};
 use raypack::{figures, report};
@@ -367,18 +367,23 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
             threshold: args.threshold.or(base.threshold),
             depth: args.refine_depth.or(base.depth),
         };
-        // Name the flags the message is about.
-        let given: Vec<&str> = [
-            ("--sampler", args.sampler.is_some()),
-            ("--spp", args.spp.is_some()),
-            ("--threshold", args.threshold.is_some()),
-            ("--refine-depth", args.refine_depth.is_some()),
-        ]
-        .into_iter()
-        .filter_map(|(flag, given)| given.then_some(flag))
-        .collect();
-        let flag = given.join(", ");
-        s.sampler = Sampler::from_name(name, params).map_err(|m| anyhow!("{flag}: {m}"))?;
+        s.sampler = Sampler::from_name(name, params).map_err(|e| {
+            // Name the flag at fault, or the scene's key where that came from the scene.
+            let (flag, key, given) = match e.param {
+                SamplerParam::Name => ("--sampler", "sampler", args.sampler.is_some()),
+                SamplerParam::Spp => ("--spp", "spp", args.spp.is_some()),
+                SamplerParam::Threshold => ("--threshold", "threshold", args.threshold.is_some()),
+                SamplerParam::Depth => (
+                    "--refine-depth",
+                    "refine_depth",
+                    args.refine_depth.is_some(),
+                ),
+            };
+            match given {
+                true => anyhow!("{flag}: {}", e.message),
+                false => anyhow!("the scene's `{key}`: {}", e.message),
+            }
+        })?;
     }
     s.seed = args.seed.unwrap_or(s.seed);
     s.sampler
@@ -460,6 +465,9 @@ fn run_render(args: RenderArgs) -> Result<()> {
         check_not_the_scene(&output, &scene_path)?;
     }
     check_writable(&output)?;
+    if args.partial {
+        check_writable(&partial_path(&output))?;
+    }
     let tracer = match (args.tracer, args.simd) {
         (TracerArg::Reference, None) => Tracer::Reference,
         (TracerArg::Reference, Some(_)) => {

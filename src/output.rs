@@ -95,10 +95,10 @@ pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
 }
 
 /// Where a write to `path` lands: `path` itself, or for a symbolic link the file it
-/// names (links followed to the end), so that the link stays a link.
-fn write_target(path: &Path) -> PathBuf {
+/// names (links followed to the end), so that the link stays a link. A loop of links
+/// (or a chain of more than 40) is an error, as the system's own lookup makes it.
+fn write_target(path: &Path) -> Result<PathBuf> {
     let mut target = path.to_path_buf();
-    // A bound, for a loop of links (the write then fails on the last one).
     for _ in 0..40 {
         match std::fs::read_link(&target) {
             Ok(next) => {
@@ -107,10 +107,13 @@ fn write_target(path: &Path) -> PathBuf {
                     None => next,
                 }
             }
-            Err(_) => break,
+            Err(_) => return Ok(target),
         }
     }
-    target
+    bail!(
+        "cannot write {}: too many levels of symbolic links",
+        path.display()
+    )
 }
 
 /// The longest file name most file systems take, in bytes.
@@ -149,9 +152,17 @@ fn check_not_read_only(path: &Path, target: &Path) -> Result<()> {
 /// created and removed). For a command to ask before the work whose result goes there,
 /// not after.
 pub fn check_writable(path: &Path) -> Result<()> {
-    let target = write_target(path);
+    let target = write_target(path)?;
     if target.is_dir() {
         bail!("cannot write {}: it is a folder", path.display());
+    }
+    let name = target.file_name().map_or(0, |n| n.len());
+    if name > NAME_MAX {
+        bail!(
+            "cannot write {}: its name is {name} bytes, more than the {NAME_MAX} a file \
+             system takes",
+            path.display()
+        );
     }
     check_not_read_only(path, &target)?;
     let parent = match target.parent() {
@@ -185,7 +196,7 @@ pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
 ) -> Result<()> {
-    let target = write_target(path);
+    let target = write_target(path)?;
     check_not_read_only(path, &target)?;
     let tmp = temporary_path(&target);
     let result = (|| {

@@ -128,7 +128,7 @@ impl Threads {
 /// Why a render could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    #[error("cannot start the render threads: {0}")]
+    #[error("cannot start the render threads")]
     Threads(#[from] rayon::ThreadPoolBuildError),
     #[error(transparent)]
     Memory(#[from] ImageMemory),

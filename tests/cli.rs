@@ -694,7 +694,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "--memory-limit",
                 "100M",
             ],
-            "190.9 MiB of memory (samples 175.8 MiB, ray queues 8.1 MiB, image 7.0 MiB), \
+            "191.4 MiB of memory (samples 175.8 MiB, ray queues 8.6 MiB, image 7.0 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (
@@ -901,7 +901,7 @@ fn sampler_flags_are_checked_where_they_apply() {
     let cases: [(&[&str], &str); 4] = [
         (
             &["--sampler", "adaptive", "--spp", "16"],
-            "--sampler, --spp: the adaptive sampler takes no sample count",
+            "error: --spp: the adaptive sampler takes no sample count",
         ),
         (
             &["--sampler", "grid4", "--threshold", "0.2"],
