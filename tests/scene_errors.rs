@@ -499,8 +499,10 @@ fn an_image_too_large_for_a_samplers_32_bit_coordinates_is_refused() {
 }
 
 /// Shape checks are relative to the shape's size: a triangle or an area light 10⁻⁶ across
-/// is a shape (it was called collinear once), a sliver 10⁶ long and 10⁻⁶ wide is nearly
-/// collinear, and one 10⁻⁹ across is too small for f32 arithmetic, said so.
+/// is a shape (it was called collinear once), a sliver narrower than a millionth of its
+/// length is nearly collinear whatever the order of its vertices, one 10⁻⁹ across is too
+/// small for f32 arithmetic, and an area light whose edges' cross product overflows is
+/// said to.
 #[test]
 fn small_shapes_are_shapes_and_slivers_are_not() {
     let base = std::fs::read_to_string("scenes/scene3.toml").unwrap();
@@ -520,6 +522,19 @@ fn small_shapes_are_shapes_and_slivers_are_not() {
         (
             triangle("[[0, 0, 0], [1e6, 0, 0], [2e6, 1e-6, 0]]"),
             "degenerate triangle: its vertices are collinear, or nearly",
+        ),
+        // A needle 2·10⁶ long and 1 wide, whichever vertex comes first.
+        (
+            triangle("[[0, 0, 0], [2e6, 0, 0], [0, 1, 0]]"),
+            "degenerate triangle: its vertices are collinear, or nearly",
+        ),
+        (
+            triangle("[[2e6, 0, 0], [0, 1, 0], [0, 0, 0]]"),
+            "degenerate triangle: its vertices are collinear, or nearly",
+        ),
+        (
+            with("[[area_light]]\ncenter = [0, 4, 0]\nu = [0, 1e20, 1e20]\nv = [1, 2e20, 1e20]\n"),
+            "area light edges u and v are too long",
         ),
         (
             triangle("[[0, 0, 0], [1e-9, 0, 0], [0, 1e-9, 0]]"),

@@ -4,7 +4,7 @@ use std::f32::consts::PI;
 
 use super::{LaneSurface, MISS, Shape, Surface, Tangents};
 use crate::math::lanes::{LaneMask, Lanes, Rays, V3};
-use crate::math::spherical::{globe_u, latlong_from_direction};
+use crate::math::spherical::latlong_from_direction;
 use crate::math::vector::{Vector, ray_in};
 use crate::math::{Ray, Vec2, Vec3};
 
@@ -63,13 +63,14 @@ impl Shape for Sphere {
     /// (counter-clockwise seen from above, so images are not mirrored), `v` from the north
     /// pole (+y, v = 0) to the south pole (v = 1). It is the lat-long mapping of the normal
     /// ([`latlong_from_direction`], made for looking out from inside) with u reversed
-    /// ([`globe_u`], which the cylinder's side shares).
+    /// ([`globe_u`](crate::math::spherical::globe_u), which the cylinder's side takes).
     fn surface(&self, p: Vec3) -> Surface {
         let normal = self.normal(p);
         let ll = latlong_from_direction(normal);
         Surface {
             normal,
-            uv: Vec2::new(globe_u(normal.x, normal.z), ll.y),
+            // `globe_u(normal.x, normal.z)`, from the u just found (the same bits).
+            uv: Vec2::new(1.0 - ll.x, ll.y),
         }
     }
 

@@ -37,8 +37,9 @@ type Result<T> = std::result::Result<T, SceneError>;
 /// texel coordinates of ordinary uv lose their fraction in f32 (and soon overflow).
 const MAX_IMAGE_SCALE: f32 = 1e6;
 
-/// The sine of the angle between two edges below which they count as parallel: a
-/// triangle's or an area light's.
+/// The sine of the angle between an area light's edges below which they count as
+/// parallel, and the width of a triangle for its length below which its vertices count
+/// as collinear.
 const PARALLEL_SINE: f32 = 1e-6;
 
 /// The least twice-area of a triangle, and area of an area light, in the units of their
@@ -49,28 +50,44 @@ const PARALLEL_SINE: f32 = 1e-6;
 /// size.)
 const MIN_AREA: f32 = 1e-15;
 
+fn to_f64(v: Vec3) -> glam::DVec3 {
+    glam::DVec3::new(v.x.into(), v.y.into(), v.z.into())
+}
+
 /// Whether the edges `a` and `b` are zero or at an angle whose sine is below
 /// [`PARALLEL_SINE`]: in f64, where neither the cross product nor the product of the
 /// lengths of finite f32 edges overflows.
 fn nearly_parallel(a: Vec3, b: Vec3) -> bool {
-    let [a, b] = [a, b].map(|e| glam::DVec3::new(e.x.into(), e.y.into(), e.z.into()));
-    let sine_times_lengths = a.cross(b).length();
-    sine_times_lengths <= f64::from(PARALLEL_SINE) * a.length() * b.length()
+    let (a, b) = (to_f64(a), to_f64(b));
+    a.cross(b).length() <= f64::from(PARALLEL_SINE) * a.length() * b.length()
+}
+
+/// Whether the triangle's vertices are collinear, or nearly: its width (its height over
+/// its longest edge) below [`PARALLEL_SINE`] times that edge's length, whatever the order
+/// of its vertices; in f64, as [`nearly_parallel`].
+fn nearly_collinear(t: &Triangle) -> bool {
+    let [v0, v1, v2] = [t.v0, t.v1, t.v2].map(to_f64);
+    let double_area = (v1 - v0).cross(v2 - v0).length();
+    let longest = [v1 - v0, v2 - v1, v0 - v2]
+        .map(|e| e.length())
+        .into_iter()
+        .fold(0.0, f64::max);
+    double_area <= f64::from(PARALLEL_SINE) * longest * longest
 }
 
 /// Why a triangle of finite vertices cannot be intersected, if it cannot: its vertices
 /// so far apart that its edges' cross product overflows into NaN (∞ − ∞; an infinite
 /// area alone is a large triangle, which the watertight test handles); collinear, or
-/// nearly (its edges at an angle whose sine is below [`PARALLEL_SINE`]), whatever its
-/// size; or too small for f32 ([`MIN_AREA`]).
+/// nearly ([`nearly_collinear`]), whatever its size; or too small for f32
+/// ([`MIN_AREA`]).
 fn degenerate(t: &Triangle) -> Option<&'static str> {
     let area = t.double_area();
     if area.is_nan() {
         return Some("its vertices are too far apart: its area overflows f32");
     }
-    if nearly_parallel(t.v1 - t.v0, t.v2 - t.v0) {
+    if nearly_collinear(t) {
         return Some(
-            "its vertices are collinear, or nearly (its edges at an angle whose sine is below 1e-6)",
+            "its vertices are collinear, or nearly (it is narrower than a millionth of its length)",
         );
     }
     (area < MIN_AREA).then_some("it is too small for f32 arithmetic (twice its area below 1e-15)")
@@ -542,6 +559,12 @@ impl Loader<'_> {
         let u = self.finite_vec(l.u, span.clone(), "area light u")?;
         let v = self.finite_vec(l.v, span.clone(), "area light v")?;
         let area = u.cross(v).length();
+        if area.is_nan() {
+            return Err(self.err(
+                span,
+                "area light edges u and v are too long: their cross product overflows f32",
+            ));
+        }
         if nearly_parallel(u, v) {
             return Err(self.err(
                 span,
