@@ -8,9 +8,9 @@
 //! the framebuffer and its encoded copy, the sampler's samples (a tile round per worker,
 //! or the whole-image block of the samplers that share samples), the packet tracer's
 //! queues for one batch (a generation, or a chunk of one, per bounce down to the depth
-//! limit, and the feelers of the rays shaded at once), the primitives (scene model and
-//! SoA copy), and
-//! the texture and probe images; an image file is checked before it is decoded.
+//! limit, and the hits and feelers of the rays traced at once: the room the queues can
+//! grow to, up to twice their rows), the primitives (scene model and SoA copy), and the
+//! texture and probe images; an image file is checked before it is decoded.
 
 use std::fmt;
 use std::mem::size_of;
@@ -144,17 +144,30 @@ impl Estimate {
                 .map(|l| l.samples as u64 * l.samples as u64)
                 .sum::<u64>();
         let chunk = packet::CHUNK as u64;
-        // Generation 0 is the camera's rays; each later one, at most a chunk's children.
+        // The rows of room of each generation's queues: the two it spawns into
+        // (reflected and refracted rays; the camera's rays are generation 0) and, where
+        // the generation is more than a chunk, the chunk being traced. Each later
+        // generation is at most a chunk's children.
         let mut generation = batch.saturating_mul(lens);
-        let held = |generation: u64| generation + if generation > chunk { chunk } else { 0 };
+        let held = |generation: u64| {
+            packet::room(generation, 2)
+                + if generation > chunk {
+                    packet::room(chunk, 1)
+                } else {
+                    0
+                }
+        };
         let (mut rays, mut largest) = (held(generation), generation);
         for _ in 0..s.max_depth {
             generation = generation.min(chunk).saturating_mul(1 + reflections);
             rays = rays.saturating_add(held(generation));
             largest = largest.max(generation);
         }
-        // The feelers of the rays shaded at once: a generation, or a chunk of one.
-        let shaded = largest.min(chunk);
+        // The rays traced at once (a generation, or a chunk of one): their hits, and
+        // their feelers, in a queue per point light and one for the area lights.
+        let traced = largest.min(chunk);
+        let shadow_queues = 1 + scene.lights.len() as u64;
+        let feelers = packet::room(traced.saturating_mul(feelers), shadow_queues);
         // And the batch's table of media, kept over all its bounces: an entry per set of
         // media a refracted ray is in, counted as one per camera ray and bounce, each
         // twice (the table, and the hash map that finds it in a long one).
@@ -167,7 +180,8 @@ impl Estimate {
         };
         let queues = workers.saturating_mul(
             rays.saturating_mul(packet::RAY_BYTES as u64)
-                .saturating_add(shaded.saturating_mul(feelers * packet::FEELER_BYTES as u64))
+                .saturating_add(packet::room(traced, 1).saturating_mul(packet::HIT_BYTES as u64))
+                .saturating_add(feelers.saturating_mul(packet::FEELER_BYTES as u64))
                 .saturating_add(batch.saturating_mul(media)),
         );
         let o = &scene.objects;

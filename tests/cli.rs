@@ -694,7 +694,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "--memory-limit",
                 "100M",
             ],
-            "191.4 MiB of memory (samples 175.8 MiB, ray queues 8.6 MiB, image 7.0 MiB), \
+            "200.6 MiB of memory (samples 175.8 MiB, ray queues 17.8 MiB, image 7.0 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (
@@ -922,7 +922,7 @@ fn sampler_flags_are_checked_where_they_apply() {
                 "--height",
                 "120",
             ],
-            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB)",
+            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB, ray queues 17.8 MiB)",
         ),
     ];
     for (flags, what) in cases {

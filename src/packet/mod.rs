@@ -100,10 +100,9 @@ impl Width {
 /// packets, so packets stay full.
 pub const BATCH: usize = 1024;
 
-/// Bytes a queued ray takes in the ray queues (with its hit), and a feeler in the
-/// shadow queue (with its shading point's share of the light queue): for
-/// [`crate::budget`].
-pub use queue::{FEELER_BYTES, RAY_BYTES};
+/// Bytes of a row of the ray queues, the hits and the shadow queues, and the room
+/// queues can grow to: for [`crate::budget`].
+pub use queue::{FEELER_BYTES, HIT_BYTES, RAY_BYTES, room};
 
 /// Traces camera samples with packets of `width` rays, [`BATCH`] samples at a time,
 /// returning each sample's radiance.

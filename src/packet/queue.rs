@@ -20,10 +20,27 @@ use crate::whitted::{Media, PathRay};
 
 use super::lane_numbers;
 
-/// Bytes of a ray in a `RayQueue` and its nearest hit.
-pub const RAY_BYTES: usize = (RAY_COLUMNS + HIT_COLUMNS) * size_of::<f32>();
-/// Bytes of a feeler in a `ShadowQueue` with its occlusion flag.
-pub const FEELER_BYTES: usize = SHADOW_COLUMNS * size_of::<f32>() + size_of::<bool>();
+/// Bytes of a row of a `RayQueue`: a ray and its path's state.
+pub const RAY_BYTES: usize = RAY_COLUMNS * size_of::<f32>();
+/// Bytes of a row of `Hits`: a ray's nearest hit.
+pub const HIT_BYTES: usize = HIT_COLUMNS * size_of::<f32>();
+/// Bytes of a row of a `ShadowQueue`: a feeler.
+pub const FEELER_BYTES: usize = SHADOW_COLUMNS * size_of::<f32>();
+
+/// The most rows of room that `queues` queues ([`Columns`]) can have, that have held at
+/// most `rows` rows between them at any one time: a queue's room only grows, and grows
+/// ([`Columns::grow`]) by doubling, first to [`FIRST_ROOM`] rows and padding, when its
+/// rows and a packet and its padding would fill it. So a queue of at most `n` rows grew
+/// from a room of at most `n + 2·PADDING` rows to at most twice that, plus
+/// [`FIRST_ROOM`] and padding: at most `2n + FIRST_ROOM + 5·PADDING` rows.
+pub const fn room(rows: u64, queues: u64) -> u64 {
+    let most = FIRST_ROOM as u64 + 5 * PADDING as u64;
+    rows.saturating_mul(2)
+        .saturating_add(queues.saturating_mul(most))
+}
+
+/// The rows of room a queue takes first.
+const FIRST_ROOM: usize = 1024;
 
 /// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
 /// column is one array (what a packet loads with one instruction), laid out one after
@@ -164,7 +181,7 @@ impl<const N: usize> Columns<N> {
     fn grow(&mut self) {
         // Not a multiple of 4 KiB: columns that far apart would share cache sets, and
         // the columns of a row, written together, would evict each other.
-        let stride = (2 * self.stride).max(1024) + PADDING;
+        let stride = (2 * self.stride).max(FIRST_ROOM) + PADDING;
         let mut data = vec![0.0; N * stride];
         for c in 0..N {
             data[c * stride..][..self.len]
@@ -902,6 +919,65 @@ mod tests {
         }
         let v = c.vectors::<wide::f32x8>(0, 4992);
         assert_eq!(v.y.to_array()[7], -4999.0);
+    }
+
+    /// The memory estimate's bound on a queue's room ([`room`]) holds however the queue
+    /// grows: by rows, packets at every width, kept lanes, runs of rows, copies and
+    /// padding, cleared between batches of random sizes.
+    #[test]
+    fn a_queue_never_has_more_room_than_the_estimate_counts() {
+        let mut rng = SampleRng::new(7, 0, 3);
+        let mut c = Columns::<2>::default();
+        let mut most = 0;
+        let check = |c: &Columns<2>, most: &mut usize| {
+            *most = (*most).max(c.len);
+            let bound = room(*most as u64, 1);
+            assert!(
+                c.stride as u64 <= bound,
+                "room {} for at most {most} rows, beyond {bound}",
+                c.stride
+            );
+        };
+        let mut other = Columns::<2>::default();
+        other.extend((0..9000).map(|i| [i as f32; 2]));
+        for _ in 0..60 {
+            c.clear();
+            // Batches mostly small, some far larger than all before them.
+            let rows = match rng.next_u64() % 4 {
+                0 => (rng.next_u64() % 9000) as usize,
+                _ => (rng.next_u64() % 600) as usize,
+            };
+            while c.len < rows {
+                match rng.next_u64() % 7 {
+                    0 => c.push([1.0; 2]),
+                    1 => c.push_lanes(&[wide::f32x4::splat(1.0); 2]),
+                    2 => c.push_lanes(&[wide::f32x8::splat(1.0); 2]),
+                    3 => c.push_lanes(&[wide::f32x16::splat(1.0); 2]),
+                    4 => {
+                        let keep = wide::f32x16::from(std::array::from_fn::<f32, 16, _>(|i| {
+                            if rng.next_u64() >> (i + 1) & 1 == 1 {
+                                f32::from_bits(u32::MAX)
+                            } else {
+                                0.0
+                            }
+                        }));
+                        c.push_where(keep, [wide::f32x16::splat(1.0); 2]);
+                    }
+                    5 => c.extend((0..(rng.next_u64() % 40) as usize).map(|_| [1.0; 2])),
+                    _ => {
+                        let n = (rng.next_u64() % 9000) as usize;
+                        let end = n.max(rows.min(9000));
+                        if end > c.len {
+                            c.copy_rows(&other, 0..end);
+                        }
+                    }
+                }
+                check(&c, &mut most);
+            }
+            c.pad(c.len.div_ceil(16) * 16);
+            check(&c, &mut most);
+        }
+        assert!(most > 2000, "the queue grew through several doublings");
     }
 
     #[test]
