@@ -700,7 +700,7 @@ fn run_aa(args: AaArgs) -> Result<()> {
         }
         let fb = rendered.image;
         let crop = figures::crop_zoom(
-            &to_srgb8(&fb, scene.settings.tone_map),
+            &to_srgb8(&fb, scene.settings.tone_map)?,
             x,
             y,
             w,

@@ -397,7 +397,7 @@ fn adaptive_depth_control_changes_no_pixel_by_more_than_a_code_value() {
             let fb = render(s, Tracer::packet(), Threads::new(0), &|| {})
                 .unwrap()
                 .0;
-            raypack::output::to_srgb8(&fb, s.settings.tone_map)
+            raypack::output::to_srgb8(&fb, s.settings.tone_map).expect("the 8-bit image")
         };
         let worst = |a: &image::RgbImage, b: &image::RgbImage| {
             let channels = a.as_raw().iter().zip(b.as_raw());

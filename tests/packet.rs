@@ -29,8 +29,8 @@ fn image(scene: &Scene, tracer: Tracer, threads: Threads) -> Framebuffer {
 
 /// The two 8-bit images agree within the tolerance; `what` names the case.
 fn assert_matches(scene: &Scene, reference: &Framebuffer, packet: &Framebuffer, what: &str) {
-    let a = to_srgb8(reference, scene.settings.tone_map);
-    let b = to_srgb8(packet, scene.settings.tone_map);
+    let a = to_srgb8(reference, scene.settings.tone_map).expect("the 8-bit image");
+    let b = to_srgb8(packet, scene.settings.tone_map).expect("the 8-bit image");
     let (mut off_pixels, mut abs_sum) = (0usize, 0u64);
     for (pa, pb) in a.pixels().zip(b.pixels()) {
         let d: Vec<u8> = pa.0.iter().zip(pb.0).map(|(x, y)| x.abs_diff(y)).collect();
