@@ -5,9 +5,11 @@
 //! difference over all channels is below 0.5/255. Also: the packet tracer's image is the
 //! same bit for bit whatever the thread count, pinning, tile size or packet width.
 
+use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use raypack::math::SampleRng;
 use raypack::output::to_srgb8;
@@ -48,58 +50,93 @@ fn assert_matches(scene: &Scene, reference: &Framebuffer, packet: &Framebuffer, 
     );
 }
 
+/// The reference tracer's image of a case and the packet tracer's at W = 1, rendered
+/// once for the tests of every width (which run in parallel and wait for the first to
+/// render them). `what` names the case.
+fn baseline(scene: &Scene, what: &str) -> Arc<(Framebuffer, Framebuffer)> {
+    type Cell = Arc<OnceLock<Arc<(Framebuffer, Framebuffer)>>>;
+    static RENDERED: Mutex<BTreeMap<String, Cell>> = Mutex::new(BTreeMap::new());
+    let cell = RENDERED
+        .lock()
+        .unwrap()
+        .entry(what.to_string())
+        .or_default()
+        .clone();
+    cell.get_or_init(|| {
+        let threads = Threads::new(2);
+        let reference = image(scene, Tracer::reference(), threads);
+        Arc::new((reference, image(scene, Tracer::Packet(Width::W1), threads)))
+    })
+    .clone()
+}
+
+/// Width `width` against the reference, and (beyond W = 1) the same bits as W = 1.
+fn check_width(scene: &Scene, width: Width, what: &str) {
+    let baseline = baseline(scene, what);
+    let (reference, scalar) = (&baseline.0, &baseline.1);
+    if width == Width::W1 {
+        return assert_matches(scene, reference, scalar, &format!("{what}, W = 1"));
+    }
+    let packet = image(scene, Tracer::Packet(width), Threads::new(2));
+    assert_matches(scene, reference, &packet, &format!("{what}, W = {width:?}"));
+    assert!(
+        packet == *scalar,
+        "{what}: W = {width:?} differs from W = 1 bit for bit"
+    );
+}
+
 /// Every width against the reference, and every width the same bits as W = 1.
 fn check_all_widths(scene: &Scene, what: &str) {
-    let threads = Threads::new(2);
-    let reference = image(scene, Tracer::reference(), threads);
-    let scalar = image(scene, Tracer::Packet(Width::W1), threads);
-    assert_matches(scene, &reference, &scalar, &format!("{what}, W = 1"));
-    for width in [Width::W4, Width::W8, Width::W16] {
-        let packet = image(scene, Tracer::Packet(width), threads);
-        assert_matches(
-            scene,
-            &reference,
-            &packet,
-            &format!("{what}, W = {width:?}"),
-        );
-        assert!(
-            packet == scalar,
-            "{what}: W = {width:?} differs from W = 1 bit for bit"
-        );
+    for width in Width::ALL {
+        check_width(scene, width, what);
     }
 }
 
-fn check_scene_under_every_sampler(path: &str) {
+/// The scene of `path` under every sampler at width `width` ([`check_width`]).
+fn check_scene_under_every_sampler(path: &str, width: Width) {
     let mut scene = small(path);
     for name in Sampler::NAMES {
         scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
-        check_all_widths(&scene, &format!("{path}, {name}"));
+        check_width(&scene, width, &format!("{path}, {name}"));
     }
 }
 
-#[test]
-fn scene1_matches_the_reference() {
-    check_scene_under_every_sampler("scenes/scene1.toml");
+/// A module of tests per scene, a test per width in each (glam's way of stamping tests):
+/// `scene3::w8` is scene 3 under every sampler at W = 8 against the reference.
+macro_rules! every_width {
+    ($($scene:ident: $path:literal),* $(,)?) => {$(
+        mod $scene {
+            use super::*;
+
+            #[test]
+            fn w1() {
+                check_scene_under_every_sampler($path, Width::W1);
+            }
+
+            #[test]
+            fn w4() {
+                check_scene_under_every_sampler($path, Width::W4);
+            }
+
+            #[test]
+            fn w8() {
+                check_scene_under_every_sampler($path, Width::W8);
+            }
+
+            #[test]
+            fn w16() {
+                check_scene_under_every_sampler($path, Width::W16);
+            }
+        }
+    )*};
 }
 
-#[test]
-fn scene2_matches_the_reference() {
-    check_scene_under_every_sampler("scenes/scene2.toml");
-}
-
-#[test]
-fn scene3_matches_the_reference() {
-    check_scene_under_every_sampler("scenes/scene3.toml");
-}
-
-#[test]
-fn scene4_matches_the_reference() {
-    check_scene_under_every_sampler("scenes/scene4.toml");
-}
-
-#[test]
-fn scene5_matches_the_reference() {
-    check_scene_under_every_sampler("scenes/scene5.toml");
+every_width! {
+    scene1: "scenes/scene1.toml",
+    scene2: "scenes/scene2.toml",
+    scene3: "scenes/scene3.toml",
+    scene4: "scenes/scene4.toml",
+    scene5: "scenes/scene5.toml",
 }
 
 /// Coincident surfaces, each pair one placed under a transform and one in world space (a
