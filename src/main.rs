@@ -302,16 +302,6 @@ fn main() -> ExitCode {
             };
         }
     };
-    // The commands that render stop at Ctrl-C between tiles; the others are short and
-    // end at once (their files are written atomically either way). A second Ctrl-C
-    // while the workers wind down is the same request.
-    if matches!(cli.command, Command::Render(_) | Command::Aa(_))
-        && let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed))
-    {
-        report_to_stderr!(
-            "warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly"
-        );
-    }
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Probe(args) => run_probe(args),
@@ -329,6 +319,20 @@ fn main() -> ExitCode {
             report_to_stderr!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// From here on, Ctrl-C stops the render at the next tile ([`INTERRUPTED`]) instead of
+/// ending the process: called by the commands that render once their scene is loaded
+/// and checked, so that until then (a long load, say) Ctrl-C ends the process at once,
+/// as it does the other commands, before anything is written (files are written
+/// atomically either way). A second Ctrl-C while the workers wind down is the same
+/// request.
+fn stop_renders_at_ctrl_c() {
+    if let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed)) {
+        report_to_stderr!(
+            "warning: cannot catch Ctrl-C ({e}); an interrupted render ends abruptly"
+        );
     }
 }
 
@@ -482,6 +486,7 @@ fn run_render(args: RenderArgs) -> Result<()> {
         ),
     };
     let load = t0.elapsed().as_secs_f64();
+    stop_renders_at_ctrl_c();
 
     // The image and ray counts of the last render (every render's are the same), the
     // passes of the fastest, and each render's time.
@@ -691,6 +696,7 @@ fn run_aa(args: AaArgs) -> Result<()> {
         check_writable(&args.output.join(format!("aa-{name}.png")))?;
     }
     check_writable(&grid)?;
+    stop_renders_at_ctrl_c();
     let mut crops = Vec::new();
     for (name, sampler) in samplers {
         scene.settings.sampler = sampler;

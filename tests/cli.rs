@@ -934,6 +934,58 @@ fn sampler_flags_are_checked_where_they_apply() {
     }
 }
 
+/// Ctrl-C while the scene is still loading ends raypack at once, before it writes
+/// anything: it is not held until the render starts. The scene is a named pipe that
+/// nobody writes yet, so the load waits on it for as long as the test likes.
+#[test]
+fn ctrl_c_during_the_load_ends_raypack_at_once() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::time::{Duration, Instant};
+    let dir = scratch("ctrl-c-load");
+    let fifo = dir.join("scene.toml");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_raypack"))
+        .current_dir(&dir)
+        .args(["render", "scene.toml", "-o", "out.png"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            // Held: give it a scene, so that it ends, then fail.
+            std::fs::write(&fifo, "[render]\nwidth = 4\nheight = 4\n").unwrap();
+            let status = child.wait().unwrap();
+            panic!("Ctrl-C during the load was held until the load ended ({status:?})");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(
+        status.signal(),
+        Some(2),
+        "ended by Ctrl-C's signal: {status:?}"
+    );
+    assert!(!dir.join("out.png").exists(), "nothing written");
+}
+
 /// That the run of `out`, stopped by Ctrl-C, said so, wrote nothing and left `out.png` in
 /// `dir` (holding "the previous render") as it was, with no temporary file beside it.
 fn stopped_and_left_alone(dir: &Path, out: &Output) {
