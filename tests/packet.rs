@@ -50,30 +50,17 @@ fn assert_matches(scene: &Scene, reference: &Framebuffer, packet: &Framebuffer, 
     );
 }
 
-/// The reference tracer's image of a case and the packet tracer's at W = 1, rendered
-/// once for the tests of every width (which run in parallel and wait for the first to
-/// render them). `what` names the case.
-fn baseline(scene: &Scene, what: &str) -> Arc<(Framebuffer, Framebuffer)> {
-    type Cell = Arc<OnceLock<Arc<(Framebuffer, Framebuffer)>>>;
-    static RENDERED: Mutex<BTreeMap<String, Cell>> = Mutex::new(BTreeMap::new());
-    let cell = RENDERED
-        .lock()
-        .unwrap()
-        .entry(what.to_string())
-        .or_default()
-        .clone();
-    cell.get_or_init(|| {
-        let threads = Threads::new(2);
-        let reference = image(scene, Tracer::reference(), threads);
-        Arc::new((reference, image(scene, Tracer::Packet(Width::W1), threads)))
-    })
-    .clone()
+/// The reference tracer's image of `scene` and the packet tracer's at W = 1.
+fn baseline(scene: &Scene) -> (Framebuffer, Framebuffer) {
+    let threads = Threads::new(2);
+    let reference = image(scene, Tracer::reference(), threads);
+    (reference, image(scene, Tracer::Packet(Width::W1), threads))
 }
 
-/// Width `width` against the reference, and (beyond W = 1) the same bits as W = 1.
-fn check_width(scene: &Scene, width: Width, what: &str) {
-    let baseline = baseline(scene, what);
-    let (reference, scalar) = (&baseline.0, &baseline.1);
+/// Width `width` against the reference, and (beyond W = 1) the same bits as W = 1, given
+/// their images (`baseline`); `what` names the case.
+fn check_width(scene: &Scene, width: Width, baseline: &(Framebuffer, Framebuffer), what: &str) {
+    let (reference, scalar) = baseline;
     if width == Width::W1 {
         return assert_matches(scene, reference, scalar, &format!("{what}, W = 1"));
     }
@@ -87,17 +74,30 @@ fn check_width(scene: &Scene, width: Width, what: &str) {
 
 /// Every width against the reference, and every width the same bits as W = 1.
 fn check_all_widths(scene: &Scene, what: &str) {
+    let baseline = baseline(scene);
     for width in Width::ALL {
-        check_width(scene, width, what);
+        check_width(scene, width, &baseline, what);
     }
 }
 
-/// The scene of `path` under every sampler at width `width` ([`check_width`]).
+/// The scene of `path` under every sampler at width `width` ([`check_width`]). The
+/// reference's and W = 1's images of each sampler are rendered once for the tests of all
+/// four widths, which run in parallel (the others wait for the first to render them),
+/// and are kept by the scene's path and the sampler, the whole of what makes the case.
 fn check_scene_under_every_sampler(path: &str, width: Width) {
+    type Baseline = Arc<OnceLock<(Framebuffer, Framebuffer)>>;
+    static RENDERED: Mutex<BTreeMap<(String, &str), Baseline>> = Mutex::new(BTreeMap::new());
     let mut scene = small(path);
     for name in Sampler::NAMES {
         scene.settings.sampler = Sampler::from_name(name, SamplerParams::default()).unwrap();
-        check_width(&scene, width, &format!("{path}, {name}"));
+        let cell = RENDERED
+            .lock()
+            .unwrap()
+            .entry((path.to_string(), name))
+            .or_default()
+            .clone();
+        let baseline = cell.get_or_init(|| baseline(&scene));
+        check_width(&scene, width, baseline, &format!("{path}, {name}"));
     }
 }
 
