@@ -64,18 +64,32 @@ pub struct ImageMemory {
     pub bytes: u64,
 }
 
+impl ImageMemory {
+    /// An empty vector with room for exactly `per_pixel` values of type `T` for each
+    /// pixel of a `width` × `height` image (an image's pixels, or its channels), or the
+    /// error of an allocator that has not that much memory.
+    pub fn reserve<T>(width: u32, height: u32, per_pixel: u64) -> Result<Vec<T>, ImageMemory> {
+        // Up to 2⁶⁴ · per_pixel, more than a u64 holds: the count saturates.
+        let len = u128::from(per_pixel) * u128::from(width) * u128::from(height);
+        let error = ImageMemory {
+            width,
+            height,
+            bytes: (len.saturating_mul(size_of::<T>() as u128)).min(u64::MAX as u128) as u64,
+        };
+        let len = usize::try_from(len).map_err(|_| error)?;
+        let mut v = Vec::new();
+        v.try_reserve_exact(len).map_err(|_| error)?;
+        Ok(v)
+    }
+}
+
 impl Unwritten {
     /// The pixels, or the error of an allocator that has not that much memory (a huge
     /// image under a raised `--memory-limit`), which is reported, not aborted on.
     pub fn new(width: u32, height: u32) -> Result<Unwritten, ImageMemory> {
-        let len = width as usize * height as usize;
-        let mut pixels = Vec::new();
-        pixels.try_reserve_exact(len).map_err(|_| ImageMemory {
-            width,
-            height,
-            bytes: (len as u64).saturating_mul(std::mem::size_of::<Rgb>() as u64),
-        })?;
-        pixels.resize_with(len, MaybeUninit::uninit);
+        let mut pixels = ImageMemory::reserve::<MaybeUninit<Rgb>>(width, height, 1)?;
+        // The room for them was had: the count is within the address space.
+        pixels.resize_with(width as usize * height as usize, MaybeUninit::uninit);
         Ok(Unwritten {
             width,
             height,
@@ -195,7 +209,8 @@ fn zeroed(len: usize) -> Box<[Rgb]> {
 mod tests {
     use super::*;
 
-    /// An image the allocator cannot give is an error to report, not an abort.
+    /// An image, or a copy of its channels, that the allocator cannot give is an error to
+    /// report, not an abort.
     #[test]
     fn an_image_beyond_memory_is_an_error() {
         // A size whose bytes overflow, and one the allocator refuses (3 PB, beyond the
@@ -208,6 +223,15 @@ mod tests {
             .err()
             .expect("no such memory");
         assert_eq!(e.bytes, 12 << 48);
+        // The channels of the copies an image is written from (`crate::output`): 3 · 2⁶⁰
+        // bytes, or floats, are beyond any address space.
+        let e = ImageMemory::reserve::<f32>(1 << 30, 1 << 30, 3).expect_err("no such memory");
+        assert_eq!(
+            (e.width, e.height, e.bytes),
+            (1 << 30, 1 << 30, (3 * 4) << 60)
+        );
+        let channels = ImageMemory::reserve::<u8>(4, 3, 3).expect("36 bytes");
+        assert!(channels.is_empty() && channels.capacity() >= 36);
     }
 
     #[test]

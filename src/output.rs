@@ -65,7 +65,7 @@ pub fn tone_map(c: Rgb, tone_map: ToneMap) -> Rgb {
 /// for it (reported, not aborted on, as for the framebuffer).
 pub fn to_srgb8(fb: &Framebuffer, tm: ToneMap) -> Result<RgbImage, ImageMemory> {
     let codes = Srgb8::get();
-    let mut bytes = reserved(fb.width, fb.height)?;
+    let mut bytes = ImageMemory::reserve(fb.width, fb.height, 3)?;
     bytes.extend(
         fb.pixels
             .iter()
@@ -78,22 +78,6 @@ pub fn to_srgb8(fb: &Framebuffer, tm: ToneMap) -> Result<RgbImage, ImageMemory> 
     )
 }
 
-/// An empty vector with room for the three channels of a `width` × `height` image, or the
-/// error of an allocator that has not that much memory.
-fn reserved<T>(width: u32, height: u32) -> Result<Vec<T>, ImageMemory> {
-    // 3 · (2³² − 1)² at most, more than a u64 holds: the count saturates.
-    let len = (3 * width as u128 * height as u128).min(u64::MAX as u128) as u64;
-    let error = ImageMemory {
-        width,
-        height,
-        bytes: len.saturating_mul(size_of::<T>() as u64),
-    };
-    let mut v = Vec::new();
-    v.try_reserve_exact(usize::try_from(len).map_err(|_| error)?)
-        .map_err(|_| error)?;
-    Ok(v)
-}
-
 /// Writes `fb` to `path`, atomically, in the format its extension names.
 pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
     let format = FileFormat::from_path(path)?;
@@ -101,7 +85,7 @@ pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
         match format {
             FileFormat::Png => to_srgb8(fb, tm)?.write_to(w, ImageFormat::Png)?,
             FileFormat::Hdr | FileFormat::Exr => {
-                let mut floats = reserved(fb.width, fb.height)?;
+                let mut floats = ImageMemory::reserve(fb.width, fb.height, 3)?;
                 floats.extend(fb.pixels.iter().flat_map(|c| c.to_array()));
                 let img = Rgb32FImage::from_raw(fb.width, fb.height, floats)
                     .expect("buffer matches the framebuffer size");
@@ -249,18 +233,6 @@ pub fn write_atomically(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The copies an image is written from are asked of the allocator, and one it cannot
-    /// give is an error that names the image and the bytes (here 3 · 2⁶⁰ f32, beyond any
-    /// address space), not an abort.
-    #[test]
-    fn an_image_copy_the_allocator_cannot_give_is_an_error() {
-        let e = reserved::<f32>(1 << 30, 1 << 30).expect_err("no such memory");
-        assert_eq!((e.width, e.height), (1 << 30, 1 << 30));
-        assert_eq!(e.bytes, (3 * 4) << 60);
-        let small = reserved::<u8>(4, 3).expect("48 bytes");
-        assert!(small.is_empty() && small.capacity() >= 36);
-    }
 
     #[test]
     fn reinhard_compresses_luminance() {
