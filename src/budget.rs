@@ -5,12 +5,14 @@
 //! means it raises the limit (`--memory-limit` on the command line).
 //!
 //! The estimate is an upper bound of the large buffers, each from its element's size:
-//! the framebuffer and its encoded copy, the sampler's samples (a tile round per worker,
-//! or the whole-image block of the samplers that share samples), the packet tracer's
-//! queues for one batch (a generation, or a chunk of one, per bounce down to the depth
-//! limit, and the hits and feelers of the rays traced at once: the room the queues can
-//! grow to, up to twice their rows), the primitives (scene model and SoA copy), and the
-//! texture and probe images; an image file is checked before it is decoded.
+//! the framebuffer and its encoded copy, the sampler's samples (a tile round per busy
+//! worker, or the whole-image block of the samplers that share samples), each worker's
+//! packet-tracer queues for one batch (a generation, or a chunk of one, per bounce down
+//! to the depth limit; the hits and feelers of the rays traced at once; the samples'
+//! radiance and film points; the table of media), counted as the room they can grow to
+//! (twice their rows and about 1100 rows a queue, and the old room of the one growing),
+//! the primitives (scene model and SoA copy), and the texture and probe images; an image
+//! file is checked before it is decoded.
 
 use std::fmt;
 use std::mem::size_of;
@@ -116,14 +118,18 @@ impl Estimate {
         let sample = (size_of::<Sample>() + size_of::<Rgb>()) as u64;
         let rows = tile_rows.clamp(1, s.height);
         let tiles = s.height.div_ceil(rows) as u64;
-        let workers = (workers as u64).clamp(1, tiles);
+        // The workers that hold a tile's samples at once; every worker keeps its own
+        // queues (thread-local, kept from render to render), whether or not it has a
+        // tile.
+        let workers = (workers as u64).max(1);
+        let busy = workers.min(tiles);
         let tile_samples = (s.width as u64 * rows as u64).saturating_mul(per_pixel);
         // Samplers that share samples hold the whole image's; the others a tile's round
-        // per worker.
+        // per busy worker.
         let samples = if s.sampler.shares_samples() {
             s.sampler.block_bytes(pixels)
         } else {
-            workers.saturating_mul(tile_samples).saturating_mul(sample)
+            busy.saturating_mul(tile_samples).saturating_mul(sample)
         };
         // The packet tracer's queues for one batch: each generation's rays and, where
         // they are more than a chunk, the chunk being traced (`packet::CHUNK`), down to
@@ -144,18 +150,16 @@ impl Estimate {
                 .map(|l| l.samples as u64 * l.samples as u64)
                 .sum::<u64>();
         let chunk = packet::CHUNK as u64;
-        // The rows of room of each generation's queues: the two it spawns into
-        // (reflected and refracted rays; the camera's rays are generation 0) and, where
-        // the generation is more than a chunk, the chunk being traced. Each later
-        // generation is at most a chunk's children.
+        // The rows of room of each generation's queues (`packet::most_room`): the two it
+        // spawns into (reflected and refracted rays; the camera's rays are generation
+        // 0) and, where the generation is more than a chunk, the chunk being traced.
+        // Each later generation is at most a chunk's children.
         let mut generation = batch.saturating_mul(lens);
         let held = |generation: u64| {
-            packet::room(generation, 2)
-                + if generation > chunk {
-                    packet::room(chunk, 1)
-                } else {
-                    0
-                }
+            packet::most_room(generation, 2).saturating_add(match generation > chunk {
+                true => packet::most_room(chunk, 1),
+                false => 0,
+            })
         };
         let (mut rays, mut largest) = (held(generation), generation);
         for _ in 0..s.max_depth {
@@ -163,25 +167,39 @@ impl Estimate {
             rays = rays.saturating_add(held(generation));
             largest = largest.max(generation);
         }
-        // The rays traced at once (a generation, or a chunk of one): their hits, and
-        // their feelers, in a queue per point light and one for the area lights.
-        let traced = largest.min(chunk);
+        // The rays traced at once (a generation, or a chunk of one), in whole packets:
+        // their hits, and their feelers, in a queue per point light and one for the
+        // area lights.
+        let packets = |rows: u64| rows.div_ceil(16).saturating_mul(16);
+        let traced = packets(largest.min(chunk));
         let shadow_queues = 1 + scene.lights.len() as u64;
-        let feelers = packet::room(traced.saturating_mul(feelers), shadow_queues);
+        let feelers = packet::most_room(traced.saturating_mul(feelers), shadow_queues);
+        // The samples' radiance and film points, a batch of each (in whole packets).
+        let samples_held = packet::most_room(packets(batch), 1);
         // And the batch's table of media, kept over all its bounces: an entry per set of
-        // media a refracted ray is in, counted as one per camera ray and bounce, each
-        // twice (the table, and the hash map that finds it in a long one).
+        // media a refracted ray is in, counted as one per camera ray and bounce. The
+        // table grows by doubling (twice its entries at most), and so does the hash map
+        // that finds an entry in a long table (its buckets, of an entry, its index and a
+        // control byte, at most 16/7 of its entries: 3 counted).
         let transmissive = scene.materials.iter().any(|m| m.is_transmissive());
+        let entry = 2 * size_of::<Media>() + 3 * (size_of::<Media>() + size_of::<u32>() + 1);
         let media = match transmissive {
             true => lens
                 .saturating_mul(u64::from(s.max_depth))
-                .saturating_mul(2 * (size_of::<Media>() + size_of::<u64>()) as u64),
+                .saturating_mul(entry as u64),
             false => 0,
         };
+        // While a queue grows it holds its old room too: one queue at a time, at most
+        // the largest (a generation's spawned rays).
+        let growing = packet::growing_room(largest);
+        let bytes = |rows: u64, row_bytes: usize| rows.saturating_mul(row_bytes as u64);
         let queues = workers.saturating_mul(
-            rays.saturating_mul(packet::RAY_BYTES as u64)
-                .saturating_add(packet::room(traced, 1).saturating_mul(packet::HIT_BYTES as u64))
-                .saturating_add(feelers.saturating_mul(packet::FEELER_BYTES as u64))
+            bytes(rays, packet::RAY_BYTES)
+                .saturating_add(bytes(growing, packet::RAY_BYTES))
+                .saturating_add(bytes(packet::most_room(traced, 1), packet::HIT_BYTES))
+                .saturating_add(bytes(feelers, packet::FEELER_BYTES))
+                .saturating_add(bytes(samples_held, packet::RADIANCE_BYTES))
+                .saturating_add(bytes(samples_held, packet::FILM_BYTES))
                 .saturating_add(batch.saturating_mul(media)),
         );
         let o = &scene.objects;

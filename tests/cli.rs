@@ -693,8 +693,10 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "1000",
                 "--memory-limit",
                 "100M",
+                "--threads",
+                "2",
             ],
-            "200.6 MiB of memory (samples 175.8 MiB, ray queues 17.8 MiB, image 7.0 MiB), \
+            "203.0 MiB of memory (samples 175.8 MiB, ray queues 20.2 MiB, image 7.0 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (
@@ -921,8 +923,10 @@ fn sampler_flags_are_checked_where_they_apply() {
                 "160",
                 "--height",
                 "120",
+                "--threads",
+                "2",
             ],
-            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB, ray queues 17.8 MiB)",
+            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB, ray queues 20.2 MiB)",
         ),
     ];
     for (flags, what) in cases {

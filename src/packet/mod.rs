@@ -52,7 +52,9 @@ use crate::shading::{self, MaterialId};
 use crate::soa::{NO_HIT, Soa, hit_id};
 use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
-use queue::{Columns, Hits, MediaTable, NO_MEDIUM, PathLanes, Radiance, RayQueue, ShadowQueue};
+use queue::{
+    Columns, FILM_COLUMNS, Hits, MediaTable, NO_MEDIUM, PathLanes, Radiance, RayQueue, ShadowQueue,
+};
 
 /// Rays per packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,7 +104,9 @@ pub const BATCH: usize = 1024;
 
 /// Bytes of a row of the ray queues, the hits and the shadow queues, and the room
 /// queues can grow to: for [`crate::budget`].
-pub use queue::{FEELER_BYTES, HIT_BYTES, RAY_BYTES, room};
+pub use queue::{
+    FEELER_BYTES, FILM_BYTES, HIT_BYTES, RADIANCE_BYTES, RAY_BYTES, growing_room, most_room,
+};
 
 /// Traces camera samples with packets of `width` rays, [`BATCH`] samples at a time,
 /// returning each sample's radiance.
@@ -188,7 +192,7 @@ struct Workspace {
     radiance: Radiance,
     /// The film points of a batch's samples, and their camera paths' random streams
     /// (two words), for the pinhole camera pass.
-    film: Columns<4>,
+    film: Columns<FILM_COLUMNS>,
     /// The media of the batch's rays.
     media: MediaTable,
 }
@@ -970,7 +974,7 @@ impl Default for Spill {
 fn pinhole_rays<L: Lanes>(
     scene: &Scene,
     samples: &[Sample],
-    film: &mut Columns<4>,
+    film: &mut Columns<FILM_COLUMNS>,
     queue: &mut RayQueue,
     media: &MediaTable,
 ) {

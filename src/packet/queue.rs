@@ -26,17 +26,32 @@ pub const RAY_BYTES: usize = RAY_COLUMNS * size_of::<f32>();
 pub const HIT_BYTES: usize = HIT_COLUMNS * size_of::<f32>();
 /// Bytes of a row of a `ShadowQueue`: a feeler.
 pub const FEELER_BYTES: usize = SHADOW_COLUMNS * size_of::<f32>();
+/// Bytes of a row of `Radiance`: a sample's.
+pub const RADIANCE_BYTES: usize = RADIANCE_COLUMNS * size_of::<f32>();
+/// Bytes of a row of the camera pass's film columns: a sample's film point and stream.
+pub const FILM_BYTES: usize = FILM_COLUMNS * size_of::<f32>();
+/// Columns of [`Radiance`]: a channel each.
+const RADIANCE_COLUMNS: usize = 3;
+/// Columns of the camera pass's film points (two) and streams (two words).
+pub const FILM_COLUMNS: usize = 4;
 
-/// The most rows of room that `queues` queues ([`Columns`]) can have, that have held at
-/// most `rows` rows between them at any one time: a queue's room only grows, and grows
-/// ([`Columns::grow`]) by doubling, first to [`FIRST_ROOM`] rows and padding, when its
-/// rows and a packet and its padding would fill it. So a queue of at most `n` rows grew
-/// from a room of at most `n + 2·PADDING` rows to at most twice that, plus
-/// [`FIRST_ROOM`] and padding: at most `2n + FIRST_ROOM + 5·PADDING` rows.
-pub const fn room(rows: u64, queues: u64) -> u64 {
+/// The most rows of room that `queues` queues (`Columns`) can have, whose greatest
+/// lengths, each over its lifetime, add up to at most `rows`: a queue's room only grows,
+/// and grows (`Columns::grow`) by doubling, first to `FIRST_ROOM` rows and padding,
+/// when its rows and a packet and its padding would fill it. So a queue of at most `n`
+/// rows grew from a room of at most `n + 2·PADDING` rows to at most twice that, plus
+/// `FIRST_ROOM` and padding: at most `2n + FIRST_ROOM + 5·PADDING` rows. While it
+/// grows, its old room is held too: [`growing_room`].
+pub const fn most_room(rows: u64, queues: u64) -> u64 {
     let most = FIRST_ROOM as u64 + 5 * PADDING as u64;
     rows.saturating_mul(2)
         .saturating_add(queues.saturating_mul(most))
+}
+
+/// The most rows of old room a queue of at most `rows` rows holds while it grows (see
+/// [`most_room`]): its rows, a packet and padding.
+pub const fn growing_room(rows: u64) -> u64 {
+    rows.saturating_add(2 * PADDING as u64)
 }
 
 /// The rows of room a queue takes first.
@@ -849,7 +864,7 @@ pub fn consecutive<L: Lanes>(
 /// packet's rays are of consecutive samples: then each sample has one ray in the
 /// packet, and gets the same adds in the same order either way.
 #[derive(Default)]
-pub struct Radiance(Columns<3>);
+pub struct Radiance(Columns<RADIANCE_COLUMNS>);
 
 impl Radiance {
     /// `len` samples, all black.
@@ -921,63 +936,98 @@ mod tests {
         assert_eq!(v.y.to_array()[7], -4999.0);
     }
 
-    /// The memory estimate's bound on a queue's room ([`room`]) holds however the queue
-    /// grows: by rows, packets at every width, kept lanes, runs of rows, copies and
-    /// padding, cleared between batches of random sizes.
+    /// One step of growth of kind `kind` (of [`GROWTHS`]): a row, a packet at each
+    /// width, one kept lane of sixteen (the least a push that checks for a packet's
+    /// room adds), a run of rows, a copy of more rows, or padding then a row.
+    fn grow_by(c: &mut Columns<2>, kind: usize, rng: &mut SampleRng, other: &Columns<2>) {
+        let lane = |i: usize| {
+            if i == 0 {
+                f32::from_bits(u32::MAX)
+            } else {
+                0.0
+            }
+        };
+        match kind {
+            0 => c.push([1.0; 2]),
+            1 => c.push_lanes(&[wide::f32x4::splat(1.0); 2]),
+            2 => c.push_lanes(&[wide::f32x8::splat(1.0); 2]),
+            3 => c.push_lanes(&[wide::f32x16::splat(1.0); 2]),
+            4 => {
+                let one = wide::f32x16::from(std::array::from_fn::<f32, 16, _>(lane));
+                c.push_where(one, [wide::f32x16::splat(1.0); 2]);
+            }
+            5 => c.extend((0..(rng.next_u64() % 40) as usize).map(|_| [1.0; 2])),
+            6 => {
+                let more = 1 + (rng.next_u64() % 3000) as usize;
+                c.copy_rows(other, 0..(c.len + more).min(other.len));
+            }
+            _ => {
+                c.pad(c.len);
+                c.push([1.0; 2]);
+            }
+        }
+    }
+
+    /// The kinds of [`grow_by`].
+    const GROWTHS: usize = 8;
+
+    /// That `c`'s room is within the estimate's bound for the most rows it has held.
+    fn check_room(c: &Columns<2>, most: &mut usize) {
+        *most = (*most).max(c.len);
+        let bound = most_room(*most as u64, 1);
+        assert!(
+            c.stride as u64 <= bound,
+            "room {} for at most {most} rows, beyond {bound}",
+            c.stride
+        );
+    }
+
+    /// The memory estimate's bound on a queue's room ([`most_room`]) holds however a
+    /// queue grows: each way of growing alone, from an empty queue through several
+    /// doublings, then all of them mixed in batches of random sizes (cleared between
+    /// batches, as a batch's queues are); and so for the samples' radiance, reset batch
+    /// by batch.
     #[test]
     fn a_queue_never_has_more_room_than_the_estimate_counts() {
         let mut rng = SampleRng::new(7, 0, 3);
-        let mut c = Columns::<2>::default();
-        let mut most = 0;
-        let check = |c: &Columns<2>, most: &mut usize| {
-            *most = (*most).max(c.len);
-            let bound = room(*most as u64, 1);
-            assert!(
-                c.stride as u64 <= bound,
-                "room {} for at most {most} rows, beyond {bound}",
-                c.stride
-            );
-        };
         let mut other = Columns::<2>::default();
-        other.extend((0..9000).map(|i| [i as f32; 2]));
-        for _ in 0..60 {
-            c.clear();
-            // Batches mostly small, some far larger than all before them.
-            let rows = match rng.next_u64() % 4 {
-                0 => (rng.next_u64() % 9000) as usize,
-                _ => (rng.next_u64() % 600) as usize,
-            };
-            while c.len < rows {
-                match rng.next_u64() % 7 {
-                    0 => c.push([1.0; 2]),
-                    1 => c.push_lanes(&[wide::f32x4::splat(1.0); 2]),
-                    2 => c.push_lanes(&[wide::f32x8::splat(1.0); 2]),
-                    3 => c.push_lanes(&[wide::f32x16::splat(1.0); 2]),
-                    4 => {
-                        let keep = wide::f32x16::from(std::array::from_fn::<f32, 16, _>(|i| {
-                            if rng.next_u64() >> (i + 1) & 1 == 1 {
-                                f32::from_bits(u32::MAX)
-                            } else {
-                                0.0
-                            }
-                        }));
-                        c.push_where(keep, [wide::f32x16::splat(1.0); 2]);
-                    }
-                    5 => c.extend((0..(rng.next_u64() % 40) as usize).map(|_| [1.0; 2])),
-                    _ => {
-                        let n = (rng.next_u64() % 9000) as usize;
-                        let end = n.max(rows.min(9000));
-                        if end > c.len {
-                            c.copy_rows(&other, 0..end);
-                        }
-                    }
-                }
-                check(&c, &mut most);
+        other.extend((0..20_000).map(|i| [i as f32; 2]));
+        for kind in 0..GROWTHS {
+            let (mut c, mut most, mut grew) = (Columns::<2>::default(), 0, 0);
+            while c.len < 18_000 {
+                let stride = c.stride;
+                grow_by(&mut c, kind, &mut rng, &other);
+                grew += usize::from(c.stride != stride);
+                check_room(&c, &mut most);
             }
-            c.pad(c.len.div_ceil(16) * 16);
-            check(&c, &mut most);
+            // From the first room of 1024 rows through four doublings at least.
+            assert!(c.stride > 16 * 1024, "growth {kind}: room {}", c.stride);
+            assert!(grew >= 2, "growth {kind} grew the room {grew} times");
         }
-        assert!(most > 2000, "the queue grew through several doublings");
+        for _ in 0..20 {
+            let (mut c, mut most) = (Columns::<2>::default(), 0);
+            for _ in 0..10 {
+                c.clear();
+                let rows = match rng.next_u64() % 4 {
+                    0 => (rng.next_u64() % 18_000) as usize,
+                    _ => (rng.next_u64() % 600) as usize,
+                };
+                while c.len < rows {
+                    let kind = (rng.next_u64() % GROWTHS as u64) as usize;
+                    grow_by(&mut c, kind, &mut rng, &other);
+                    check_room(&c, &mut most);
+                }
+            }
+        }
+        let (mut radiance, mut most) = (Radiance::default(), 0);
+        for len in (0..18_000).step_by(997) {
+            radiance.reset(len);
+            most = most.max(len);
+            assert!(
+                radiance.0.stride as u64 <= most_room(most as u64, 1),
+                "{len}"
+            );
+        }
     }
 
     #[test]
