@@ -324,10 +324,10 @@ fn main() -> ExitCode {
 
 /// From here on, Ctrl-C stops the render at the next tile ([`INTERRUPTED`]) instead of
 /// ending the process: called by the commands that render once their scene is loaded
-/// and checked, so that until then (a long load, say) Ctrl-C ends the process at once,
-/// as it does the other commands, before anything is written (files are written
-/// atomically either way). A second Ctrl-C while the workers wind down is the same
-/// request.
+/// and checked, before they touch a file (the output's place is tried with a temporary
+/// file, `aa` makes its folder), so that until then (a long load, say) Ctrl-C ends the
+/// process at once, as it does the other commands. A second Ctrl-C while the workers
+/// wind down is the same request.
 fn stop_renders_at_ctrl_c() {
     if let Err(e) = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed)) {
         report_to_stderr!(
@@ -459,6 +459,9 @@ fn run_render(args: RenderArgs) -> Result<()> {
     limits
         .check(&Estimate::render(&scene, threads.workers(), args.tile_rows))
         .map_err(|m| anyhow!("{}: {m}", scene_path.display()))?;
+    // From here on files are touched (the output's place is tried): Ctrl-C stops at the
+    // next tile, once each file is as it was.
+    stop_renders_at_ctrl_c();
     let output = match &args.output {
         Some(o) => o.clone(),
         None => default_output(&scene_path),
@@ -486,7 +489,6 @@ fn run_render(args: RenderArgs) -> Result<()> {
         ),
     };
     let load = t0.elapsed().as_secs_f64();
-    stop_renders_at_ctrl_c();
 
     // The image and ray counts of the last render (every render's are the same), the
     // passes of the fastest, and each render's time.
@@ -685,6 +687,7 @@ fn run_aa(args: AaArgs) -> Result<()> {
             Ok((name, scene.settings.sampler))
         })
         .collect::<Result<Vec<_>>>()?;
+    stop_renders_at_ctrl_c();
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
     // Not `aa-<stem>.png`: for a scene named after a sampler that is one of the crops.
@@ -696,7 +699,6 @@ fn run_aa(args: AaArgs) -> Result<()> {
         check_writable(&args.output.join(format!("aa-{name}.png")))?;
     }
     check_writable(&grid)?;
-    stop_renders_at_ctrl_c();
     let mut crops = Vec::new();
     for (name, sampler) in samplers {
         scene.settings.sampler = sampler;

@@ -938,11 +938,14 @@ fn sampler_flags_are_checked_where_they_apply() {
     }
 }
 
-/// Ctrl-C while the scene is still loading ends raypack at once, before it writes
-/// anything: it is not held until the render starts. The scene is a named pipe that
-/// nobody writes yet, so the load waits on it for as long as the test likes.
+/// Ctrl-C while the scene is still loading ends raypack at once, leaving every file as
+/// it was: it is not held until the render starts. The scene is a named pipe that the
+/// test opens only once raypack has opened it to read (an open to write that does not
+/// wait fails until then) and never writes, so the load waits on it for as long as the
+/// test likes.
 #[test]
 fn ctrl_c_during_the_load_ends_raypack_at_once() {
+    use std::os::unix::fs::OpenOptionsExt;
     use std::os::unix::process::ExitStatusExt;
     use std::time::{Duration, Instant};
     let dir = scratch("ctrl-c-load");
@@ -954,13 +957,25 @@ fn ctrl_c_during_the_load_ends_raypack_at_once() {
             .unwrap()
             .success()
     );
+    std::fs::write(dir.join("out.png"), "the previous render").unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_raypack"))
         .current_dir(&dir)
         .args(["render", "scene.toml", "-o", "out.png"])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(300));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let writer = loop {
+        let open = std::fs::OpenOptions::new()
+            .write(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(&fifo);
+        match open {
+            Ok(writer) => break writer,
+            Err(_) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(5)),
+            Err(e) => panic!("raypack never opened the scene: {e}"),
+        }
+    };
     let pid = child.id().to_string();
     assert!(
         Command::new("kill")
@@ -976,7 +991,9 @@ fn ctrl_c_during_the_load_ends_raypack_at_once() {
         }
         if Instant::now() > deadline {
             // Held: give it a scene, so that it ends, then fail.
-            std::fs::write(&fifo, "[render]\nwidth = 4\nheight = 4\n").unwrap();
+            let mut writer = writer;
+            std::io::Write::write_all(&mut writer, b"[render]\nwidth = 4\nheight = 4\n").unwrap();
+            drop(writer);
             let status = child.wait().unwrap();
             panic!("Ctrl-C during the load was held until the load ended ({status:?})");
         }
@@ -984,10 +1001,19 @@ fn ctrl_c_during_the_load_ends_raypack_at_once() {
     };
     assert_eq!(
         status.signal(),
-        Some(2),
-        "ended by Ctrl-C's signal: {status:?}"
+        Some(libc::SIGINT),
+        "ended by Ctrl-C: {status:?}"
     );
-    assert!(!dir.join("out.png").exists(), "nothing written");
+    drop(writer);
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(left.len(), 2, "the scene and the old image only: {left:?}");
+    assert_eq!(
+        std::fs::read(dir.join("out.png")).unwrap(),
+        b"the previous render"
+    );
 }
 
 /// That the run of `out`, stopped by Ctrl-C, said so, wrote nothing and left `out.png` in
