@@ -108,25 +108,17 @@ macro_rules! every_width {
         mod $scene {
             use super::*;
 
-            #[test]
-            fn w1() {
-                check_scene_under_every_sampler($path, Width::W1);
-            }
+            width_tests!($path: w1 = W1, w4 = W4, w8 = W8, w16 = W16);
+        }
+    )*};
+}
 
-            #[test]
-            fn w4() {
-                check_scene_under_every_sampler($path, Width::W4);
-            }
-
-            #[test]
-            fn w8() {
-                check_scene_under_every_sampler($path, Width::W8);
-            }
-
-            #[test]
-            fn w16() {
-                check_scene_under_every_sampler($path, Width::W16);
-            }
+/// The tests of [`every_width`] for the scene of `$path`: `$test` at width `$width`.
+macro_rules! width_tests {
+    ($path:literal: $($test:ident = $width:ident),*) => {$(
+        #[test]
+        fn $test() {
+            check_scene_under_every_sampler($path, Width::$width);
         }
     )*};
 }
