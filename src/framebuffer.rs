@@ -29,13 +29,13 @@ pub struct Framebuffer {
 }
 
 impl Framebuffer {
-    /// A black image.
-    pub fn new(width: u32, height: u32) -> Framebuffer {
-        Framebuffer {
+    /// A black image, or the error of an allocator that has not the memory for it.
+    pub fn new(width: u32, height: u32) -> Result<Framebuffer, ImageMemory> {
+        Ok(Framebuffer {
             width,
             height,
-            pixels: zeroed(width as usize * height as usize),
-        }
+            pixels: zeroed(width, height)?,
+        })
     }
 
     pub fn pixel(&self, x: u32, y: u32) -> Rgb {
@@ -65,7 +65,7 @@ pub struct ImageMemory {
 }
 
 impl ImageMemory {
-    /// An empty vector with room for exactly `per_pixel` values of type `T` for each
+    /// An empty vector with room for (at least) `per_pixel` values of type `T` for each
     /// pixel of a `width` × `height` image (an image's pixels, or its channels), or the
     /// error of an allocator that has not that much memory.
     pub fn reserve<T>(width: u32, height: u32, per_pixel: u64) -> Result<Vec<T>, ImageMemory> {
@@ -188,21 +188,29 @@ impl UnwrittenChunk<'_> {
     }
 }
 
-/// `len` black pixels, from `alloc_zeroed` (`Box::new_zeroed_slice` is younger than our
-/// minimum Rust).
-fn zeroed(len: usize) -> Box<[Rgb]> {
+/// The black pixels of a `width` × `height` image, from `alloc_zeroed`
+/// (`Box::new_zeroed_slice` is younger than our minimum Rust), or the error of an
+/// allocator that has not that much memory.
+fn zeroed(width: u32, height: u32) -> Result<Box<[Rgb]>, ImageMemory> {
+    let len = width as u64 * height as u64;
+    let error = ImageMemory {
+        width,
+        height,
+        bytes: len.saturating_mul(size_of::<Rgb>() as u64),
+    };
     if len == 0 {
-        return Box::new([]);
+        return Ok(Box::new([]));
     }
-    let layout = Layout::array::<Rgb>(len).expect("a framebuffer within the address space");
+    let len = usize::try_from(len).map_err(|_| error)?;
+    let layout = Layout::array::<Rgb>(len).map_err(|_| error)?;
     // SAFETY: the layout's size is not zero.
     let raw = unsafe { alloc::alloc_zeroed(layout) }.cast::<Rgb>();
     if raw.is_null() {
-        alloc::handle_alloc_error(layout);
+        return Err(error);
     }
     // SAFETY: `len` `Rgb`s from the global allocator, with the layout a `Box<[Rgb]>` of
     // them frees; all bits zero is an `Rgb` (three +0.0 floats), black.
-    unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(raw, len)) }
+    Ok(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(raw, len)) })
 }
 
 #[cfg(test)]
@@ -223,6 +231,9 @@ mod tests {
             .err()
             .expect("no such memory");
         assert_eq!(e.bytes, 12 << 48);
+        // A black image (a probe's), whose bytes overflow.
+        let e = Framebuffer::new(u32::MAX, u32::MAX).expect_err("no such memory");
+        assert_eq!((e.width, e.height, e.bytes), (u32::MAX, u32::MAX, u64::MAX));
         // The channels of the copies an image is written from (`crate::output`): 3 · 2⁶⁰
         // bytes, or floats, are beyond any address space.
         let e = ImageMemory::reserve::<f32>(1 << 30, 1 << 30, 3).expect_err("no such memory");
@@ -237,7 +248,7 @@ mod tests {
     #[test]
     fn framebuffers_start_black_and_take_every_pixel() {
         for (width, height) in [(0, 0), (1, 1), (640, 480), (700, 1100), (3, 0)] {
-            let mut fb = Framebuffer::new(width, height);
+            let mut fb = Framebuffer::new(width, height).expect("a small image");
             assert_eq!(fb.pixels.len(), (width * height) as usize);
             assert!(
                 fb.pixels.iter().all(|&c| c == Rgb::ZERO),
@@ -337,7 +348,7 @@ mod tests {
 
     #[test]
     fn pixels_are_written_cloned_and_compared() {
-        let mut fb = Framebuffer::new(700, 1100);
+        let mut fb = Framebuffer::new(700, 1100).expect("a small image");
         fb.pixels[5] = Rgb::new(1.0, 2.0, 3.0);
         let last = fb.pixels.len() - 1;
         fb.pixels[last] = Rgb::ONE;

@@ -621,7 +621,7 @@ fn run_probe(args: ProbeArgs) -> Result<()> {
     .check(&Estimate::image(args.width, height))
     .map_err(|m| anyhow!("{m}"))?;
     check_writable(&args.output)?;
-    let fb = Sky::default().render(mapping, args.width, height);
+    let fb = Sky::default().render(mapping, args.width, height)?;
     write_image(&args.output, &fb, ToneMap::Clamp { exposure: 1.0 })
 }
 

@@ -3,6 +3,7 @@
 //! horizon — rendered into a lat-long or angular HDR environment map (`raypack probe`).
 
 use crate::background::Mapping;
+use crate::framebuffer::ImageMemory;
 use crate::math::spherical::{direction_from_angular, direction_from_latlong};
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::render::Framebuffer;
@@ -54,9 +55,15 @@ impl Sky {
 
     /// The sky as an environment map of `width × height` texels, each the mean of a 2 × 2
     /// grid of directions inside it (so the sun's rim is anti-aliased). Texels of an
-    /// angular map outside its disc are black.
-    pub fn render(&self, mapping: Mapping, width: u32, height: u32) -> Framebuffer {
-        let mut fb = Framebuffer::new(width, height);
+    /// angular map outside its disc are black. An error if the allocator has not the
+    /// memory for it.
+    pub fn render(
+        &self,
+        mapping: Mapping,
+        width: u32,
+        height: u32,
+    ) -> Result<Framebuffer, ImageMemory> {
+        let mut fb = Framebuffer::new(width, height)?;
         for y in 0..height {
             for x in 0..width {
                 let mut sum = Rgb::ZERO;
@@ -78,7 +85,7 @@ impl Sky {
                 fb.pixels[y as usize * width as usize + x as usize] = 0.25 * sum;
             }
         }
-        fb
+        Ok(fb)
     }
 }
 
@@ -101,7 +108,7 @@ mod tests {
     #[test]
     fn the_sun_lands_in_the_lat_long_map_where_the_mapping_puts_it() {
         let sky = Sky::default();
-        let fb = sky.render(Mapping::LatLong, 256, 128);
+        let fb = sky.render(Mapping::LatLong, 256, 128).unwrap();
         let brightest = (0..fb.pixels.len())
             .max_by(|&a, &b| fb.pixels[a].x.total_cmp(&fb.pixels[b].x))
             .unwrap();
