@@ -10,7 +10,9 @@
 //! packet-tracer queues for one batch (a generation, or a chunk of one, per bounce down
 //! to the depth limit; the hits and feelers of the rays traced at once; the samples'
 //! radiance and film points; the table of media), counted as the room they can grow to
-//! (twice their rows and about 1100 rows a queue, and the old room of the one growing),
+//! (twice their rows and about 1100 rows a queue, and the old room of the one growing;
+//! the media table's sets of media, bounded by the stacks of transmissive objects and
+//! by the refracted rays),
 //! the primitives (scene model and SoA copy), and the texture and probe images; an image
 //! file is checked before it is decoded.
 
@@ -22,7 +24,8 @@ use crate::math::Rgb;
 use crate::packet;
 use crate::sampler::Sample;
 use crate::scene::{Object, Scene};
-use crate::whitted::Media;
+use crate::shading::MaterialId;
+use crate::whitted::{MAX_NESTING, Media};
 
 /// Bytes of memory a scene file's parse takes per byte of text, at most: the peak of
 /// loading the densest texts, per byte, with a margin of half. Measured (peak resident
@@ -136,19 +139,25 @@ impl Estimate {
         // the depth limit; and the feelers of the rays traced at once.
         let batch = tile_samples.min(packet::BATCH as u64);
         let lens = scene.camera.lens.samples as u64;
-        // A hit spawns one refraction ray and one reflection ray, or a glossy lobe's.
-        let reflections = scene
+        // The rays a hit spawns, at most: on a material that reflects or transmits, a
+        // reflection ray (or a glossy lobe's), and a refraction ray if it transmits.
+        let spawned = scene
             .materials
             .iter()
-            .map(|m| if m.is_glossy() { m.glossy_samples } else { 1 })
+            .filter(|m| m.may_spawn())
+            .map(|m| {
+                let reflected = if m.is_glossy() { m.glossy_samples } else { 1 };
+                reflected as u64 + u64::from(m.is_transmissive())
+            })
             .max()
-            .unwrap_or(1) as u64;
-        let feelers = scene.lights.len() as u64
-            + scene
-                .area_lights
-                .iter()
-                .map(|l| l.samples as u64 * l.samples as u64)
-                .sum::<u64>();
+            .unwrap_or(0);
+        // Feelers per shaded ray: to each point light, and to each area light's samples.
+        let area_feelers = scene
+            .area_lights
+            .iter()
+            .map(|l| l.samples as u64 * l.samples as u64)
+            .sum::<u64>();
+        let feelers = scene.lights.len() as u64 + area_feelers;
         let chunk = packet::CHUNK as u64;
         // The rows of room of each generation's queues (`packet::most_room`): the two it
         // spawns into (reflected and refracted rays; the camera's rays are generation
@@ -163,7 +172,10 @@ impl Estimate {
         };
         let (mut rays, mut largest) = (held(generation), generation);
         for _ in 0..s.max_depth {
-            generation = generation.min(chunk).saturating_mul(1 + reflections);
+            generation = generation.min(chunk).saturating_mul(spawned);
+            if generation == 0 {
+                break; // a generation of no rays allocates nothing
+            }
             rays = rays.saturating_add(held(generation));
             largest = largest.max(generation);
         }
@@ -177,32 +189,73 @@ impl Estimate {
         // The samples' radiance and film points, a batch of each (in whole packets).
         let samples_held = packet::most_room(packets(batch), 1);
         // And the batch's table of media, kept over all its bounces: an entry per set of
-        // media a refracted ray is in, counted as one per camera ray and bounce. The
-        // table grows by doubling (twice its entries at most), and so does the hash map
-        // that finds an entry in a long table (its buckets, of an entry, its index and a
-        // control byte, at most 16/7 of its entries: 3 counted).
-        let transmissive = scene.materials.iter().any(|m| m.is_transmissive());
-        let entry = 2 * size_of::<Media>() + 3 * (size_of::<Media>() + size_of::<u32>() + 1);
-        let media = match transmissive {
-            true => lens
-                .saturating_mul(u64::from(s.max_depth))
-                .saturating_mul(entry as u64),
-            false => 0,
+        // media a refracted ray is in, each set once. A set is a stack of at most
+        // `MAX_NESTING` of the transmissive objects (the sum of `t^k` such stacks for `t`
+        // objects), and a batch has no more sets than refracted rays (its generations,
+        // unchunked). The table grows by doubling, holding its old entries while it
+        // grows (three entries a set, at most), and so does the hash map that finds an
+        // entry in a long table (its buckets, of an entry, its index and a control byte:
+        // four a set, at most, while it grows).
+        let o = &scene.objects;
+        let transmissive = |m: MaterialId| scene.materials[m as usize].is_transmissive();
+        let objects = o
+            .spheres
+            .iter()
+            .filter(|x| transmissive(x.material))
+            .count()
+            + o.planes.iter().filter(|x| transmissive(x.material)).count()
+            + o.boxes.iter().filter(|x| transmissive(x.material)).count()
+            + o.cylinders
+                .iter()
+                .filter(|x| transmissive(x.material))
+                .count()
+            + o.triangles
+                .iter()
+                .filter(|x| transmissive(x.material))
+                .count();
+        let stacks = (0..=MAX_NESTING)
+            .fold((0u64, 1u64), |(sum, power), _| {
+                (
+                    sum.saturating_add(power),
+                    power.saturating_mul(objects as u64),
+                )
+            })
+            .0;
+        let (mut refracted, mut generation) = (0u64, batch.saturating_mul(lens));
+        for _ in 0..s.max_depth {
+            generation = generation.saturating_mul(spawned);
+            refracted = refracted.saturating_add(generation);
+        }
+        let sets = match objects {
+            0 => 0,
+            _ => stacks.min(refracted.saturating_add(1)),
         };
-        // While a queue grows it holds its old room too: one queue at a time, at most
-        // the largest (a generation's spawned rays).
-        let growing = packet::growing_room(largest);
+        let entry = 3 * size_of::<Media>() + 4 * (size_of::<Media>() + size_of::<u32>() + 1);
+        let media = sets.saturating_mul(entry as u64);
+        // While a queue grows it holds its old room too: one queue at a time, the one
+        // whose old room is the largest at most.
         let bytes = |rows: u64, row_bytes: usize| rows.saturating_mul(row_bytes as u64);
+        let growing = [
+            bytes(packet::growing_room(largest), packet::RAY_BYTES),
+            bytes(packet::growing_room(traced), packet::HIT_BYTES),
+            bytes(
+                packet::growing_room(traced.saturating_mul(area_feelers.max(1))),
+                packet::FEELER_BYTES,
+            ),
+            bytes(packet::growing_room(packets(batch)), packet::FILM_BYTES),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0);
         let queues = workers.saturating_mul(
             bytes(rays, packet::RAY_BYTES)
-                .saturating_add(bytes(growing, packet::RAY_BYTES))
+                .saturating_add(growing)
                 .saturating_add(bytes(packet::most_room(traced, 1), packet::HIT_BYTES))
                 .saturating_add(bytes(feelers, packet::FEELER_BYTES))
                 .saturating_add(bytes(samples_held, packet::RADIANCE_BYTES))
                 .saturating_add(bytes(samples_held, packet::FILM_BYTES))
-                .saturating_add(batch.saturating_mul(media)),
+                .saturating_add(media),
         );
-        let o = &scene.objects;
         // The scene model's objects and, for the packet tracer, a copy in SoA buffers
         // (no larger than the objects).
         let primitives = 2

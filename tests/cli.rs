@@ -696,7 +696,7 @@ fn missing_scene_file_and_bad_flags_fail_cleanly() {
                 "--threads",
                 "2",
             ],
-            "203.0 MiB of memory (samples 175.8 MiB, ray queues 20.2 MiB, image 7.0 MiB), \
+            "201.1 MiB of memory (samples 175.8 MiB, ray queues 18.3 MiB, image 7.0 MiB), \
              more than the limit of 100.0 MiB",
         ),
         (
@@ -926,7 +926,7 @@ fn sampler_flags_are_checked_where_they_apply() {
                 "--threads",
                 "2",
             ],
-            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB, ray queues 20.2 MiB)",
+            "needs an estimated 10.6 GiB of memory (samples 10.5 GiB, ray queues 18.3 MiB)",
         ),
     ];
     for (flags, what) in cases {

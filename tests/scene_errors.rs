@@ -180,7 +180,7 @@ fn absurd_resolution_or_sample_count_is_refused_with_the_estimated_memory() {
         &src,
         1,
         1,
-        "the render needs an estimated 223.6 GiB of memory (image 223.5 GiB), more than \
+        "the render needs an estimated 223.5 GiB of memory (image 223.5 GiB), more than \
          the limit of 8.0 GiB; make it smaller, or raise the limit with --memory-limit",
     );
     let src = format!("[render]\nheight = 0\n{CAMERA}");

@@ -102,8 +102,9 @@ impl Width {
 /// packets, so packets stay full.
 pub const BATCH: usize = 1024;
 
-/// Bytes of a row of the ray queues, the hits and the shadow queues, and the room
-/// queues can grow to: for [`crate::budget`].
+/// Bytes of a row of the ray queues, the hits, the shadow queues, the samples' radiance
+/// and the camera pass's film points, and the room queues can grow to: for
+/// [`crate::budget`].
 pub use queue::{
     FEELER_BYTES, FILM_BYTES, HIT_BYTES, RADIANCE_BYTES, RAY_BYTES, growing_room, most_room,
 };
@@ -1200,5 +1201,130 @@ impl<L: Lanes> Sink for QueueSink<'_, L> {
             whitted::light_sample(at, light.position, light.color, self);
         }
         self.feelers = AREA_FEELERS;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::budget::Estimate;
+    use crate::render::Threads;
+    use crate::sampler::{Block, BlockSampler, Sampler, SamplerParams};
+    use crate::scene::{load_scene, parse_scene};
+
+    /// The most bytes the queues of one worker took to render `scene` at width `width`,
+    /// tile by tile as a render's worker does: on a thread of its own, whose queues
+    /// start empty.
+    fn worker_peak(scene: &Scene, width: Width) -> u64 {
+        std::thread::scope(|s| {
+            s.spawn(|| {
+                let soa = Soa::new(&scene.objects);
+                let settings = &scene.settings;
+                let (mut counts, mut stats) = (RayCounts::default(), PassStats::default());
+                for y0 in (0..settings.height).step_by(Threads::TILE_ROWS as usize) {
+                    let y1 = (y0 + Threads::TILE_ROWS).min(settings.height);
+                    let block = Block { y0, y1 };
+                    let mut sampler =
+                        BlockSampler::new(&settings.sampler, settings.width, block, 1);
+                    while !sampler.is_done() {
+                        let radiance = trace_samples(
+                            scene,
+                            &soa,
+                            width,
+                            sampler.round(),
+                            &mut counts,
+                            &mut stats,
+                        );
+                        sampler.submit(radiance);
+                    }
+                }
+                queue::tally::most()
+            })
+            .join()
+            .unwrap()
+        })
+    }
+
+    /// The memory estimate's part for one worker's queues.
+    fn estimated(scene: &Scene) -> u64 {
+        let e = Estimate::render(scene, 1, Threads::TILE_ROWS);
+        let (_, bytes) = e
+            .parts
+            .iter()
+            .find(|(what, _)| *what == "ray queues")
+            .unwrap();
+        *bytes
+    }
+
+    /// What a worker's queues take, measured, is within the estimate that the memory
+    /// limit is held to: for the five scenes (each under a sampler of its tiles), and
+    /// for scenes made to strain it — an area light of many samples (its feelers'
+    /// queue, not a ray queue, grows largest), glossy reflections and a lens (many rays
+    /// per hit and per sample), and a ray tree wider than a chunk.
+    #[test]
+    fn a_workers_queues_stay_within_the_memory_estimate() {
+        let mut scenes: Vec<(String, Scene)> = (1..=5)
+            .map(|n| {
+                let path = format!("scenes/scene{n}.toml");
+                let mut scene = load_scene(Path::new(&path)).unwrap();
+                (scene.settings.width, scene.settings.height) = (96, 16);
+                if scene.settings.sampler.shares_samples() {
+                    let grid = Sampler::from_name("grid4", SamplerParams::default());
+                    scene.settings.sampler = grid.unwrap();
+                }
+                (path, scene)
+            })
+            .collect();
+        let made = [
+            (
+                "area lights",
+                "[render]\nwidth = 300\nheight = 8\nmax_depth = 0\n\
+                 [camera]\nposition = [0, 1, 0.5]\nlook_at = [0, 0, 0]\nfov = 120\n\
+                 [[area_light]]\ncenter = [0, 3, 0]\nu = [2, 0, 0]\nv = [0, 0, 2]\n\
+                 samples = 4\n\
+                 [[area_light]]\ncenter = [0, 4, 0]\nu = [2, 0, 0]\nv = [0, 0, 2]\n\
+                 samples = 1\n\
+                 [[plane]]\nnormal = [0, 1, 0]\npoint = [0, 0, 0]\n",
+            ),
+            (
+                "glossy and a lens",
+                "[render]\nwidth = 64\nheight = 8\nmax_depth = 3\n\
+                 [camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\n\
+                 aperture = 0.1\nfocus_distance = 3\nlens_samples = 4\n\
+                 [[light]]\nposition = [0, 3, 3]\n\
+                 [material.brushed]\nreflect = 0.9\nroughness = 0.2\nglossy_samples = 8\n\
+                 [[sphere]]\nradius = 1\nmaterial = \"brushed\"\n\
+                 [[plane]]\nnormal = [0, 0, 1]\npoint = [0, 0, -2]\nmaterial = \"brushed\"\n",
+            ),
+            (
+                "a ray tree wider than a chunk",
+                "[render]\nwidth = 16\nheight = 12\nmax_depth = 64\nadc_bailout = 1e-8\n\
+                 [camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\n\
+                 [[light]]\nposition = [0, 3, 3]\n\
+                 [material.mirror]\nreflect = 0.95\n\
+                 [material.glass]\ntransmit = 1\nior = 1.5\nfresnel = true\n\
+                 [[plane]]\nnormal = [1, 0, 0]\npoint = [-2, 0, 0]\nmaterial = \"mirror\"\n\
+                 [[plane]]\nnormal = [1, 0, 0]\npoint = [2, 0, 0]\nmaterial = \"mirror\"\n\
+                 [[sphere]]\nradius = 1\nmaterial = \"glass\"\n\
+                 [[sphere]]\nradius = 0.5\ncenter = [0, 0, 0.2]\nmaterial = \"glass\"\n",
+            ),
+        ];
+        for (what, text) in made {
+            let scene = parse_scene(text, Path::new("made.toml")).expect(what);
+            scenes.push((what.to_string(), scene));
+        }
+        for (what, scene) in &scenes {
+            for width in [Width::W1, Width::W16] {
+                let (took, estimate) = (worker_peak(scene, width), estimated(scene));
+                assert!(
+                    took <= estimate,
+                    "{what}, W = {width:?}: the queues took {took} bytes, beyond the \
+                     estimate's {estimate}"
+                );
+                assert!(took > 0, "{what}: the queues were measured");
+            }
+        }
     }
 }

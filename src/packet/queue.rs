@@ -48,13 +48,39 @@ pub const fn most_room(rows: u64, queues: u64) -> u64 {
         .saturating_add(queues.saturating_mul(most))
 }
 
-/// The most rows of old room a queue of at most `rows` rows holds while it grows (see
+/// The most rows of old room a queue of at most `rows` rows (counting those it grows
+/// for) holds while it grows (see
 /// [`most_room`]): its rows, a packet and padding.
 pub const fn growing_room(rows: u64) -> u64 {
     rows.saturating_add(2 * PADDING as u64)
 }
 
-/// The rows of room a queue takes first.
+/// The bytes this thread's queues hold, and the most they have held at once, for the
+/// tests that hold the memory estimate to what a worker takes (`Columns::grow` counts
+/// its allocations; a queue's room is never given back while its thread lives).
+#[cfg(test)]
+pub mod tally {
+    use std::cell::Cell;
+
+    thread_local! {
+        static HELD: Cell<(i64, i64)> = const { Cell::new((0, 0)) };
+    }
+
+    /// `bytes` more (or fewer) held.
+    pub fn held(bytes: i64) {
+        HELD.with(|h| {
+            let (now, most) = h.get();
+            h.set((now + bytes, most.max(now + bytes)));
+        });
+    }
+
+    /// The most bytes this thread's queues have held at once.
+    pub fn most() -> u64 {
+        HELD.with(|h| h.get().1 as u64)
+    }
+}
+
+/// The rows of room a queue takes first, padding aside.
 const FIRST_ROOM: usize = 1024;
 
 /// `N` columns of f32 sharing one length: the storage of every queue's lane data. Each
@@ -198,10 +224,14 @@ impl<const N: usize> Columns<N> {
         // the columns of a row, written together, would evict each other.
         let stride = (2 * self.stride).max(FIRST_ROOM) + PADDING;
         let mut data = vec![0.0; N * stride];
+        #[cfg(test)]
+        tally::held(size_of_val(&data[..]) as i64);
         for c in 0..N {
             data[c * stride..][..self.len]
                 .copy_from_slice(&self.data[c * self.stride..][..self.len]);
         }
+        #[cfg(test)]
+        tally::held(-(size_of_val(&self.data[..]) as i64));
         (self.data, self.stride) = (data, stride);
     }
 
@@ -997,7 +1027,16 @@ mod tests {
             while c.len < 18_000 {
                 let stride = c.stride;
                 grow_by(&mut c, kind, &mut rng, &other);
-                grew += usize::from(c.stride != stride);
+                if c.stride != stride {
+                    // The old room, held while the queue grew, within the bound for the
+                    // most rows it holds.
+                    let rows = most.max(c.len);
+                    assert!(
+                        stride as u64 <= growing_room(rows as u64),
+                        "{stride}, {rows}"
+                    );
+                    grew += 1;
+                }
                 check_room(&c, &mut most);
             }
             // From the first room of 1024 rows through four doublings at least.

@@ -9,7 +9,7 @@ use crate::shading::MaterialId;
 /// ray carries its media, so this is kept small: at 4 a path ray takes 96 bytes, at 8 it
 /// took 136. (The packet tracer, when it still queued path rays, rendered scene 3 more
 /// slowly at 8; its queues now index a table of each batch's media instead.)
-const MAX_NESTING: usize = 4;
+pub const MAX_NESTING: usize = 4;
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Media {

@@ -15,7 +15,7 @@
 
 pub mod media;
 
-pub use media::Media;
+pub use media::{MAX_NESTING, Media};
 
 use wide::f32x4;
 
