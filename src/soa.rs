@@ -223,9 +223,8 @@ pub struct KindBuffer<P> {
 /// The rows of `span` of a buffer of `primitives` and their `index`, bounded by both
 /// lengths (which they never pass). That lets the compiler drop the checks of `index`
 /// and of the array that gives `len`; each other array's load keeps its check, one
-/// compare a primitive. (Slicing every array to the span once instead, per packet, took
-/// more instructions on scene 3, whose spans are of one to three primitives, than the
-/// checks it saved.)
+/// compare a primitive. (Slicing every array to the span instead, once per packet,
+/// costs more than the checks it saves where spans are short.)
 #[inline(always)]
 fn span_rows<P: Primitives>(span: &Range<usize>, primitives: &P, index: &[u32]) -> Range<usize> {
     span.start..span.end.min(primitives.len()).min(index.len())

@@ -113,6 +113,9 @@ macro_rules! every_width {
     )*};
 }
 
+/// `every_width!` stamps a test for each of these.
+const _: () = assert!(Width::ALL.len() == 4, "a test per width in `every_width!`");
+
 /// The tests of [`every_width`] for the scene of `$path`: `$test` at width `$width`.
 macro_rules! width_tests {
     ($path:literal: $($test:ident = $width:ident),*) => {$(
