@@ -171,6 +171,8 @@ impl Estimate {
             })
         };
         let (mut rays, mut largest) = (held(generation), generation);
+        // And the rays the batch spawns over all its bounces, unchunked (for the media).
+        let (mut spawned_in_all, mut unchunked) = (0u64, generation);
         for _ in 0..s.max_depth {
             generation = generation.min(chunk).saturating_mul(spawned);
             if generation == 0 {
@@ -178,6 +180,8 @@ impl Estimate {
             }
             rays = rays.saturating_add(held(generation));
             largest = largest.max(generation);
+            unchunked = unchunked.saturating_mul(spawned);
+            spawned_in_all = spawned_in_all.saturating_add(unchunked);
         }
         // The rays traced at once (a generation, or a chunk of one), in whole packets:
         // their hits, and their feelers, in a queue per point light and one for the
@@ -191,44 +195,25 @@ impl Estimate {
         // And the batch's table of media, kept over all its bounces: an entry per set of
         // media a refracted ray is in, each set once. A set is a stack of at most
         // `MAX_NESTING` of the transmissive objects (the sum of `t^k` such stacks for `t`
-        // objects), and a batch has no more sets than refracted rays (its generations,
-        // unchunked). The table grows by doubling, holding its old entries while it
+        // objects), and a batch has no more sets than the rays it spawns (a bound of its
+        // refracted ones). The table grows by doubling, holding its old entries while it
         // grows (three entries a set, at most), and so does the hash map that finds an
         // entry in a long table (its buckets, of an entry, its index and a control byte:
         // four a set, at most, while it grows).
-        let o = &scene.objects;
         let transmissive = |m: MaterialId| scene.materials[m as usize].is_transmissive();
-        let objects = o
-            .spheres
-            .iter()
-            .filter(|x| transmissive(x.material))
-            .count()
-            + o.planes.iter().filter(|x| transmissive(x.material)).count()
-            + o.boxes.iter().filter(|x| transmissive(x.material)).count()
-            + o.cylinders
-                .iter()
-                .filter(|x| transmissive(x.material))
-                .count()
-            + o.triangles
-                .iter()
-                .filter(|x| transmissive(x.material))
-                .count();
+        let objects = scene
+            .objects
+            .materials()
+            .filter(|&m| transmissive(m))
+            .count() as u64;
         let stacks = (0..=MAX_NESTING)
             .fold((0u64, 1u64), |(sum, power), _| {
-                (
-                    sum.saturating_add(power),
-                    power.saturating_mul(objects as u64),
-                )
+                (sum.saturating_add(power), power.saturating_mul(objects))
             })
             .0;
-        let (mut refracted, mut generation) = (0u64, batch.saturating_mul(lens));
-        for _ in 0..s.max_depth {
-            generation = generation.saturating_mul(spawned);
-            refracted = refracted.saturating_add(generation);
-        }
         let sets = match objects {
             0 => 0,
-            _ => stacks.min(refracted.saturating_add(1)),
+            _ => stacks.min(spawned_in_all.saturating_add(1)),
         };
         let entry = 3 * size_of::<Media>() + 4 * (size_of::<Media>() + size_of::<u32>() + 1);
         let media = sets.saturating_mul(entry as u64);
@@ -256,6 +241,7 @@ impl Estimate {
                 .saturating_add(bytes(samples_held, packet::FILM_BYTES))
                 .saturating_add(media),
         );
+        let o = &scene.objects;
         // The scene model's objects and, for the packet tracer, a copy in SoA buffers
         // (no larger than the objects).
         let primitives = 2

@@ -211,6 +211,18 @@ impl Objects {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Each object's material, kind by kind.
+    pub fn materials(&self) -> impl Iterator<Item = MaterialId> + '_ {
+        fn of<S>(objects: &[Object<S>]) -> impl Iterator<Item = MaterialId> + '_ {
+            objects.iter().map(|o| o.material)
+        }
+        of(&self.spheres)
+            .chain(of(&self.planes))
+            .chain(of(&self.boxes))
+            .chain(of(&self.cylinders))
+            .chain(of(&self.triangles))
+    }
 }
 
 /// How linear radiance becomes display values for 8-bit output.
