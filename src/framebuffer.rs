@@ -65,18 +65,29 @@ pub struct ImageMemory {
 }
 
 impl ImageMemory {
-    /// An empty vector with room for (at least) `per_pixel` values of type `T` for each
-    /// pixel of a `width` × `height` image (an image's pixels, or its channels), or the
-    /// error of an allocator that has not that much memory.
-    pub fn reserve<T>(width: u32, height: u32, per_pixel: u64) -> Result<Vec<T>, ImageMemory> {
-        // Up to 2⁶⁴ · per_pixel, more than a u64 holds: the count saturates.
+    /// How many values of type `T` `per_pixel` of them a pixel of a `width` × `height`
+    /// image are, if the address space holds them, and the error that names their bytes
+    /// (up to 2⁶⁴ · `per_pixel` values, more than a u64 holds: the bytes saturate).
+    fn values<T>(
+        width: u32,
+        height: u32,
+        per_pixel: u64,
+    ) -> (Result<usize, ImageMemory>, ImageMemory) {
         let len = u128::from(per_pixel) * u128::from(width) * u128::from(height);
         let error = ImageMemory {
             width,
             height,
             bytes: (len.saturating_mul(size_of::<T>() as u128)).min(u64::MAX as u128) as u64,
         };
-        let len = usize::try_from(len).map_err(|_| error)?;
+        (usize::try_from(len).map_err(|_| error), error)
+    }
+
+    /// An empty vector with room for (at least) `per_pixel` values of type `T` for each
+    /// pixel of a `width` × `height` image (an image's pixels, or its channels), or the
+    /// error of an allocator that has not that much memory.
+    pub fn reserve<T>(width: u32, height: u32, per_pixel: u64) -> Result<Vec<T>, ImageMemory> {
+        let (len, error) = ImageMemory::values::<T>(width, height, per_pixel);
+        let len = len?;
         let mut v = Vec::new();
         v.try_reserve_exact(len).map_err(|_| error)?;
         Ok(v)
@@ -192,16 +203,11 @@ impl UnwrittenChunk<'_> {
 /// (`Box::new_zeroed_slice` is younger than our minimum Rust), or the error of an
 /// allocator that has not that much memory.
 fn zeroed(width: u32, height: u32) -> Result<Box<[Rgb]>, ImageMemory> {
-    let len = width as u64 * height as u64;
-    let error = ImageMemory {
-        width,
-        height,
-        bytes: len.saturating_mul(size_of::<Rgb>() as u64),
-    };
+    let (len, error) = ImageMemory::values::<Rgb>(width, height, 1);
+    let len = len?;
     if len == 0 {
         return Ok(Box::new([]));
     }
-    let len = usize::try_from(len).map_err(|_| error)?;
     let layout = Layout::array::<Rgb>(len).map_err(|_| error)?;
     // SAFETY: the layout's size is not zero.
     let raw = unsafe { alloc::alloc_zeroed(layout) }.cast::<Rgb>();
