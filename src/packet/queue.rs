@@ -186,9 +186,7 @@ impl<const N: usize> Columns<N> {
     /// reads back just after the previous push wrote it.
     pub fn extend(&mut self, rows: impl ExactSizeIterator<Item = [f32; N]>) {
         let end = self.len + rows.len();
-        while end + PADDING >= self.stride {
-            self.grow();
-        }
+        self.make_room(end);
         let (len, stride) = (self.len, self.stride);
         for (i, row) in rows.enumerate() {
             for (c, &x) in row.iter().enumerate() {
@@ -207,14 +205,20 @@ impl<const N: usize> Columns<N> {
     pub fn copy_rows(&mut self, other: &Columns<N>, rows: std::ops::Range<usize>) {
         assert!(rows.end <= other.len, "rows of the other columns");
         self.clear();
-        while rows.len() + PADDING >= self.stride {
-            self.grow();
-        }
+        self.make_room(rows.len());
         for c in 0..N {
             self.data[c * self.stride..][..rows.len()]
                 .copy_from_slice(&other.data[c * other.stride..][rows.clone()]);
         }
         self.len = rows.len();
+    }
+
+    /// Grows the columns (doubling, as often as it takes) until they have room for `rows`
+    /// rows and their padding.
+    fn make_room(&mut self, rows: usize) {
+        while rows + PADDING >= self.stride {
+            self.grow();
+        }
     }
 
     /// Doubles the room of every column, keeping the rows.
@@ -901,9 +905,7 @@ impl Radiance {
     pub fn reset(&mut self, len: usize) {
         let c = &mut self.0;
         c.clear();
-        while len + PADDING >= c.stride {
-            c.grow();
-        }
+        c.make_room(len);
         for column in c.data.chunks_exact_mut(c.stride) {
             column[..len + PADDING].fill(0.0);
         }
