@@ -537,6 +537,10 @@ fn small_shapes_are_shapes_and_slivers_are_not() {
             "area light edges u and v are too long",
         ),
         (
+            with("[[area_light]]\ncenter = [0, 4, 0]\nu = [1e10, 0, 0]\nv = [0, 0, 1e10]\n"),
+            "area light edges u and v are too long",
+        ),
+        (
             triangle("[[0, 0, 0], [1e-9, 0, 0], [0, 1e-9, 0]]"),
             "degenerate triangle: it is too small for f32 arithmetic",
         ),

@@ -559,7 +559,8 @@ impl Loader<'_> {
         let u = self.finite_vec(l.u, span.clone(), "area light u")?;
         let v = self.finite_vec(l.v, span.clone(), "area light v")?;
         let area = u.cross(v).length();
-        if area.is_nan() {
+        // NaN, or an infinite length: either leaves the light without a normal.
+        if !area.is_finite() {
             return Err(self.err(
                 span,
                 "area light edges u and v are too long: their cross product overflows f32",
