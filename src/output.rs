@@ -106,7 +106,8 @@ pub fn write_image(path: &Path, fb: &Framebuffer, tm: ToneMap) -> Result<()> {
 /// (or a chain of more than 40) is an error, as the system's own lookup makes it.
 fn write_target(path: &Path) -> Result<PathBuf> {
     let mut target = path.to_path_buf();
-    for _ in 0..40 {
+    // 40 links followed, and the 41st lookup finds the file.
+    for _ in 0..=40 {
         match std::fs::read_link(&target) {
             Ok(next) => {
                 target = match target.parent() {
@@ -233,6 +234,28 @@ pub fn write_atomically(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A chain of 40 symbolic links is followed to its file, as the system's lookup
+    /// follows it; one of 41 is an error.
+    #[test]
+    fn links_are_followed_forty_deep() {
+        let dir = std::env::temp_dir().join(format!("raypack-links-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("file.png"), "").unwrap();
+        let link = |k: usize| dir.join(format!("link{k}.png"));
+        for k in 0..41 {
+            let to = match k {
+                0 => PathBuf::from("file.png"),
+                _ => PathBuf::from(format!("link{}.png", k - 1)),
+            };
+            std::os::unix::fs::symlink(to, link(k)).unwrap();
+        }
+        // link39 is 40 links from the file, link40 41.
+        assert_eq!(write_target(&link(39)).unwrap(), dir.join("file.png"));
+        assert!(write_target(&link(40)).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn reinhard_compresses_luminance() {
