@@ -832,6 +832,12 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
             "spawned lane-wise: {} secondary rays",
             p.spawned_lanewise
         )?;
+        writeln!(
+            out,
+            "traced in chunks: {} rays (of generations beyond {} rays)",
+            p.chunked,
+            raypack::packet::CHUNK
+        )?;
         let (i, o) = (&p.intersect_occupancy, &p.occlude_occupancy);
         // "—" for rays there were none of (a scene without secondary rays, say).
         let ratio = |o: &Occupancy| o.ratio().map_or("—".to_string(), |r| format!("{r:.3}"));
