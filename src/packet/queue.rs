@@ -130,10 +130,8 @@ impl<const N: usize> Columns<N> {
         // By reference: moving the array into an iterator copied it through the stack,
         // and the loads of the copy stalled on the stores just made (most of the
         // lane-wise shading's time, when it pushed 26 columns so).
-        for (c, lanes) in rows.iter().enumerate() {
-            // SAFETY: the room was made above.
-            lanes.store(unsafe { self.room::<L>(c) });
-        }
+        // SAFETY: the room was made above.
+        unsafe { self.store_packet::<L>(|c| rows[c]) };
         self.len += L::WIDTH;
     }
 
@@ -158,27 +156,32 @@ impl<const N: usize> Columns<N> {
         if self.len + L::WIDTH + PADDING >= self.stride {
             self.grow();
         }
-        for (c, lanes) in rows.iter().enumerate() {
-            // SAFETY: the room was made above.
-            lanes.compress(keep).store(unsafe { self.room::<L>(c) });
-        }
+        // SAFETY: the room was made above.
+        unsafe { self.store_packet::<L>(|c| rows[c].compress(keep)) };
         let kept = keep.bits().count_ones();
         self.len += kept as usize;
         u64::from(kept)
     }
 
-    /// Rows `len .. len + L::WIDTH` of column `c < N`, unchecked: the 2·`N` bounds
-    /// checks of a packet's stores are a large share of a shading pass's instructions.
+    /// Stores `packet(c)` in rows `len .. len + L::WIDTH` of each column `c`, unchecked:
+    /// the 2·`N` bounds checks of a packet's stores are a large share of a shading
+    /// pass's instructions. The length, the stride and the data's address are read once,
+    /// into locals: read through `self` for each column, they were loaded again after
+    /// every store (which, for all the compiler knew, might have changed them).
     ///
     /// # Safety
     /// There must be room for the rows: `len + L::WIDTH <= stride`.
     #[inline(always)]
-    unsafe fn room<L: Lanes>(&mut self, c: usize) -> &mut [f32] {
-        debug_assert!(c < N && self.len + L::WIDTH <= self.stride);
-        let at = c * self.stride + self.len;
-        // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the rows
-        // lie in column `c`'s, by the caller's promise.
-        unsafe { self.data.get_unchecked_mut(at..at + L::WIDTH) }
+    unsafe fn store_packet<L: Lanes>(&mut self, packet: impl Fn(usize) -> L) {
+        debug_assert!(self.len + L::WIDTH <= self.stride);
+        let (len, stride) = (self.len, self.stride);
+        let data = self.data.as_mut_slice();
+        for c in 0..N {
+            let at = c * stride + len;
+            // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the
+            // rows lie in column `c`'s, by the caller's promise.
+            packet(c).store(unsafe { data.get_unchecked_mut(at..at + L::WIDTH) });
+        }
     }
 
     /// Appends `rows`, room made once: each row's stores then go to addresses known
@@ -280,6 +283,22 @@ impl<const N: usize> Columns<N> {
         // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the rows
         // lie in column `c`'s, as just checked.
         unsafe { self.data.get_unchecked(at..at + n) }
+    }
+
+    /// `f(c, rows)` for rows `start .. start + L::WIDTH` of each column `c`, checked
+    /// once for all, through a local slice, stride and start: through `self`, they were
+    /// loaded again after each column's store.
+    #[inline(always)]
+    fn update_packet<L: Lanes>(&mut self, start: usize, mut f: impl FnMut(usize, &mut [f32])) {
+        assert!(start + L::WIDTH <= self.stride, "rows within the columns");
+        let stride = self.stride;
+        let data = self.data.as_mut_slice();
+        for c in 0..N {
+            let at = c * stride + start;
+            // SAFETY: `data` holds `N` columns of `stride` rows (see `grow`), and the rows
+            // lie in column `c`'s, as just checked.
+            f(c, unsafe { data.get_unchecked_mut(at..at + L::WIDTH) });
+        }
     }
 
     /// [`Columns::rows`], to write.
@@ -924,12 +943,11 @@ impl Radiance {
     /// Adds lane `i` of `radiance` to sample `from + i`, in the lanes of `mask`.
     #[inline(always)]
     pub fn add_lanes<L: Lanes>(&mut self, from: usize, mask: L::Mask, radiance: V3<L>) {
-        let c = &mut self.0;
-        for (k, x) in [radiance.x, radiance.y, radiance.z].into_iter().enumerate() {
-            let rows = c.rows_mut(k, from, L::WIDTH);
+        let add = [radiance.x, radiance.y, radiance.z];
+        self.0.update_packet::<L>(from, |k, rows| {
             let sum = L::load(rows);
-            L::select(mask, sum + x, sum).store(rows);
-        }
+            L::select(mask, sum + add[k], sum).store(rows);
+        });
     }
 
     /// Appends each sample's radiance to `out`, in order.
