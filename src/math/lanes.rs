@@ -66,6 +66,13 @@ pub trait Lanes:
     fn min(self, rhs: Self) -> Self;
     /// `f32::max` lane-wise: a NaN operand yields the other.
     fn max(self, rhs: Self) -> Self;
+    /// `self.max(floor)` where `floor` is never NaN, as x86's `maxps` computes it (the
+    /// same bits): one instruction, where [`Lanes::max`] also tests `floor` for NaN and
+    /// blends, two more in every chain of maxima it is in.
+    #[inline(always)]
+    fn at_least(self, floor: Self) -> Self {
+        Self::select(self.gt(floor), self, floor)
+    }
     fn sqrt(self) -> Self;
     fn abs(self) -> Self;
     /// ±1 with the sign bit of each lane (so −0 gives −1, and a NaN ±1 by its sign bit:
@@ -405,6 +412,16 @@ macro_rules! wide_lanes {
             #[inline(always)]
             fn max(self, rhs: $t) -> $t {
                 $t::max(self, rhs)
+            }
+            #[inline(always)]
+            fn at_least(self, floor: $t) -> $t {
+                // `maxps` itself: the compiler does not fold the compare and blend into
+                // it. (Elsewhere wide's `fast_max` may differ for a NaN `self`.)
+                if cfg!(any(target_arch = "x86", target_arch = "x86_64")) {
+                    $t::fast_max(self, floor)
+                } else {
+                    $t::select(self.simd_gt(floor), self, floor)
+                }
             }
             #[inline(always)]
             fn sqrt(self) -> $t {

@@ -135,13 +135,34 @@ pub fn trace_samples(
 }
 
 /// Times `f` into `pass`, which processed `rays` rays (the sampler's steps in
-/// [`crate::render`] are timed the same way).
+/// [`crate::render`] are timed so).
 pub(crate) fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
-    let start = Instant::now();
+    let mut laps = Laps::start();
     let out = f();
-    pass.seconds += start.elapsed().as_secs_f64();
-    pass.rays += rays as u64;
+    laps.lap(pass, rays);
     out
+}
+
+/// A clock for passes that run one after another, read once between two: each reading
+/// ends a pass and starts the next. A batch's passes are short (a shading pass of a
+/// thousand rays takes some microseconds) and many, and reading the clock twice a pass
+/// took about 3 % of scene 3's render; what runs between two passes (a loop's step)
+/// counts to the next.
+pub(crate) struct Laps(Instant);
+
+impl Laps {
+    pub fn start() -> Laps {
+        Laps(Instant::now())
+    }
+
+    /// Adds the time since the last reading to `pass`, which processed `rays` rays.
+    #[inline(always)]
+    pub fn lap(&mut self, pass: &mut Pass, rays: usize) {
+        let now = Instant::now();
+        pass.seconds += now.duration_since(self.0).as_secs_f64();
+        pass.rays += rays as u64;
+        self.0 = now;
+    }
 }
 
 /// The lanes of a packet starting at `start` of a queue of `len` rays that hold a ray.
@@ -265,19 +286,19 @@ fn trace<L: Lanes>(
     shadows.resize_with(POINT_FEELERS + scene.lights.len(), ShadowQueue::default);
     shadows.iter_mut().for_each(ShadowQueue::clear);
 
-    timed(&mut stats.camera, samples.len(), || {
-        let queue = &mut generations[0].spawned[REFLECTED];
-        if scene.camera.lens.is_pinhole() {
-            pinhole_rays::<L>(scene, samples, film, queue, media);
-        } else {
-            for (slot, s) in samples.iter().enumerate() {
-                whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
-                    debug_assert_eq!(path.media, media.get(MediaTable::OPEN));
-                    queue.push(&path, MediaTable::OPEN, slot as u32, Rgb::splat(weight));
-                });
-            }
+    let mut laps = Laps::start();
+    let queue = &mut generations[0].spawned[REFLECTED];
+    if scene.camera.lens.is_pinhole() {
+        pinhole_rays::<L>(scene, samples, film, queue, media);
+    } else {
+        for (slot, s) in samples.iter().enumerate() {
+            whitted::camera_rays(scene, s.film, s.rng, |path, weight| {
+                debug_assert_eq!(path.media, media.get(MediaTable::OPEN));
+                queue.push(&path, MediaTable::OPEN, slot as u32, Rgb::splat(weight));
+            });
         }
-    });
+    }
+    laps.lap(&mut stats.camera, samples.len());
     counts.primary += generations[0].spawned[REFLECTED].len() as u64;
 
     let mut batch = Batch {
@@ -290,6 +311,7 @@ fn trace<L: Lanes>(
         media,
         counts,
         stats,
+        laps,
     };
     batch.trace_generation::<L>(0);
     radiance.append_to(out);
@@ -306,6 +328,8 @@ struct Batch<'a> {
     media: &'a mut MediaTable,
     counts: &'a mut RayCounts,
     stats: &'a mut PassStats,
+    /// The clock of the passes, from the camera pass's end on.
+    laps: Laps,
 }
 
 impl Batch<'_> {
@@ -358,32 +382,30 @@ impl Batch<'_> {
         };
         let next = &mut rest[0].spawned;
         // The reflected rays (and the camera's), then the refracted.
+        let laps = &mut self.laps;
         for queue in queues.iter_mut().filter(|q| !q.is_empty()) {
-            *i_occ += timed(&mut stats.intersect, queue.len(), || {
-                intersect::<L>(self.soa, queue, self.hits)
-            });
-            let (hits_lanewise, spawned_lanewise) = timed(&mut stats.shade, queue.len(), || {
-                let queues = Queues {
-                    shadows: self.shadows,
-                    next,
-                    media: self.media,
-                };
-                shade::<L>(
-                    self.scene,
-                    queue,
-                    self.hits,
-                    queues,
-                    self.radiance,
-                    self.counts,
-                )
-            });
+            *i_occ += intersect::<L>(self.soa, queue, self.hits);
+            laps.lap(&mut stats.intersect, queue.len());
+            let queues = Queues {
+                shadows: self.shadows,
+                next,
+                media: self.media,
+            };
+            let (hits_lanewise, spawned_lanewise) = shade::<L>(
+                self.scene,
+                queue,
+                self.hits,
+                queues,
+                self.radiance,
+                self.counts,
+            );
+            laps.lap(&mut stats.shade, queue.len());
             stats.shade_lanewise += hits_lanewise;
             stats.spawned_lanewise += spawned_lanewise;
         }
         for shadows in self.shadows.iter_mut().filter(|s| s.len() > 0) {
-            *o_occ += timed(&mut stats.occlude, shadows.len(), || {
-                occlude::<L>(self.soa, shadows, self.radiance)
-            });
+            *o_occ += occlude::<L>(self.soa, shadows, self.radiance);
+            laps.lap(&mut stats.occlude, shadows.len());
             shadows.clear();
         }
         if next.iter().any(|q| !q.is_empty()) {

@@ -34,7 +34,7 @@ pub fn blinn(n: Vec3, l: Vec3, v: Vec3, shininess: f32, specular: Rgb, light: Rg
 /// [`lambert`] on lanes: the formula both tracers evaluate, one lane or a packet at once.
 #[inline(always)]
 pub fn lambert_lanes<L: Lanes>(n: V3<L>, l: V3<L>, diffuse: V3<L>, light: V3<L>) -> V3<L> {
-    diffuse.scale(n.dot(l).max(L::splat(0.0))) * light
+    diffuse.scale(n.dot(l).at_least(L::splat(0.0))) * light
 }
 
 /// [`blinn`] on lanes. `h` is `l + v` normalised, or zero where that has no length.
@@ -59,7 +59,7 @@ pub fn blinn_lanes<L: Lanes>(
     let rcp = L::splat(1.0) / sum.length();
     let unit = rcp.lt(L::splat(f32::INFINITY)) & rcp.gt(zero);
     let h = V3::select(unit, sum.scale(rcp), V3::broadcast(Vec3::ZERO));
-    let highlight = specular.scale(power(n.dot(h).max(zero), shininess)) * light;
+    let highlight = specular.scale(power(n.dot(h).at_least(zero), shininess)) * light;
     V3::select(
         n.dot(l).gt(zero) & !matte,
         highlight,
@@ -88,7 +88,7 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
     }
     let zero = L::splat(0.0);
     let floor = L::splat(FLOOR);
-    let raise = |v: L| v.max(floor);
+    let raise = |v: L| v.at_least(floor);
     let flush = |v: L| L::select(v.lt(L::splat(TINY)), zero, v);
     // One whole exponent in every lane (a packet on one material): its bits are read
     // once, with integer shifts, for all lanes. The multiplications are those below (a
