@@ -903,6 +903,7 @@ fn hit_points<L: Lanes>(
             fresnel: !hit & hit,
         },
     };
+    let mut seen = false;
     while rest != 0 {
         let first = hits
             .get(start + rest.trailing_zeros() as usize)
@@ -921,11 +922,25 @@ fn hit_points<L: Lanes>(
                 .objects
                 .surface_lanes(first.kind, first.index, rays, t, with_uv)?;
         let diffuse = scene.diffuse_lanes(material, surface.u, surface.v)?;
-        h.p = V3::select(on, p, h.p);
-        h.normal = V3::select(on, surface.normal, h.normal);
-        h.diffuse = V3::select(on, diffuse, h.diffuse);
-        h.specular = V3::select(on, V3::broadcast(material.specular), h.specular);
-        h.shininess = L::select(on, L::splat(material.shininess), h.shininess);
+        // The first object's values fill every lane (what the lanes that missed hold
+        // means nothing); each later object's replace them in its own lanes. So a packet
+        // on one object selects nothing, and its lanes all have one material's
+        // shininess, which `power` raises to at once.
+        let first_object = !seen;
+        seen = true;
+        let v3 = |new: V3<L>, old: V3<L>| match first_object {
+            true => new,
+            false => V3::select(on, new, old),
+        };
+        let lanes_of = |new: L, old: L| match first_object {
+            true => new,
+            false => L::select(on, new, old),
+        };
+        h.p = v3(p, h.p);
+        h.normal = v3(surface.normal, h.normal);
+        h.diffuse = v3(diffuse, h.diffuse);
+        h.specular = v3(V3::broadcast(material.specular), h.specular);
+        h.shininess = lanes_of(L::splat(material.shininess), h.shininess);
         if material.may_spawn() {
             h.spawning = h.spawning | on;
             h.spawners += 1;
@@ -933,9 +948,19 @@ fn hit_points<L: Lanes>(
                 h.glossy |= lanes;
             }
             let o = &mut h.optics;
-            o.reflect = V3::select(on, V3::broadcast(material.reflect), o.reflect);
-            o.transmit = L::select(on, L::splat(material.transmit), o.transmit);
-            o.ior = L::select(on, L::splat(material.ior), o.ior);
+            // Where no earlier object spawns, they hold the defaults, not a material's.
+            let optics_first = h.spawners == 1;
+            let v3 = |new: V3<L>, old: V3<L>| match optics_first {
+                true => new,
+                false => V3::select(on, new, old),
+            };
+            let lanes_of = |new: L, old: L| match optics_first {
+                true => new,
+                false => L::select(on, new, old),
+            };
+            o.reflect = v3(V3::broadcast(material.reflect), o.reflect);
+            o.transmit = lanes_of(L::splat(material.transmit), o.transmit);
+            o.ior = lanes_of(L::splat(material.ior), o.ior);
             if material.fresnel {
                 o.fresnel = o.fresnel | on;
             }
