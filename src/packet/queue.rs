@@ -243,8 +243,8 @@ impl<const N: usize> Columns<N> {
     }
 
     /// Zeroes the rows from the length up to `len` (at most a packet beyond it), so a
-    /// last, partial packet loads zeros in its unused lanes. Panics if `len` is below
-    /// the length or beyond the padding.
+    /// last, partial packet loads zeros in its unused lanes. Panics if `len` is beyond
+    /// the padding.
     pub fn pad(&mut self, len: usize) {
         assert!(len <= self.len + PADDING, "padding beyond one packet");
         if self.stride == 0 {
@@ -252,7 +252,9 @@ impl<const N: usize> Columns<N> {
         }
         let (from, stride) = (self.len, self.stride);
         for column in self.data.chunks_exact_mut(stride) {
-            column[from..len].fill(0.0);
+            // All of the padding, a fixed number of rows: a few vector stores, where
+            // zeroing just up to `len` called `memset` for every column.
+            column[from..][..PADDING].fill(0.0);
         }
     }
 

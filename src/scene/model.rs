@@ -140,6 +140,7 @@ pub struct Hit {
 
 impl Objects {
     /// The material and object id of the object of `hit`.
+    #[inline(always)]
     pub fn material(&self, hit: Hit) -> (MaterialId, ObjectId) {
         fn get<S>(o: &Object<S>) -> (MaterialId, ObjectId) {
             (o.material, o.id)
