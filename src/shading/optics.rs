@@ -65,14 +65,36 @@ pub fn fresnel_lanes<L: Lanes>(c: L, eta: L) -> L {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Filter {
     color: Rgb,
+    /// The channels' distinct values, each once, first come first: the first
+    /// `distinct` of them are used.
+    values: [f32; 3],
+    /// `log2` of each of `values`.
     log2: [f64; 3],
+    distinct: usize,
+    /// Which of `values` each channel has.
+    channel: [usize; 3],
 }
 
 impl Filter {
     pub fn new(color: Rgb) -> Filter {
+        let (mut values, mut distinct, mut channel) = ([0.0f32; 3], 0, [0; 3]);
+        for (c, x) in color.to_array().into_iter().enumerate() {
+            // By bits: a NaN is one value too, and 0 and −0 are two.
+            let same = values[..distinct]
+                .iter()
+                .position(|v| v.to_bits() == x.to_bits());
+            channel[c] = same.unwrap_or_else(|| {
+                values[distinct] = x;
+                distinct += 1;
+                distinct - 1
+            });
+        }
         Filter {
             color,
-            log2: color.to_array().map(powf::log2_of),
+            values,
+            log2: values.map(powf::log2_of),
+            distinct,
+            channel,
         }
     }
 
@@ -99,8 +121,9 @@ impl Filter {
     /// [`Filter::over`] lane by lane, in the lanes `inside` (1 in the others): lane `i`
     /// is `filter^lengths[i]` per channel, [`powf::powf`]'s bits (`pow_with_log2` of the
     /// filter's `log2`, unrolled here over lanes and channels). The powers are taken in
-    /// f64 lanes ([`powf::exp2`]; its table lookups vectorise as gathers), and again by
-    /// `powf` only where that falls back.
+    /// f64 lanes ([`powf::exp2`]; its table lookups vectorise as gathers), once for each
+    /// distinct channel value (two for a red filter whose green and blue are alike), and
+    /// again by `powf` only where that falls back.
     #[inline(always)]
     pub fn over_lanes<L: Lanes>(&self, inside: L::Mask, lengths: L) -> V3<L> {
         if self.is_clear() {
@@ -111,32 +134,35 @@ impl Filter {
         // channel of 0, and is replaced below).
         let mut length = [0.0f32; 16];
         L::select(inside, lengths, L::splat(0.0)).store(&mut length);
-        // `y · log2 x` of every channel and lane in one array, channel after channel, so
-        // that one loop over it vectorises along the lanes. (A loop over the lanes within
-        // one over the channels was vectorised across the channels, three lanes of a
-        // vector in use and a scatter per lane to store the results.)
+        // `y · log2 x` of every value and lane in one array, value after value, so that
+        // one loop over it vectorises along the lanes. (A loop over the lanes within one
+        // over the channels was vectorised across the channels, three lanes of a vector
+        // in use and a scatter per lane to store the results.)
         let mut ylogx = [0.0f64; 3 * 16];
-        for (c, &log2) in self.log2.iter().enumerate() {
-            for (y, &d) in ylogx[c * n..][..n].iter_mut().zip(&length) {
+        for (k, &log2) in self.log2[..self.distinct].iter().enumerate() {
+            for (y, &d) in ylogx[k * n..][..n].iter_mut().zip(&length) {
                 *y = f64::from(d) * log2;
             }
         }
         let mut powers = [0.0f32; 3 * 16];
         let mut fallback = false;
-        for (p, &y) in powers[..3 * n].iter_mut().zip(&ylogx) {
-            *p = powf::exp2(y);
-            fallback |= !powf::in_range(y);
+        // Value by value, each a loop of `n`, fixed for the width.
+        for k in 0..self.distinct {
+            for (p, &y) in powers[k * n..][..n].iter_mut().zip(&ylogx[k * n..][..n]) {
+                *p = powf::exp2(y);
+                fallback |= !powf::in_range(y);
+            }
         }
         if fallback {
-            for (c, &color) in self.color.to_array().iter().enumerate() {
+            for (k, &value) in self.values[..self.distinct].iter().enumerate() {
                 for (i, &d) in length[..n].iter().enumerate() {
-                    if !powf::in_range(ylogx[c * n + i]) {
-                        powers[c * n + i] = color.powf(d);
+                    if !powf::in_range(ylogx[k * n + i]) {
+                        powers[k * n + i] = value.powf(d);
                     }
                 }
             }
         }
-        let channel = |c: usize| L::load(&powers[c * n..]);
+        let channel = |c: usize| L::load(&powers[self.channel[c] * n..]);
         let powers = V3::new(channel(0), channel(1), channel(2));
         V3::select(inside, powers, V3::broadcast(Rgb::ONE))
     }
