@@ -233,7 +233,9 @@ mod tests {
             .err()
             .expect("no such memory");
         assert_eq!((e.width, e.height, e.bytes), (u32::MAX, u32::MAX, u64::MAX));
-        let e = Unwritten::new(1 << 24, 1 << 24)
+        // Through `black_box`: an image that is dropped unused may be optimised away,
+        // its allocation with it, which then "succeeds" (in release builds).
+        let e = std::hint::black_box(Unwritten::new(1 << 24, 1 << 24))
             .err()
             .expect("no such memory");
         assert_eq!(e.bytes, 12 << 48);
@@ -242,7 +244,8 @@ mod tests {
         assert_eq!((e.width, e.height, e.bytes), (u32::MAX, u32::MAX, u64::MAX));
         // The channels of the copies an image is written from (`crate::output`): 3 · 2⁶⁰
         // bytes, or floats, are beyond any address space.
-        let e = ImageMemory::reserve::<f32>(1 << 30, 1 << 30, 3).expect_err("no such memory");
+        let e = std::hint::black_box(ImageMemory::reserve::<f32>(1 << 30, 1 << 30, 3))
+            .expect_err("no such memory");
         assert_eq!(
             (e.width, e.height, e.bytes),
             (1 << 30, 1 << 30, (3 * 4) << 60)
