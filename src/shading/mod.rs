@@ -81,7 +81,11 @@ pub fn blinn_lanes<L: Lanes>(
 /// where one falls below `TINY` the result is below it too, and is 0 either way; where
 /// none does, nothing was raised and both compute the same products. (For `x > 1` no
 /// partial product is below 1.) A NaN `x` gives 0.
-#[inline(never)] // a call, not inlined: the scalar tracer's light loop stays small
+///
+/// Inlined in lanes: a call made the shading pass spill every vector register it held
+/// across the light loop (the calling convention saves none). One lane calls
+/// [`power_of_one`], so that the scalar tracer's light loop stays small.
+#[inline(always)]
 pub fn power<L: Lanes>(x: L, e: L) -> L {
     if L::WIDTH == 1 {
         return x.zip_map(e, power_of_one);
@@ -107,6 +111,17 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
         }
         return flush(result);
     }
+    power_of_each(x, e)
+}
+
+/// [`power`] of lanes whose exponents differ (a packet on several materials), or are not
+/// whole: out of line, as it is rare.
+#[inline(never)]
+fn power_of_each<L: Lanes>(x: L, e: L) -> L {
+    let zero = L::splat(0.0);
+    let floor = L::splat(FLOOR);
+    let raise = |v: L| v.at_least(floor);
+    let flush = |v: L| L::select(v.lt(L::splat(TINY)), zero, v);
     let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
     let mut result = L::splat(1.0);
     if whole.any() {
@@ -140,6 +155,7 @@ const _: () = assert!(FLOOR <= TINY && FLOOR * FLOOR >= f32::MIN_POSITIVE);
 /// [`power`] of one lane: the same multiplications in the same order, the bits of `e`
 /// read with integer shifts and branches (cheaper than the lane-wise bit tests when there
 /// is one lane).
+#[inline(never)]
 fn power_of_one(x: f32, e: f32) -> f32 {
     if !(e == e.floor() && (0.0..=1024.0).contains(&e)) {
         return x.powf(e);
