@@ -15,7 +15,7 @@
 //! | frame | [`render`], [`framebuffer`] | tiles in parallel into a linear float framebuffer |
 //! | limits | [`budget`] | the memory a render will need, estimated and refused past a limit |
 //! | image file | [`output`] | PNG / HDR / EXR, tone mapping, atomic writes |
-//! | numbers | [`stats`] | ray counts and timings for `--stats` |
+//! | numbers | [`stats`], [`clock`] | ray counts and timings for `--stats`; the passes' cheap clock |
 //! | tools | [`probe`], [`figures`], [`report`] | the analytic sky of `raypack probe`; sampler figures; the benchmark report |
 
 // With `math::Vec3 = V3<f32>` the conversions between the two are the identity.
@@ -24,6 +24,7 @@
 pub mod background;
 pub mod budget;
 pub mod camera;
+pub mod clock;
 pub mod figures;
 pub mod framebuffer;
 pub mod geometry;

@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
+use crate::clock;
 use crate::math::Rgb;
 use crate::packet::{self, Width, timed};
 use crate::reference;
@@ -218,6 +219,8 @@ pub fn render_cancellable(
         a.1 += b.1;
         a
     };
+    // The rate of the passes' clock, over the render.
+    let rate = clock::Rate::start();
     let totals = pool.install(|| {
         if settings.sampler.shares_samples() {
             let block = Block {
@@ -297,7 +300,8 @@ pub fn render_cancellable(
             ((totals.0, totals.1), totals.2 == settings.height)
         }
     });
-    let ((counts, passes), complete) = totals;
+    let ((counts, mut passes), complete) = totals;
+    passes.ticks_to_seconds(rate.seconds_per_tick());
     Ok(Rendered {
         image: image.finish(),
         counts,

@@ -152,14 +152,19 @@ impl Isa {
 /// seconds are thread-seconds).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Pass {
+    /// `ticks` in seconds, once the render has ended ([`PassStats::ticks_to_seconds`]).
     pub seconds: f64,
     pub rays: u64,
+    /// The time, in ticks of [`crate::clock`].
+    #[serde(skip)]
+    pub ticks: u64,
 }
 
 impl AddAssign for Pass {
     fn add_assign(&mut self, o: Pass) {
         self.seconds += o.seconds;
         self.rays += o.rays;
+        self.ticks += o.ticks;
     }
 }
 
@@ -244,6 +249,24 @@ pub struct PassStats {
     pub occlude_occupancy: Occupancies,
 }
 
+impl PassStats {
+    /// Sets each pass's seconds from its ticks, at `seconds_per_tick`
+    /// ([`crate::clock::Rate`]).
+    pub fn ticks_to_seconds(&mut self, seconds_per_tick: f64) {
+        let passes = [
+            &mut self.sample,
+            &mut self.camera,
+            &mut self.intersect,
+            &mut self.shade,
+            &mut self.occlude,
+            &mut self.reconstruct,
+        ];
+        for pass in passes {
+            pass.seconds = pass.ticks as f64 * seconds_per_tick;
+        }
+    }
+}
+
 impl AddAssign for PassStats {
     fn add_assign(&mut self, o: PassStats) {
         self.sample += o.sample;
@@ -267,7 +290,10 @@ mod tests {
     /// Passes told apart by their shading pass's rays.
     fn passes(rays: u64) -> PassStats {
         PassStats {
-            shade: Pass { seconds: 0.0, rays },
+            shade: Pass {
+                rays,
+                ..Pass::default()
+            },
             ..PassStats::default()
         }
     }

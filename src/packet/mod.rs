@@ -38,10 +38,10 @@ mod queue;
 
 use std::cell::RefCell;
 use std::marker::PhantomData;
-use std::time::Instant;
 
 use wide::{f32x4, f32x8, f32x16};
 
+use crate::clock;
 use crate::light::AreaLight;
 use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
@@ -145,21 +145,22 @@ pub(crate) fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T
 
 /// A clock for passes that run one after another, read once between two: each reading
 /// ends a pass and starts the next. A batch's passes are short (a shading pass of a
-/// thousand rays takes some microseconds) and many, and reading the clock twice a pass
-/// took about 3 % of scene 3's render; what runs between two passes (a loop's step)
-/// counts to the next.
-pub(crate) struct Laps(Instant);
+/// thousand rays takes some microseconds) and many, so the clock is [`crate::clock`]'s,
+/// read as seldom as this; what runs between two passes (a loop's step) counts to the
+/// next.
+pub(crate) struct Laps(u64);
 
 impl Laps {
+    #[inline(always)]
     pub fn start() -> Laps {
-        Laps(Instant::now())
+        Laps(clock::ticks())
     }
 
     /// Adds the time since the last reading to `pass`, which processed `rays` rays.
     #[inline(always)]
     pub fn lap(&mut self, pass: &mut Pass, rays: usize) {
-        let now = Instant::now();
-        pass.seconds += now.duration_since(self.0).as_secs_f64();
+        let now = clock::ticks();
+        pass.ticks += now.saturating_sub(self.0);
         pass.rays += rays as u64;
         self.0 = now;
     }
