@@ -5,7 +5,9 @@
 //! time-stamp counter ticks at a constant rate (an invariant TSC, as CPUID reports) it
 //! reads that counter (`rdtsc`, about 11 ns); elsewhere, the nanoseconds of `Instant`.
 //! Ticks become seconds at the rate measured over the render they timed ([`Rate`]), so
-//! that no frequency needs to be known.
+//! that no frequency needs to be known. An invariant counter is not promised to agree
+//! between cores: a thread moved to another core mid-pass may time that pass a little
+//! long or short (never below zero).
 
 use std::sync::OnceLock;
 use std::time::Instant;

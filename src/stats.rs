@@ -224,7 +224,8 @@ pub struct PassStats {
     pub sample: Pass,
     /// Camera rays from samples (and lens samples).
     pub camera: Pass,
-    /// Closest hit of every queued ray.
+    /// Closest hit of every queued ray (with what runs between the passes before it and
+    /// it: a generation's set-up, a chunk's copy).
     pub intersect: Pass,
     /// Hit attributes, direct light, feelers and secondary rays written to queues.
     pub shade: Pass,

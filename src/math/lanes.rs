@@ -66,8 +66,9 @@ pub trait Lanes:
     fn min(self, rhs: Self) -> Self;
     /// `f32::max` lane-wise: a NaN operand yields the other.
     fn max(self, rhs: Self) -> Self;
-    /// `self.max(floor)` where `floor` is never NaN, as x86's `maxps` computes it (the
-    /// same bits): one instruction, where [`Lanes::max`] also tests `floor` for NaN and
+    /// `floor` where `self` is not above it (a NaN `self` included), else `self`, as
+    /// x86's `maxps` computes it: for a `floor` that is never NaN, [`Lanes::max`] but for
+    /// the sign of a zero. One instruction, where `max` also tests `floor` for NaN and
     /// blends, two more in every chain of maxima it is in.
     #[inline(always)]
     fn at_least(self, floor: Self) -> Self {
@@ -416,8 +417,8 @@ macro_rules! wide_lanes {
             #[inline(always)]
             fn at_least(self, floor: $t) -> $t {
                 // `maxps` itself: the compiler does not fold the compare and blend into
-                // it. (Elsewhere wide's `fast_max` may differ for a NaN `self`.)
-                if cfg!(any(target_arch = "x86", target_arch = "x86_64")) {
+                // it. (Without SSE, wide's `fast_max` returns a NaN `self`.)
+                if cfg!(target_feature = "sse") {
                     $t::fast_max(self, floor)
                 } else {
                     $t::select(self.simd_gt(floor), self, floor)
@@ -731,6 +732,55 @@ mod tests {
         let nan = f32x4::new([f32::NAN, 1.0, 3.0, f32::NAN]);
         let m = Lanes::min(nan, f32x4::splat(2.0)).to_array();
         assert_eq!(m, [2.0, 1.0, 2.0, 2.0]);
+    }
+
+    /// `at_least` gives the bits of `select(self > floor, self, floor)` at every width
+    /// (so W = 1 and the packets agree), for NaN, both zeros, infinities and subnormals
+    /// against floors of either zero, a tiny and a large number.
+    #[test]
+    fn at_least_gives_the_same_bits_at_every_width() {
+        fn check<L: Lanes>(xs: &[f32; 16], floor: f32) {
+            let mut out = [0.0f32; 16];
+            L::load(xs).at_least(L::splat(floor)).store(&mut out);
+            for (&x, got) in xs.iter().zip(out).take(L::WIDTH) {
+                let want = if x > floor { x } else { floor };
+                assert_eq!(got.to_bits(), want.to_bits(), "{x} at least {floor}");
+            }
+        }
+        let values = [
+            f32::NAN,
+            -f32::NAN,
+            0.0,
+            -0.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-40,
+            -1e-40,
+            0.5,
+            -0.5,
+            2.0,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            1.0842022e-19,
+            3.0,
+            -7.0,
+        ];
+        for floor in [
+            0.0,
+            -0.0,
+            f32::from_bits(0x2000_0000),
+            1.0,
+            f32::NEG_INFINITY,
+        ] {
+            // Each value in each lane of the narrower widths, by rotating them.
+            for k in 0..16 {
+                let xs: [f32; 16] = std::array::from_fn(|i| values[(i + k) % 16]);
+                check::<f32>(&xs, floor);
+                check::<f32x4>(&xs, floor);
+                check::<f32x8>(&xs, floor);
+                check::<f32x16>(&xs, floor);
+            }
+        }
     }
 
     /// Bits, not values: −0 is not +0, a NaN is itself, and the lanes say so alike at

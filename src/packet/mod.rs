@@ -927,21 +927,13 @@ fn hit_points<L: Lanes>(
         // means nothing); each later object's replace them in its own lanes. So a packet
         // on one object selects nothing, and its lanes all have one material's
         // shininess, which `power` raises to at once.
-        let first_object = !seen;
+        let put = Put { fill: !seen, on };
         seen = true;
-        let v3 = |new: V3<L>, old: V3<L>| match first_object {
-            true => new,
-            false => V3::select(on, new, old),
-        };
-        let lanes_of = |new: L, old: L| match first_object {
-            true => new,
-            false => L::select(on, new, old),
-        };
-        h.p = v3(p, h.p);
-        h.normal = v3(surface.normal, h.normal);
-        h.diffuse = v3(diffuse, h.diffuse);
-        h.specular = v3(V3::broadcast(material.specular), h.specular);
-        h.shininess = lanes_of(L::splat(material.shininess), h.shininess);
+        h.p = put.v3(p, h.p);
+        h.normal = put.v3(surface.normal, h.normal);
+        h.diffuse = put.v3(diffuse, h.diffuse);
+        h.specular = put.v3(V3::broadcast(material.specular), h.specular);
+        h.shininess = put.lanes(L::splat(material.shininess), h.shininess);
         if material.may_spawn() {
             h.spawning = h.spawning | on;
             h.spawners += 1;
@@ -949,19 +941,15 @@ fn hit_points<L: Lanes>(
                 h.glossy |= lanes;
             }
             let o = &mut h.optics;
-            // Where no earlier object spawns, they hold the defaults, not a material's.
-            let optics_first = h.spawners == 1;
-            let v3 = |new: V3<L>, old: V3<L>| match optics_first {
-                true => new,
-                false => V3::select(on, new, old),
+            // The first object that spawns fills them: until then they hold the
+            // defaults, not a material's.
+            let put = Put {
+                fill: h.spawners == 1,
+                on,
             };
-            let lanes_of = |new: L, old: L| match optics_first {
-                true => new,
-                false => L::select(on, new, old),
-            };
-            o.reflect = v3(V3::broadcast(material.reflect), o.reflect);
-            o.transmit = lanes_of(L::splat(material.transmit), o.transmit);
-            o.ior = lanes_of(L::splat(material.ior), o.ior);
+            o.reflect = put.v3(V3::broadcast(material.reflect), o.reflect);
+            o.transmit = put.lanes(L::splat(material.transmit), o.transmit);
+            o.ior = put.lanes(L::splat(material.ior), o.ior);
             if material.fresnel {
                 o.fresnel = o.fresnel | on;
             }
@@ -977,6 +965,33 @@ fn hit_points<L: Lanes>(
         h.absorbed = absorbed;
     }
     Some(h)
+}
+
+/// How [`hit_points`] puts an object's values into the packet's: into every lane where
+/// `fill` (no earlier object's are there), else into the lanes `on` only.
+struct Put<L: Lanes> {
+    fill: bool,
+    on: L::Mask,
+}
+
+impl<L: Lanes> Put<L> {
+    #[inline(always)]
+    fn v3(&self, new: V3<L>, old: V3<L>) -> V3<L> {
+        if self.fill {
+            new
+        } else {
+            V3::select(self.on, new, old)
+        }
+    }
+
+    #[inline(always)]
+    fn lanes(&self, new: L, old: L) -> L {
+        if self.fill {
+            new
+        } else {
+            L::select(self.on, new, old)
+        }
+    }
 }
 
 /// Columns of one packet's values, for moving them between lanes and single rays.
@@ -1036,7 +1051,7 @@ fn pinhole_rays<L: Lanes>(
         let w = whitted::pinhole_rng(&s.rng).key_words().map(f32::from_bits);
         [s.film.x, s.film.y, w[0], w[1]]
     }));
-    film.pad(len.div_ceil(L::WIDTH) * L::WIDTH);
+    film.pad();
     // Every camera path starts alike but for its ray and random stream.
     let Some(first) = samples.first() else {
         return;
@@ -1073,7 +1088,7 @@ fn pinhole_rays<L: Lanes>(
 fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occupancy {
     let len = queue.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    queue.pad(padded);
+    queue.pad();
     hits.clear();
     for start in (0..padded).step_by(L::WIDTH) {
         let rays = queue.packet::<L>(start);
@@ -1094,7 +1109,7 @@ fn intersect<L: Lanes>(soa: &Soa, queue: &mut RayQueue, hits: &mut Hits) -> Occu
 fn occlude<L: Lanes>(soa: &Soa, shadows: &mut ShadowQueue, radiance: &mut Radiance) -> Occupancy {
     let len = shadows.len();
     let padded = len.div_ceil(L::WIDTH) * L::WIDTH;
-    shadows.pad(padded);
+    shadows.pad();
     for start in (0..padded).step_by(L::WIDTH) {
         let (rays, t_max) = shadows.packet::<L>(start);
         // Lanes without a feeler count as blocked already, so they never hold a packet up.

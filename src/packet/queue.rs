@@ -242,18 +242,16 @@ impl<const N: usize> Columns<N> {
         (self.data, self.stride) = (data, stride);
     }
 
-    /// Zeroes the rows from the length up to `len` (at most a packet beyond it), so a
-    /// last, partial packet loads zeros in its unused lanes. Panics if `len` is beyond
-    /// the padding.
-    pub fn pad(&mut self, len: usize) {
-        assert!(len <= self.len + PADDING, "padding beyond one packet");
+    /// Zeroes the padding, the packet of rows (of the widest lanes) beyond the length, so
+    /// that a last, partial packet loads zeros in its unused lanes. All of it, a fixed
+    /// number of rows: a few vector stores, where zeroing just the rows a packet lacks
+    /// called `memset` for every column.
+    pub fn pad(&mut self) {
         if self.stride == 0 {
             self.grow();
         }
         let (from, stride) = (self.len, self.stride);
         for column in self.data.chunks_exact_mut(stride) {
-            // All of the padding, a fixed number of rows: a few vector stores, where
-            // zeroing just up to `len` called `memset` for every column.
             column[from..][..PADDING].fill(0.0);
         }
     }
@@ -720,9 +718,9 @@ impl RayQueue {
         self.0.copy_rows(&other.0, rows);
     }
 
-    /// Zeroes the rays from the length up to `len` (a whole number of packets).
-    pub fn pad(&mut self, len: usize) {
-        self.0.pad(len);
+    /// Zeroes the packet of rows beyond the rays ([`Columns::pad`]).
+    pub fn pad(&mut self) {
+        self.0.pad();
     }
 
     pub fn len(&self) -> usize {
@@ -853,9 +851,9 @@ impl ShadowQueue {
         self.columns.clear();
     }
 
-    /// Zeroes the feelers from the length up to `len` (a whole number of packets).
-    pub fn pad(&mut self, len: usize) {
-        self.columns.pad(len);
+    /// Zeroes the packet of rows beyond the feelers ([`Columns::pad`]).
+    pub fn pad(&mut self) {
+        self.columns.pad();
     }
 
     /// The packet of feelers `start .. start + L::WIDTH` and their `t_max`.
@@ -1014,7 +1012,7 @@ mod tests {
                 c.copy_rows(other, 0..(c.len + more).min(other.len));
             }
             _ => {
-                c.pad(c.len);
+                c.pad();
                 c.push([1.0; 2]);
             }
         }
@@ -1112,7 +1110,7 @@ mod tests {
                 [rows.get(0, i), rows.get(1, i)]
             );
         }
-        packets.pad(2400);
+        packets.pad();
         assert_eq!(
             packets.get(1, 2397),
             0.0,
@@ -1168,7 +1166,7 @@ mod tests {
         extended.clear();
         extended.extend((0..3).map(row));
         assert_eq!((extended.len(), extended.get(1, 2)), (3, -2.0));
-        extended.pad(16);
+        extended.pad();
         assert_eq!(
             extended.get(0, 3),
             0.0,
@@ -1380,7 +1378,7 @@ mod tests {
         }
         c.clear();
         c.push([7.0, 7.0]);
-        c.pad(16);
+        c.pad();
         let lanes = c.lanes::<wide::f32x16>(0, 0).to_array();
         assert_eq!(lanes[0], 7.0);
         assert!(lanes[1..].iter().all(|&x| x == 0.0), "{lanes:?}");
@@ -1390,7 +1388,7 @@ mod tests {
     #[test]
     fn an_empty_queue_pads_to_one_packet() {
         let mut c = Columns::<1>::default();
-        c.pad(16);
+        c.pad();
         assert_eq!(c.lanes::<wide::f32x16>(0, 0).to_array(), [0.0; 16]);
     }
 }

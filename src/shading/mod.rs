@@ -90,10 +90,6 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
     if L::WIDTH == 1 {
         return x.zip_map(e, power_of_one);
     }
-    let zero = L::splat(0.0);
-    let floor = L::splat(FLOOR);
-    let raise = |v: L| v.at_least(floor);
-    let flush = |v: L| L::select(v.lt(L::splat(TINY)), zero, v);
     // One whole exponent in every lane (a packet on one material): its bits are read
     // once, with integer shifts, for all lanes. The multiplications are those below (a
     // lane that does not multiply keeps its product as it is).
@@ -119,9 +115,6 @@ pub fn power<L: Lanes>(x: L, e: L) -> L {
 #[inline(never)]
 fn power_of_each<L: Lanes>(x: L, e: L) -> L {
     let zero = L::splat(0.0);
-    let floor = L::splat(FLOOR);
-    let raise = |v: L| v.at_least(floor);
-    let flush = |v: L| L::select(v.lt(L::splat(TINY)), zero, v);
     let whole = e.eq(e.floor()) & e.ge(zero) & e.le(L::splat(1024.0));
     let mut result = L::splat(1.0);
     if whole.any() {
@@ -144,6 +137,18 @@ fn power_of_each<L: Lanes>(x: L, e: L) -> L {
     L::select(whole, result, x.zip_map(e, f32::powf))
 }
 
+/// A partial product of [`power`] raised to at least [`FLOOR`].
+#[inline(always)]
+fn raise<L: Lanes>(v: L) -> L {
+    v.at_least(L::splat(FLOOR))
+}
+
+/// [`power`]'s result, 0 where below [`TINY`].
+#[inline(always)]
+fn flush<L: Lanes>(v: L) -> L {
+    L::select(v.lt(L::splat(TINY)), L::splat(0.0), v)
+}
+
 /// Results of [`power`] below this are taken as 0.
 const TINY: f32 = 1.1e-19;
 
@@ -160,7 +165,6 @@ fn power_of_one(x: f32, e: f32) -> f32 {
     if !(e == e.floor() && (0.0..=1024.0).contains(&e)) {
         return x.powf(e);
     }
-    let raise = |v: f32| v.max(FLOOR);
     let (mut result, mut base, mut bits) = (1.0, raise(x), e as u32);
     while bits != 0 {
         if bits & 1 == 1 {
@@ -169,7 +173,7 @@ fn power_of_one(x: f32, e: f32) -> f32 {
         base = raise(base * base);
         bits >>= 1;
     }
-    if result < TINY { 0.0 } else { result }
+    flush(result)
 }
 
 #[cfg(test)]

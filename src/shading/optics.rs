@@ -62,7 +62,7 @@ pub fn fresnel_lanes<L: Lanes>(c: L, eta: L) -> L {
 /// A medium's filter colour, the share of light it passes per metre in each channel,
 /// with what Beer's law raises it by: the logarithm of each channel, taken once
 /// ([`powf::log2_of`]), so that only the power is left per ray.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Filter {
     color: Rgb,
     /// The channels' distinct values, each once, first come first: the first
@@ -73,6 +73,14 @@ pub struct Filter {
     distinct: usize,
     /// Which of `values` each channel has.
     channel: [usize; 3],
+}
+
+/// Filters are equal by their colours: the rest is derived from the colour (and a
+/// derived comparison would find a filter unequal to itself, by the NaN `log2` of a 0).
+impl PartialEq for Filter {
+    fn eq(&self, other: &Filter) -> bool {
+        self.color == other.color
+    }
 }
 
 impl Filter {
