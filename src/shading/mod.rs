@@ -84,7 +84,7 @@ pub fn blinn_lanes<L: Lanes>(
 ///
 /// Inlined in lanes: a call made the shading pass spill every vector register it held
 /// across the light loop (the calling convention saves none). One lane calls
-/// [`power_of_one`], so that the scalar tracer's light loop stays small.
+/// `power_of_one`, so that the scalar tracer's light loop stays small.
 #[inline(always)]
 pub fn power<L: Lanes>(x: L, e: L) -> L {
     if L::WIDTH == 1 {
