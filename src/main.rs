@@ -805,15 +805,7 @@ fn print_stats(out: &mut impl Write, s: &Stats, output: &Path) -> std::io::Resul
         s.vector_math
     )?;
     if let Some(p) = &s.passes {
-        let passes = [
-            ("sample", &p.sample),
-            ("camera", &p.camera),
-            ("intersect", &p.intersect),
-            ("shade", &p.shade),
-            ("occlude", &p.occlude),
-            ("reconstruct", &p.reconstruct),
-        ];
-        for (name, pass) in passes {
+        for (name, pass) in p.passes() {
             writeln!(
                 out,
                 "  {name:<12} {:>8.3} thread-s {:>12} rays",

@@ -254,17 +254,26 @@ impl PassStats {
     /// Sets each pass's seconds from its ticks, at `seconds_per_tick`
     /// ([`crate::clock::Rate`]).
     pub fn ticks_to_seconds(&mut self, seconds_per_tick: f64) {
-        let passes = [
-            &mut self.sample,
-            &mut self.camera,
-            &mut self.intersect,
-            &mut self.shade,
-            &mut self.occlude,
-            &mut self.reconstruct,
-        ];
-        for pass in passes {
+        for (_, pass) in self.passes_mut() {
             pass.seconds = pass.ticks as f64 * seconds_per_tick;
         }
+    }
+
+    /// Each pass by name, in the order they run.
+    pub fn passes(&self) -> [(&'static str, Pass); 6] {
+        let mut copy = *self;
+        copy.passes_mut().map(|(name, pass)| (name, *pass))
+    }
+
+    fn passes_mut(&mut self) -> [(&'static str, &mut Pass); 6] {
+        [
+            ("sample", &mut self.sample),
+            ("camera", &mut self.camera),
+            ("intersect", &mut self.intersect),
+            ("shade", &mut self.shade),
+            ("occlude", &mut self.occlude),
+            ("reconstruct", &mut self.reconstruct),
+        ]
     }
 }
 
