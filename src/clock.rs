@@ -5,12 +5,14 @@
 //! time-stamp counter ticks at a constant rate (an invariant TSC, as CPUID reports) it
 //! reads that counter (`rdtsc`, about 11 ns); elsewhere, the nanoseconds of `Instant`.
 //! Ticks become seconds at the rate measured over the render they timed ([`Rate`]), so
-//! that no frequency needs to be known. An invariant counter is not promised to agree
-//! between cores: a thread moved to another core mid-pass may time that pass a little
-//! long or short (never below zero).
+//! that no frequency needs to be known; `Laps` and `timed` time passes by it. An
+//! invariant counter is not promised to agree between cores: a thread moved to another
+//! core mid-pass may time that pass a little long or short (never below zero).
 
 use std::sync::OnceLock;
 use std::time::Instant;
+
+use crate::stats::Pass;
 
 /// A reading of the clock, in ticks of an unknown but constant rate.
 #[inline(always)]
@@ -70,6 +72,38 @@ impl Rate {
         } else {
             seconds / ticks as f64
         }
+    }
+}
+
+/// Times `f` into `pass`, which processed `rays` rays (the sampler's steps in
+/// [`crate::render`] are timed so).
+pub(crate) fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
+    let mut laps = Laps::start();
+    let out = f();
+    laps.lap(pass, rays);
+    out
+}
+
+/// A clock for passes that run one after another, read once between two: each reading
+/// ends a pass and starts the next. A batch's passes are short (a shading pass of a
+/// thousand rays takes some microseconds) and many, so the clock is [`ticks`],
+/// read as seldom as this; what runs between two passes (a loop's step) counts to the
+/// next.
+pub(crate) struct Laps(u64);
+
+impl Laps {
+    #[inline(always)]
+    pub fn start() -> Laps {
+        Laps(ticks())
+    }
+
+    /// Adds the time since the last reading to `pass`, which processed `rays` rays.
+    #[inline(always)]
+    pub fn lap(&mut self, pass: &mut Pass, rays: usize) {
+        let now = ticks();
+        pass.ticks += now.saturating_sub(self.0);
+        pass.rays += rays as u64;
+        self.0 = now;
     }
 }
 

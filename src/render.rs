@@ -10,8 +10,9 @@ use std::sync::{Arc, Mutex};
 use rayon::prelude::*;
 
 use crate::clock;
+use crate::clock::timed;
 use crate::math::Rgb;
-use crate::packet::{self, Width, timed};
+use crate::packet::{self, Width};
 use crate::reference;
 use crate::sampler::{Block, BlockSampler, Sample};
 use crate::scene::Scene;

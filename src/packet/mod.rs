@@ -41,7 +41,7 @@ use std::marker::PhantomData;
 
 use wide::{f32x4, f32x8, f32x16};
 
-use crate::clock;
+use crate::clock::Laps;
 use crate::light::AreaLight;
 use crate::math::lanes::V3;
 use crate::math::lanes::{LaneMask, Lanes, Rays};
@@ -50,7 +50,7 @@ use crate::sampler::Sample;
 use crate::scene::{ObjectId, Scene};
 use crate::shading::{self, MaterialId};
 use crate::soa::{NO_HIT, Soa, hit_id};
-use crate::stats::{Occupancy, Pass, PassStats, RayCounts};
+use crate::stats::{Occupancy, PassStats, RayCounts};
 use crate::whitted::{self, Bounce, LitPoint, PathRay, Sink};
 use queue::{
     Columns, FILM_COLUMNS, Hits, MediaTable, NO_MEDIUM, PathLanes, Radiance, RayQueue, ShadowQueue,
@@ -132,38 +132,6 @@ pub fn trace_samples(
         }
     });
     radiance
-}
-
-/// Times `f` into `pass`, which processed `rays` rays (the sampler's steps in
-/// [`crate::render`] are timed so).
-pub(crate) fn timed<T>(pass: &mut Pass, rays: usize, f: impl FnOnce() -> T) -> T {
-    let mut laps = Laps::start();
-    let out = f();
-    laps.lap(pass, rays);
-    out
-}
-
-/// A clock for passes that run one after another, read once between two: each reading
-/// ends a pass and starts the next. A batch's passes are short (a shading pass of a
-/// thousand rays takes some microseconds) and many, so the clock is [`crate::clock`]'s,
-/// read as seldom as this; what runs between two passes (a loop's step) counts to the
-/// next.
-pub(crate) struct Laps(u64);
-
-impl Laps {
-    #[inline(always)]
-    pub fn start() -> Laps {
-        Laps(clock::ticks())
-    }
-
-    /// Adds the time since the last reading to `pass`, which processed `rays` rays.
-    #[inline(always)]
-    pub fn lap(&mut self, pass: &mut Pass, rays: usize) {
-        let now = clock::ticks();
-        pass.ticks += now.saturating_sub(self.0);
-        pass.rays += rays as u64;
-        self.0 = now;
-    }
 }
 
 /// The lanes of a packet starting at `start` of a queue of `len` rays that hold a ray.
